@@ -1,0 +1,1 @@
+"""mtpi.control."""

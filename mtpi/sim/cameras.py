@@ -1,0 +1,76 @@
+"""The camera rig: two calibrated third-person views (``cam_left``, ``cam_right``) and the wrist camera.
+
+Cameras are MuJoCo ``<camera>`` elements added to the task's worldbody. Their calibration is read
+back from the compiled model, so the stored ``CameraParams`` are exactly what was rendered.
+MuJoCo cameras look along -z with y up; OpenCV cameras look along +z with y down.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from mtpi.data.schema import CameraParams
+from mtpi.geometry.camera import intrinsics_from_fovy, look_at
+
+# OpenCV camera axes expressed in MuJoCo camera axes (flip y and z).
+_CV_FROM_MJ = np.diag([1.0, -1.0, -1.0])
+WRIST_CAMERA = "robot0_eye_in_hand"
+
+
+@dataclass(frozen=True)
+class CameraSpec:
+    """A look-at camera: ``eye`` and ``target`` in world metres, vertical field of view in degrees."""
+
+    name: str
+    eye: tuple[float, float, float]
+    target: tuple[float, float, float]
+    fovy: float = 45.0
+
+
+def mujoco_camera_pose(cam_to_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """OpenCV camera-to-world (4, 4) -> MuJoCo camera (pos (3,), quat wxyz (4,))."""
+    R_mj = cam_to_world[:3, :3] @ _CV_FROM_MJ
+    x, y, z, w = Rotation.from_matrix(R_mj).as_quat()
+    return cam_to_world[:3, 3].copy(), np.array([w, x, y, z])
+
+
+def camera_xml(spec: CameraSpec) -> str:
+    pos, quat = mujoco_camera_pose(look_at(np.array(spec.eye), np.array(spec.target)))
+    p = " ".join(f"{v:.6f}" for v in pos)
+    q = " ".join(f"{v:.6f}" for v in quat)
+    return f'<camera name="{spec.name}" mode="fixed" pos="{p}" quat="{q}" fovy="{spec.fovy}"/>'
+
+
+def set_camera_pose(model: mujoco.MjModel, name: str, cam_to_world: np.ndarray) -> None:
+    """Move a fixed world camera (used for per-episode viewpoint randomisation)."""
+    cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+    pos, quat = mujoco_camera_pose(cam_to_world)
+    model.cam_pos[cam_id] = pos
+    model.cam_quat[cam_id] = quat
+
+
+def camera_params(
+    model: mujoco.MjModel, data: mujoco.MjData, name: str, width: int, height: int
+) -> CameraParams:
+    """Calibration of camera ``name`` as rendered now (call after ``mj_forward``)."""
+    cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+    if cam_id < 0:
+        raise KeyError(f"no camera named {name!r} in the model")
+    T = np.eye(4)
+    T[:3, :3] = data.cam_xmat[cam_id].reshape(3, 3) @ _CV_FROM_MJ
+    T[:3, 3] = data.cam_xpos[cam_id]
+    K = intrinsics_from_fovy(float(model.cam_fovy[cam_id]), width, height)
+    return CameraParams(
+        name=name, K=K.tolist(), cam_to_world=T.tolist(), width=width, height=height
+    )
+
+
+def jitter_look_at(spec: CameraSpec, rng: np.random.Generator, eye_m: float, target_m: float):
+    """A randomised viewpoint near ``spec``: eye and target moved uniformly within the given radii."""
+    eye = np.array(spec.eye) + rng.uniform(-eye_m, eye_m, 3)
+    target = np.array(spec.target) + rng.uniform(-target_m, target_m, 3)
+    return look_at(eye, target)

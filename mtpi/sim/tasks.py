@@ -1,0 +1,436 @@
+"""robosuite tasks for mtpi: ``lift``, ``serve`` and ``drawer``, each with two calibrated cameras.
+
+One environment class per task, all built on ``MtpiEnv`` (a robosuite ``ManipulationEnv`` with a
+Panda under OSC_POSE delta control). With ``embodiment="human"`` the Panda is hidden and
+non-colliding and a floating human hand (``mtpi.sim.hand``) is added instead; the hand is driven by
+``set_hand_target`` and interpolated over the physics substeps of each control step.
+
+World frame: robosuite's (table top at z = 0.8 m, robot base at -x). "left" means +y, the robot's
+left. Each reset draws the scene from ``reset(seed=...)``, so an episode depends only on its seed.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from robosuite.controllers import load_composite_controller_config
+from robosuite.environments.manipulation.manipulation_env import ManipulationEnv
+from robosuite.models.arenas import TableArena
+from robosuite.models.tasks import ManipulationTask
+
+from mtpi.sim import hand as hand_model
+from mtpi.sim.cameras import CameraSpec, camera_xml
+
+TABLE_TOP = 0.8
+DEFAULT_CAMERAS = (
+    CameraSpec("cam_left", eye=(0.55, 0.42, 1.30), target=(-0.06, 0.0, 0.92), fovy=45.0),
+    CameraSpec("cam_right", eye=(0.55, -0.42, 1.30), target=(-0.06, 0.0, 0.92), fovy=45.0),
+)
+# robot keypoints: (body, local offset) for [anchor, a1, a2, b1, b2]; a = the finger on +y at reset
+_PANDA_KEYPOINTS = (
+    ("gripper0_right_right_gripper", (0.0, 0.0, 0.0524)),
+    ("gripper0_right_rightfinger", (0.0, -0.0085, 0.012)),
+    ("gripper0_right_rightfinger", (0.0, -0.0085, 0.056)),
+    ("gripper0_right_leftfinger", (0.0, 0.0085, 0.012)),
+    ("gripper0_right_leftfinger", (0.0, 0.0085, 0.056)),
+)
+_ROBOT_PREFIXES = ("robot0_", "gripper0_", "mount0_", "fixed_mount0_")
+
+
+@dataclass
+class HandTarget:
+    pos: np.ndarray  # (3,) wrist position, world metres
+    quat: np.ndarray  # (4,) wxyz
+    curl: float  # [0, 1]
+
+
+def _box(name, pos, size, rgba, contype=1, conaffinity=1, extra=""):
+    """A box as robosuite models it: a collision geom (group 0, gives the mass) and a visual twin
+    (group 1, rendered). Geoms with ``contype=conaffinity=0`` are visual only."""
+    p, s, c = (" ".join(f"{v:g}" for v in x) for x in (pos, size, rgba))
+    visual = (
+        f'<geom name="{name}_vis" type="box" pos="{p}" size="{s}" rgba="{c}" '
+        'contype="0" conaffinity="0" group="1" mass="0"/>'
+    )
+    if contype == 0 and conaffinity == 0:
+        return visual
+    collision = (
+        f'<geom name="{name}" type="box" pos="{p}" size="{s}" rgba="{c}" '
+        f'contype="{contype}" conaffinity="{conaffinity}" group="0" {extra}/>'
+    )
+    return collision + visual
+
+
+class MtpiEnv(ManipulationEnv):
+    """Base class. Subclasses define ``_objects_xml``, ``_place`` and ``_check_success``.
+
+    Args:
+        embodiment: "robot" or "human".
+        cameras: the calibrated third-person views.
+        task_options: per-task knobs (e.g. ``{"direction": "both"}`` for the drawer).
+        **kwargs: passed to robosuite (e.g. ``use_camera_obs=True`` for the plain benchmark).
+    """
+
+    task_name = "base"
+    graspable: tuple[str, ...] = ()  # body names the hand may weld to
+    task_object = ""  # the body whose mask drives the grasp heuristic
+
+    def __init__(self, embodiment="robot", cameras=DEFAULT_CAMERAS, task_options=None, **kwargs):
+        if embodiment not in ("robot", "human"):
+            raise ValueError(f"embodiment must be 'robot' or 'human', got {embodiment!r}")
+        self.embodiment = embodiment
+        self.camera_specs = tuple(cameras)
+        self.task_options = dict(task_options or {})
+        self.table_full_size = (0.8, 1.0, 0.05)
+        self.table_offset = np.array((0.0, 0.0, TABLE_TOP))
+        self.hand: hand_model.HandController | None = None
+        self._hand_from = self._hand_to = None
+        self._episode_rng = np.random.default_rng(0)
+        self.episode_info: dict = {}
+        defaults = dict(
+            robots="Panda",
+            controller_configs=load_composite_controller_config(controller="BASIC"),
+            initialization_noise=None,
+            use_camera_obs=False,
+            has_renderer=False,
+            has_offscreen_renderer=False,
+            hard_reset=False,
+            ignore_done=True,
+            horizon=100000,
+            control_freq=20,
+            camera_names=[c.name for c in self.camera_specs],
+            renderer="mujoco",
+        )
+        defaults.update(kwargs)
+        super().__init__(**defaults)
+
+    # ---- model ---------------------------------------------------------------------------
+    def _load_model(self):
+        super()._load_model()
+        robot_model = self.robots[0].robot_model
+        robot_model.set_base_xpos(robot_model.base_xpos_offset["table"](self.table_full_size[0]))
+        arena = TableArena(
+            table_full_size=self.table_full_size,
+            table_friction=(1.0, 5e-3, 1e-4),
+            table_offset=self.table_offset,
+        )
+        arena.set_origin([0, 0, 0])
+        self.model = ManipulationTask(
+            mujoco_arena=arena, mujoco_robots=[robot_model], mujoco_objects=None
+        )
+        for element in self._objects_xml():
+            self.model.worldbody.append(ET.fromstring(element))
+        for spec in self.camera_specs:
+            self.model.worldbody.append(ET.fromstring(camera_xml(spec)))
+        if self.embodiment == "human":
+            self.model.worldbody.append(ET.fromstring(hand_model.hand_xml()))
+            for body in self.graspable:
+                self.model.equality.append(ET.fromstring(hand_model.weld_xml(body)))
+
+    def _objects_xml(self) -> list[str]:
+        raise NotImplementedError
+
+    def _setup_references(self):
+        super()._setup_references()
+        m = self.sim.model._model
+        self.mj_model, self.mj_data = m, self.sim.data._data
+        self.robot_geoms = np.array(
+            [
+                g
+                for g in range(m.ngeom)
+                if self._body_name(m.geom_bodyid[g]).startswith(_ROBOT_PREFIXES)
+            ]
+        )
+        self.gripper_geoms = np.array(
+            [g for g in range(m.ngeom) if self._body_name(m.geom_bodyid[g]).startswith("gripper0_")]
+        )
+        self.object_geoms = self._geoms_of(self.task_object)
+        if self.embodiment == "human":
+            # hide the Panda: invisible, unrendered group, no collisions
+            m.geom_rgba[self.robot_geoms, 3] = 0.0
+            m.geom_group[self.robot_geoms] = 5
+            m.geom_contype[self.robot_geoms] = 0
+            m.geom_conaffinity[self.robot_geoms] = 0
+            self.hand = hand_model.HandController(m, {b: f"hand_weld_{b}" for b in self.graspable})
+        self._kp_bodies = np.array([self._body_id(b) for b, _ in _PANDA_KEYPOINTS])
+        self._kp_offsets = np.array([o for _, o in _PANDA_KEYPOINTS])
+
+    def _body_name(self, body_id: int) -> str:
+        return mujoco.mj_id2name(self.mj_model, mujoco.mjtObj.mjOBJ_BODY, body_id) or ""
+
+    def _body_id(self, name: str) -> int:
+        i = mujoco.mj_name2id(self.mj_model, mujoco.mjtObj.mjOBJ_BODY, name)
+        if i < 0:
+            raise KeyError(f"no body {name!r}")
+        return i
+
+    def _geoms_of(self, body_prefix: str) -> np.ndarray:
+        m = self.mj_model
+        if not body_prefix:
+            return np.zeros(0, dtype=int)
+        return np.array(
+            [g for g in range(m.ngeom) if self._body_name(m.geom_bodyid[g]).startswith(body_prefix)]
+        )
+
+    # ---- reset ---------------------------------------------------------------------------
+    def reset(self, seed: int | None = None):
+        """Reset; with ``seed`` the scene (and nothing else) is drawn from that seed alone."""
+        if seed is not None:
+            self._episode_rng = np.random.default_rng(seed)
+        obs = super().reset()
+        return obs
+
+    def _reset_internal(self):
+        super()._reset_internal()
+        self.episode_info = {}
+        self._place(self._episode_rng)
+        if self.hand is not None:
+            self.hand.release(self.mj_data)
+            self.hand.set_curl(hand_model.REST_CURL)
+            pos, quat = self.hand_home()
+            self.hand.set_pose(self.mj_data, pos, quat)
+            self._hand_from = self._hand_to = HandTarget(pos, quat, hand_model.REST_CURL)
+        mujoco.mj_forward(self.mj_model, self.mj_data)
+
+    def _place(self, rng: np.random.Generator) -> None:
+        raise NotImplementedError
+
+    def _set_free_pose(self, joint: str, pos, yaw: float = 0.0) -> None:
+        q = np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
+        self.sim.data.set_joint_qpos(joint, np.concatenate([pos, q]))
+
+    def hand_home(self) -> tuple[np.ndarray, np.ndarray]:
+        """Wrist pose where the hand enters the scene (near the robot's rest pose)."""
+        return np.array([-0.22, 0.0, TABLE_TOP + 0.30]), np.array([1.0, 0.0, 0.0, 0.0])
+
+    # ---- stepping ------------------------------------------------------------------------
+    def set_hand_target(self, target: HandTarget) -> None:
+        """Human only: wrist pose and curl to reach by the end of the next ``step``."""
+        self._hand_from, self._hand_to = self._hand_to, target
+        self.hand.set_curl(target.curl)
+
+    def _pre_action(self, action, policy_step=False):
+        if self.embodiment == "human":
+            n = int(round(self.control_timestep / self.model_timestep))
+            if policy_step:
+                self._substep = 0
+            self._substep += 1
+            a = min(self._substep / n, 1.0)
+            f, t = self._hand_from, self._hand_to
+            pos = (1 - a) * f.pos + a * t.pos
+            quat = _slerp(f.quat, t.quat, a)
+            self.hand.set_pose(self.mj_data, pos, quat)
+            action = np.zeros(self.action_dim)
+        super()._pre_action(action, policy_step)
+
+    def reward(self, action=None):
+        return float(self._check_success())
+
+    # ---- state -----------------------------------------------------------------------------
+    def keypoints_3d(self) -> np.ndarray:
+        """(5, 3) world metres, order [anchor, a1, a2, b1, b2] (see DESIGN.md)."""
+        if self.embodiment == "human":
+            from mtpi.data.schema import DEFAULT_HAND_SUBSET
+
+            return self.hand.joints_3d(self.mj_data)[list(DEFAULT_HAND_SUBSET)]
+        d = self.mj_data
+        R = d.xmat[self._kp_bodies].reshape(-1, 3, 3)
+        return d.xpos[self._kp_bodies] + np.einsum("kij,kj->ki", R, self._kp_offsets)
+
+    def hand_joints_3d(self) -> np.ndarray:
+        """(21, 3) world metres (human only)."""
+        return self.hand.joints_3d(self.mj_data)
+
+    def manipulator_geoms(self) -> np.ndarray:
+        """Geom ids of what should carry the keypoints: the gripper, or the hand."""
+        return self.hand.ids.geoms if self.hand is not None else self.gripper_geoms
+
+    def in_contact(self) -> bool:
+        """Simulator ground truth of the grasp: the hand's weld, or both finger pads touching."""
+        if self.hand is not None:
+            return self.hand.attached(self.mj_data)
+        if not len(self.object_geoms):
+            return False
+        names = [
+            mujoco.mj_id2name(self.mj_model, mujoco.mjtObj.mjOBJ_GEOM, g) for g in self.object_geoms
+        ]
+        return bool(self._check_grasp(self.robots[0].gripper, [n for n in names if n]))
+
+    def eef_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Robot grip site position (3,) and orientation matrix (3, 3), world frame."""
+        sid = self.robots[0].eef_site_id["right"]
+        return self.mj_data.site_xpos[sid].copy(), self.mj_data.site_xmat[sid].reshape(3, 3).copy()
+
+    def body_pos(self, name: str) -> np.ndarray:
+        return self.mj_data.xpos[self._body_id(name)].copy()
+
+
+def _slerp(q0: np.ndarray, q1: np.ndarray, a: float) -> np.ndarray:
+    d = float(np.dot(q0, q1))
+    if d < 0:
+        q1, d = -q1, -d
+    if d > 0.9995:
+        q = q0 + a * (q1 - q0)
+        return q / np.linalg.norm(q)
+    th = np.arccos(d)
+    return (np.sin((1 - a) * th) * q0 + np.sin(a * th) * q1) / np.sin(th)
+
+
+class LiftEnv(MtpiEnv):
+    """Grasp a cube and lift it 10 cm above the table."""
+
+    task_name = "lift"
+    graspable = ("cube",)
+    task_object = "cube"
+    lift_height = 0.10
+    half = 0.022
+
+    def _objects_xml(self):
+        h = self.half
+        return [
+            f'<body name="cube" pos="0 0 {TABLE_TOP + h}"><freejoint name="cube_joint"/>'
+            + _box(
+                "cube_geom",
+                (0, 0, 0),
+                (h, h, h),
+                (0.85, 0.12, 0.1, 1),
+                extra='density="400" friction="1.5 0.01 0.001"',
+            )
+            + "</body>"
+        ]
+
+    def _place(self, rng):
+        xy = rng.uniform([-0.10, -0.12], [0.08, 0.12])
+        yaw = rng.uniform(-np.pi / 6, np.pi / 6)
+        self._set_free_pose("cube_joint", np.array([*xy, TABLE_TOP + self.half]), yaw)
+        self.episode_info = {"cube_xy": xy.tolist(), "cube_yaw": float(yaw)}
+
+    def _check_success(self):
+        return bool(self.body_pos("cube")[2] > TABLE_TOP + self.half + self.lift_height)
+
+
+class ServeEnv(MtpiEnv):
+    """Pick up an item and put it on a plate whose position varies; success: resting on the plate."""
+
+    task_name = "serve"
+    graspable = ("item",)
+    task_object = "item"
+    half = 0.02
+    plate_radius = 0.075
+    plate_half_h = 0.006
+
+    def _objects_xml(self):
+        h, r, ph = self.half, self.plate_radius, self.plate_half_h
+        return [
+            f'<body name="item" pos="0 0 {TABLE_TOP + h}"><freejoint name="item_joint"/>'
+            + _box(
+                "item_geom",
+                (0, 0, 0),
+                (h, h, h),
+                (0.95, 0.8, 0.15, 1),
+                extra='density="400" friction="1.5 0.01 0.001"',
+            )
+            + "</body>",
+            f'<body name="plate" pos="0 0.2 {TABLE_TOP + ph}"><freejoint name="plate_joint"/>'
+            f'<geom name="plate_geom" type="cylinder" size="{r} {ph}" rgba="0.93 0.93 0.96 1" density="2000" group="0"/>'
+            f'<geom name="plate_vis" type="cylinder" size="{r} {ph}" rgba="0.93 0.93 0.96 1" contype="0" conaffinity="0" group="1" mass="0"/>'
+            f'<geom name="plate_rim" type="cylinder" size="{r * 0.72} {ph * 0.2}" pos="0 0 {ph}" rgba="0.75 0.8 0.9 1" contype="0" conaffinity="0" group="1"/>'
+            "</body>",
+        ]
+
+    def _place(self, rng):
+        side = rng.choice([-1.0, 1.0])
+        item = np.array([rng.uniform(-0.10, 0.04), side * rng.uniform(0.02, 0.12)])
+        plate = np.array([rng.uniform(-0.06, 0.10), -side * rng.uniform(0.08, 0.18)])
+        self._set_free_pose(
+            "item_joint", np.array([*item, TABLE_TOP + self.half]), rng.uniform(-0.5, 0.5)
+        )
+        self._set_free_pose("plate_joint", np.array([*plate, TABLE_TOP + self.plate_half_h]))
+        self.episode_info = {"item_xy": item.tolist(), "plate_xy": plate.tolist()}
+
+    def _check_success(self):
+        item, plate = self.body_pos("item"), self.body_pos("plate")
+        on_plate = np.linalg.norm(item[:2] - plate[:2]) < self.plate_radius - 0.01
+        resting = abs(item[2] - (plate[2] + self.plate_half_h + self.half)) < 0.01
+        released = not self.in_contact() if self.hand is not None else self._gripper_open()
+        return bool(on_plate and resting and released)
+
+    def _gripper_open(self) -> bool:
+        q = self.sim.data.qpos[self.robots[0]._ref_gripper_joint_pos_indexes["right"]]
+        return bool(np.sum(np.abs(q)) > 0.06)
+
+
+class DrawerEnv(MtpiEnv):
+    """Close a sliding cabinet door by pushing it left (+y) or right (-y).
+
+    ``task_options["direction"]``: ``left``, ``right`` or ``both`` (drawn per episode). The door
+    starts open on the opposite side; success: its centre within 1.5 cm of the closed position.
+    """
+
+    task_name = "drawer"
+    task_object = "door"
+    door_half = (0.012, 0.07, 0.055)
+    cabinet_x = 0.08
+
+    def _objects_xml(self):
+        x, (dx, dy, dz) = self.cabinet_x, self.door_half
+        z0 = TABLE_TOP + 0.012 + dz
+        wood, dark = (0.55, 0.38, 0.22, 1), (0.12, 0.1, 0.09, 1)
+        cab = (
+            f'<body name="cabinet" pos="{x} 0 {TABLE_TOP}">'
+            + _box("cab_rail_bottom", (0, 0, 0.006), (0.03, 0.30, 0.006), wood)
+            + _box("cab_target", (-0.0305, 0, 0.006), (0.0005, dy, 0.0062), dark, 0, 0)
+            + _box("cab_post_l", (0.0, 0.295, 0.015 + dz), (0.03, 0.005, 0.015 + dz), wood)
+            + _box("cab_post_r", (0.0, -0.295, 0.015 + dz), (0.03, 0.005, 0.015 + dz), wood)
+            + _box(
+                "cab_back", (0.026, 0, 0.015 + dz), (0.004, 0.30, 0.015 + dz), (0.8, 0.75, 0.65, 1)
+            )
+            + _box("cab_mark", (0.0215, 0, 0.015 + dz), (0.0005, dy, 0.015 + dz), dark, 0, 0)
+            + "</body>"
+        )
+        door = (
+            f'<body name="door" pos="{x} 0 {z0}">'
+            '<joint name="door_slide" type="slide" axis="0 1 0" range="-0.21 0.21" damping="6" frictionloss="0.5" armature="0.5"/>'
+            + _box(
+                "door_geom", (0, 0, 0), (dx, dy, dz), (0.2, 0.45, 0.75, 1), 3, 3, 'density="300"'
+            )
+            + _box(
+                "door_handle",
+                (-dx - 0.006, 0, 0.0),
+                (0.006, 0.012, 0.025),
+                (0.85, 0.85, 0.85, 1),
+                3,
+                3,
+            )
+            + "</body>"
+        )
+        return [cab, door]
+
+    def _place(self, rng):
+        opt = self.task_options.get("direction", "both")
+        if opt not in ("left", "right", "both"):
+            raise ValueError(f"task.direction must be left, right or both, got {opt!r}")
+        direction = opt if opt != "both" else str(rng.choice(["left", "right"]))
+        offset = rng.uniform(0.10, 0.16)
+        # pushing left (+y) closes a door that starts on the right (-y)
+        self.sim.data.set_joint_qpos("door_slide", -offset if direction == "left" else offset)
+        self.episode_info = {"direction": direction, "door_offset": float(offset)}
+
+    def door_y(self) -> float:
+        return float(self.sim.data.get_joint_qpos("door_slide"))
+
+    def _check_success(self):
+        return abs(self.door_y()) < 0.015
+
+
+TASKS = {"lift": LiftEnv, "serve": ServeEnv, "drawer": DrawerEnv}
+
+
+def make_env(task: str, embodiment: str, **kwargs) -> MtpiEnv:
+    """Build a task environment; ``kwargs`` go to ``MtpiEnv`` / robosuite."""
+    if task not in TASKS:
+        raise ValueError(f"unknown task {task!r}; choose one of {sorted(TASKS)}")
+    return TASKS[task](embodiment=embodiment, **kwargs)
