@@ -26,8 +26,8 @@ from mtpi.sim.cameras import CameraSpec, camera_xml
 
 TABLE_TOP = 0.8
 DEFAULT_CAMERAS = (
-    CameraSpec("cam_left", eye=(0.55, 0.42, 1.30), target=(-0.06, 0.0, 0.92), fovy=45.0),
-    CameraSpec("cam_right", eye=(0.55, -0.42, 1.30), target=(-0.06, 0.0, 0.92), fovy=45.0),
+    CameraSpec("cam_left", eye=(0.55, 0.42, 1.30), target=(-0.04, 0.0, 0.90), fovy=36.0),
+    CameraSpec("cam_right", eye=(0.55, -0.42, 1.30), target=(-0.04, 0.0, 0.90), fovy=36.0),
 )
 # robot keypoints: (body, local offset) for [anchor, a1, a2, b1, b2]; a = the finger on +y at reset
 _PANDA_KEYPOINTS = (
@@ -226,6 +226,10 @@ class MtpiEnv(ManipulationEnv):
             action = np.zeros(self.action_dim)
         super()._pre_action(action, policy_step)
 
+    def nearly_done(self) -> bool:
+        """When a demonstrator with feedback stops the current push (drawer only)."""
+        return self._check_success()
+
     def reward(self, action=None):
         return float(self._check_success())
 
@@ -385,15 +389,11 @@ class DrawerEnv(MtpiEnv):
             + _box("cab_target", (-0.0305, 0, 0.006), (0.0005, dy, 0.0062), dark, 0, 0)
             + _box("cab_post_l", (0.0, 0.295, 0.015 + dz), (0.03, 0.005, 0.015 + dz), wood)
             + _box("cab_post_r", (0.0, -0.295, 0.015 + dz), (0.03, 0.005, 0.015 + dz), wood)
-            + _box(
-                "cab_back", (0.026, 0, 0.015 + dz), (0.004, 0.30, 0.015 + dz), (0.8, 0.75, 0.65, 1)
-            )
-            + _box("cab_mark", (0.0215, 0, 0.015 + dz), (0.0005, dy, 0.015 + dz), dark, 0, 0)
             + "</body>"
         )
         door = (
             f'<body name="door" pos="{x} 0 {z0}">'
-            '<joint name="door_slide" type="slide" axis="0 1 0" range="-0.21 0.21" damping="6" frictionloss="0.5" armature="0.5"/>'
+            '<joint name="door_slide" type="slide" axis="0 1 0" range="-0.21 0.21" damping="15" frictionloss="1" armature="0.2"/>'
             + _box(
                 "door_geom", (0, 0, 0), (dx, dy, dz), (0.2, 0.45, 0.75, 1), 3, 3, 'density="300"'
             )
@@ -424,6 +424,10 @@ class DrawerEnv(MtpiEnv):
 
     def _check_success(self):
         return abs(self.door_y()) < 0.015
+
+    def nearly_done(self) -> bool:
+        """The door is within 1 cm of closed: a demonstrator stops pushing here."""
+        return abs(self.door_y()) < 0.01
 
 
 TASKS = {"lift": LiftEnv, "serve": ServeEnv, "drawer": DrawerEnv}

@@ -1,0 +1,233 @@
+"""Scripted demonstrators: one strategy per task, executed by either embodiment.
+
+A task plan is a list of ``Waypoint``s for the *tool point* (robot: the grip site; human: the
+point between thumb and fingers, ``hand.GRASP_POINT``) with a yaw and a grip command. Both
+embodiments follow the same plan for the same scene, as the paper assumes ("similar motions for
+similar states"), but the human differs: it moves faster, along min-jerk segments with random
+durations, and its via-points are perturbed, so paths and speed profiles vary between demos.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from mtpi.sim import hand as hand_model
+from mtpi.sim.tasks import TABLE_TOP, DrawerEnv, HandTarget, LiftEnv, MtpiEnv, ServeEnv
+
+
+@dataclass
+class Waypoint:
+    pos: np.ndarray  # (3,) tool point, world metres (an offset from the previous one if relative)
+    yaw: float  # rad about world z, relative to the embodiment's rest orientation
+    grip: float  # 0 open, 1 closed
+    settle: float = 0.0  # seconds to hold at the waypoint (e.g. while the gripper closes)
+    precise: bool = False  # human: no via-point noise on this waypoint
+    relative: bool = False
+    push: float = 0.0  # drawer: +1/-1 pushes along +y/-y until the door is closed (pos unused)
+
+
+@dataclass
+class ExpertStyle:
+    """How an embodiment executes a plan."""
+
+    speed: float  # m/s along the path
+    speed_jitter: float  # relative, per segment
+    via_noise: float  # m, uniform per coarse waypoint
+    yaw_noise: float  # rad
+
+
+ROBOT_STYLE = ExpertStyle(speed=0.16, speed_jitter=0.0, via_noise=0.0, yaw_noise=0.0)
+HUMAN_STYLE = ExpertStyle(speed=0.40, speed_jitter=0.3, via_noise=0.02, yaw_noise=0.12)
+
+
+def plan(env: MtpiEnv) -> list[Waypoint]:
+    """The task strategy for the current scene (the same for both embodiments)."""
+    if isinstance(env, LiftEnv):
+        p = env.body_pos("cube")
+        yaw = _grasp_yaw(env.episode_info["cube_yaw"])
+        return [
+            Waypoint(p + [0, 0, 0.10], yaw, 0),
+            Waypoint(p + [0, 0, 0.0], yaw, 0, precise=True),
+            Waypoint(p + [0, 0, 0.0], yaw, 1, settle=0.5, precise=True),
+            Waypoint(p + [0, 0, 0.17], yaw, 1, settle=0.4),
+        ]
+    if isinstance(env, ServeEnv):
+        p, q = env.body_pos("item"), env.body_pos("plate")
+        yaw = 0.0
+        place = q + [0, 0, env.plate_half_h + env.half + 0.012]
+        return [
+            Waypoint(p + [0, 0, 0.10], yaw, 0),
+            Waypoint(p + [0, 0, 0.0], yaw, 0, precise=True),
+            Waypoint(p + [0, 0, 0.0], yaw, 1, settle=0.5, precise=True),
+            Waypoint(p + [0, 0, 0.12], yaw, 1),
+            Waypoint(place + [0, 0, 0.08], yaw, 1),
+            Waypoint(place, yaw, 1, settle=0.2, precise=True),
+            Waypoint(place, yaw, 0, settle=0.5, precise=True),
+            Waypoint(place + [0, 0, 0.10], yaw, 0, settle=0.3),
+        ]
+    if isinstance(env, DrawerEnv):
+        d = 1.0 if env.episode_info["direction"] == "left" else -1.0
+        y_c = env.door_y()
+        dx, dy, dz = env.door_half
+        x = env.cabinet_x - 0.005
+        z = TABLE_TOP + 0.012 + dz
+        # the gripper turns its narrow side to the door; the hand pushes with its side, palm down,
+        # low enough that the palm meets the door's edge
+        robot = env.embodiment == "robot"
+        yaw, grip = (np.pi / 2, 1.0) if robot else (0.0, 0.5)
+        clear = 0.045 if robot else 0.095  # tool point to door edge before the push
+        z = TABLE_TOP + 0.012 + dz if robot else TABLE_TOP + 0.045
+        start = np.array([x, y_c - d * (dy + clear), z])
+        return [
+            Waypoint(start + [0, 0, 0.12], yaw, grip),
+            Waypoint(start, yaw, grip, precise=True),
+            Waypoint(np.zeros(3), yaw, grip, push=d),
+            Waypoint(np.array([0, 0, 0.12]), yaw, grip, relative=True, settle=0.2),
+        ]
+    raise TypeError(f"no scripted strategy for {type(env).__name__}")
+
+
+def _grasp_yaw(object_yaw: float) -> float:
+    """Yaw of a parallel grasp of a square object, the equivalent closest to zero."""
+    return float((object_yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4)
+
+
+def _min_jerk(s: np.ndarray) -> np.ndarray:
+    return 10 * s**3 - 15 * s**4 + 6 * s**5
+
+
+class ScriptedExpert:
+    """Turns a plan into per-control-step commands for ``env.embodiment``.
+
+    Call ``act(env)`` once per control step; it returns the robot action (7,) or, for the human,
+    sets the hand target and returns ``None``. ``done`` is True when the plan is finished.
+    Segments are built one at a time from where the last one ended, so feedback segments (the
+    drawer push, which slows down as the door nears closed) can end anywhere.
+    """
+
+    push_gain = 1.6  # 1/s: push speed per metre of door travel left
+    push_speed = (0.012, 0.12)  # m/s, min and max push speed
+    max_push_s = 6.0
+
+    def __init__(self, env: MtpiEnv, rng: np.random.Generator, style: ExpertStyle | None = None):
+        self.human = env.embodiment == "human"
+        self.style = style or (HUMAN_STYLE if self.human else ROBOT_STYLE)
+        self.dt = env.control_timestep
+        self.rng = rng
+        self.plan = plan(env)
+        if self.human:
+            self._hand_yaw = rng.uniform(-self.style.yaw_noise, self.style.yaw_noise)
+            start_pos = self._tool_from_wrist(*env.hand_home())
+        else:
+            start_pos, R0 = env.eef_pose()
+            self._R0 = Rotation.from_matrix(R0)
+        self.current = Waypoint(start_pos, self.plan[0].yaw, self.plan[0].grip)
+        self._next = 0  # index of the next plan waypoint
+        self._queue: list[Waypoint] = []
+        self._push_steps = 0
+        self.grip_closed = False
+
+    @property
+    def done(self) -> bool:
+        return self._next >= len(self.plan) and not self._queue
+
+    def _segment(self, wp: Waypoint) -> list[Waypoint]:
+        """Interpolated targets from ``self.current`` to ``wp`` (then its settle time)."""
+        st, prev = self.style, self.current
+        pos = prev.pos + wp.pos if wp.relative else wp.pos.copy()
+        if not wp.precise and st.via_noise > 0:
+            pos += self.rng.uniform(-st.via_noise, st.via_noise, 3) * [1, 1, 0.5]
+        speed = st.speed * (1 + self.rng.uniform(-st.speed_jitter, st.speed_jitter))
+        dist = float(np.linalg.norm(pos - prev.pos))
+        duration = max(dist / speed, 0.5 * abs(wp.yaw - prev.yaw), self.dt)
+        n = max(int(np.ceil(duration / self.dt)), 1)
+        s = np.arange(1, n + 1) / n
+        s = _min_jerk(s) if self.human else s
+        out = [
+            Waypoint((1 - a) * prev.pos + a * pos, (1 - a) * prev.yaw + a * wp.yaw, prev.grip)
+            for a in s
+        ]
+        out += [Waypoint(pos, wp.yaw, wp.grip)] * max(int(round(wp.settle / self.dt)), 1)
+        return out
+
+    def _push_target(self, env: MtpiEnv, wp: Waypoint) -> Waypoint | None:
+        """Next target of a push, or None when the door is closed (or the push timed out)."""
+        remaining = -wp.push * env.door_y()  # door travel left, metres
+        self._push_steps += 1
+        if remaining < 0.004 or self._push_steps * self.dt > self.max_push_s:
+            self._push_steps = 0
+            return None
+        lo, hi = self.push_speed
+        scale = 1.5 if self.human else 1.0
+        step = np.clip(self.push_gain * remaining * scale, lo, hi * scale) * self.dt
+        return Waypoint(self.current.pos + [0, wp.push * step, 0], wp.yaw, wp.grip)
+
+    def _target(self, env: MtpiEnv) -> Waypoint:
+        while True:
+            if self._queue:
+                return self._queue.pop(0)
+            if self._next >= len(self.plan):
+                return self.current
+            wp = self.plan[self._next]
+            if wp.push:
+                target = self._push_target(env, wp)
+                if target is not None:
+                    return target
+                self._next += 1
+                continue
+            self._queue = self._segment(wp)
+            self._next += 1
+
+    # ---- commands ------------------------------------------------------------------------
+    def act(self, env: MtpiEnv):
+        wp = self._target(env)
+        self.current = wp
+        self.grip_closed = wp.grip > 0.5
+        if self.human:
+            return self._act_human(env, wp)
+        return self._act_robot(env, wp)
+    def _act_robot(self, env: MtpiEnv, wp: Waypoint) -> np.ndarray:
+        pos, R = env.eef_pose()
+        R_target = Rotation.from_euler("z", wp.yaw) * self._R0
+        rot_err = (R_target * Rotation.from_matrix(R).inv()).as_rotvec()
+        a = np.zeros(7)
+        a[:3] = np.clip(12.0 * (wp.pos - pos), -1, 1)
+        a[3:6] = np.clip(3.0 * rot_err, -1, 1)
+        a[6] = 1.0 if wp.grip > 0.5 else -1.0
+        return a
+
+    def _hand_quat(self, yaw: float) -> np.ndarray:
+        x, y, z, w = Rotation.from_euler("z", yaw + self._hand_yaw).as_quat()
+        return np.array([w, x, y, z])
+
+    def _tool_from_wrist(self, pos: np.ndarray, quat_wxyz: np.ndarray) -> np.ndarray:
+        w, x, y, z = quat_wxyz
+        return pos + Rotation.from_quat([x, y, z, w]).apply(hand_model.GRASP_POINT)
+
+    def _act_human(self, env: MtpiEnv, wp: Waypoint) -> None:
+        quat = self._hand_quat(wp.yaw)
+        w, x, y, z = quat
+        wrist = wp.pos - Rotation.from_quat([x, y, z, w]).apply(hand_model.GRASP_POINT)
+        # curl follows the grip command with a short human-like closing time
+        curl_target = hand_model.REST_CURL + wp.grip * (1.0 - hand_model.REST_CURL)
+        curl = env.hand.curl + np.clip(curl_target - env.hand.curl, -0.25, 0.25)
+        env.set_hand_target(HandTarget(wrist, quat, float(curl)))
+        self._grasp_assist(env, curl)
+        return None
+
+    def _grasp_assist(self, env: MtpiEnv, curl: float) -> None:
+        """Weld the object while the hand is closed around it; release when the hand opens."""
+        hand = env.hand
+        if not env.graspable:
+            return
+        body = env.graspable[0]
+        attached = hand.attached(env.mj_data)
+        if not attached and curl > 0.9:
+            tool = self._tool_from_wrist(env.mj_data.mocap_pos[hand.ids.root_mocap], env.mj_data.mocap_quat[hand.ids.root_mocap])
+            if np.linalg.norm(env.body_pos(body) - tool) < 0.03:
+                hand.attach(env.mj_data, body)
+        elif attached and curl < 0.7:
+            hand.release(env.mj_data)
