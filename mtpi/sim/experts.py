@@ -189,6 +189,7 @@ class ScriptedExpert:
         if self.human:
             return self._act_human(env, wp)
         return self._act_robot(env, wp)
+
     def _act_robot(self, env: MtpiEnv, wp: Waypoint) -> np.ndarray:
         pos, R = env.eef_pose()
         R_target = Rotation.from_euler("z", wp.yaw) * self._R0
@@ -226,7 +227,10 @@ class ScriptedExpert:
         body = env.graspable[0]
         attached = hand.attached(env.mj_data)
         if not attached and curl > 0.9:
-            tool = self._tool_from_wrist(env.mj_data.mocap_pos[hand.ids.root_mocap], env.mj_data.mocap_quat[hand.ids.root_mocap])
+            tool = self._tool_from_wrist(
+                env.mj_data.mocap_pos[hand.ids.root_mocap],
+                env.mj_data.mocap_quat[hand.ids.root_mocap],
+            )
             if np.linalg.norm(env.body_pos(body) - tool) < 0.03:
                 hand.attach(env.mj_data, body)
         elif attached and curl < 0.7:

@@ -26,8 +26,8 @@ from mtpi.sim.cameras import CameraSpec, camera_xml
 
 TABLE_TOP = 0.8
 DEFAULT_CAMERAS = (
-    CameraSpec("cam_left", eye=(0.55, 0.42, 1.30), target=(-0.04, 0.0, 0.90), fovy=36.0),
-    CameraSpec("cam_right", eye=(0.55, -0.42, 1.30), target=(-0.04, 0.0, 0.90), fovy=36.0),
+    CameraSpec("cam_left", eye=(0.55, 0.42, 1.30), target=(-0.04, 0.0, 0.95), fovy=38.0),
+    CameraSpec("cam_right", eye=(0.55, -0.42, 1.30), target=(-0.04, 0.0, 0.95), fovy=38.0),
 )
 # robot keypoints: (body, local offset) for [anchor, a1, a2, b1, b2]; a = the finger on +y at reset
 _PANDA_KEYPOINTS = (

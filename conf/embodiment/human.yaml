@@ -1,0 +1,11 @@
+# Floating human hand; keypoints through an emulated hand tracker; grasp from the image heuristic.
+name: human
+tracker:
+  noise_px: 0.8
+  jitter_px: 1.0
+  jitter_corr: 0.85
+  drop_prob: 0.02
+  drop_len: 3
+grasp_label:
+  radius_px: 6.0
+  consecutive: 3

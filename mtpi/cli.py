@@ -1,0 +1,34 @@
+"""Shared plumbing for the Hydra entry points: rendering backend, one-line errors."""
+
+from __future__ import annotations
+
+import functools
+import os
+import sys
+
+
+def setup_rendering() -> None:
+    """Pick a headless OpenGL backend before mujoco is imported (EGL, else OSMesa)."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    if os.environ["MUJOCO_GL"] == "osmesa":
+        os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
+
+
+class UserError(Exception):
+    """Bad input from the user: printed as one line, exit code 2."""
+
+
+def one_line_errors(fn):
+    """Turn known user errors into ``error: ...`` on stderr and exit code 2."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        from mtpi.data.store import StoreError
+
+        try:
+            return fn(*args, **kwargs)
+        except (UserError, StoreError) as e:
+            print(f"error: {e}", file=sys.stderr)
+            sys.exit(2)
+
+    return wrapper
