@@ -77,7 +77,7 @@ def plan(env: MtpiEnv) -> list[Waypoint]:
         # the gripper turns its narrow side to the door; the hand pushes with its side, palm down,
         # low enough that the palm meets the door's edge
         robot = env.embodiment == "robot"
-        yaw, grip = (np.pi / 2, 1.0) if robot else (0.0, 0.5)
+        yaw, grip = (np.pi / 2, 0.0) if robot else (0.0, 0.5)  # non-prehensile: grasp label 0
         clear = 0.045 if robot else 0.095  # tool point to door edge before the push
         z = TABLE_TOP + 0.012 + dz if robot else TABLE_TOP + 0.045
         start = np.array([x, y_c - d * (dy + clear), z])
