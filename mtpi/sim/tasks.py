@@ -64,6 +64,18 @@ def _box(name, pos, size, rgba, contype=1, conaffinity=1, extra=""):
     return collision + visual
 
 
+def _graspable_box(name: str, half: float, rgba) -> str:
+    """A free cube ``<name>`` (joint ``<name>_joint``) of half-size ``half`` metres."""
+    geom = _box(
+        f"{name}_geom",
+        (0, 0, 0),
+        (half,) * 3,
+        rgba,
+        extra='density="400" friction="1.5 0.01 0.001"',
+    )
+    return f'<body name="{name}" pos="0 0 {TABLE_TOP + half}"><freejoint name="{name}_joint"/>{geom}</body>'
+
+
 class MtpiEnv(ManipulationEnv):
     """Base class. Subclasses define ``_objects_xml``, ``_place`` and ``_check_success``.
 
@@ -293,18 +305,7 @@ class LiftEnv(MtpiEnv):
     half = 0.022
 
     def _objects_xml(self):
-        h = self.half
-        return [
-            f'<body name="cube" pos="0 0 {TABLE_TOP + h}"><freejoint name="cube_joint"/>'
-            + _box(
-                "cube_geom",
-                (0, 0, 0),
-                (h, h, h),
-                (0.85, 0.12, 0.1, 1),
-                extra='density="400" friction="1.5 0.01 0.001"',
-            )
-            + "</body>"
-        ]
+        return [_graspable_box("cube", self.half, (0.85, 0.12, 0.1, 1))]
 
     def _place(self, rng):
         xy = rng.uniform([-0.10, -0.12], [0.08, 0.12])
@@ -329,15 +330,7 @@ class ServeEnv(MtpiEnv):
     def _objects_xml(self):
         h, r, ph = self.half, self.plate_radius, self.plate_half_h
         return [
-            f'<body name="item" pos="0 0 {TABLE_TOP + h}"><freejoint name="item_joint"/>'
-            + _box(
-                "item_geom",
-                (0, 0, 0),
-                (h, h, h),
-                (0.95, 0.8, 0.15, 1),
-                extra='density="400" friction="1.5 0.01 0.001"',
-            )
-            + "</body>",
+            _graspable_box("item", h, (0.95, 0.8, 0.15, 1)),
             f'<body name="plate" pos="0 0.2 {TABLE_TOP + ph}"><freejoint name="plate_joint"/>'
             f'<geom name="plate_geom" type="cylinder" size="{r} {ph}" rgba="0.93 0.93 0.96 1" density="2000" group="0"/>'
             f'<geom name="plate_vis" type="cylinder" size="{r} {ph}" rgba="0.93 0.93 0.96 1" contype="0" conaffinity="0" group="1" mass="0"/>'
