@@ -1,0 +1,484 @@
+"""From predicted 2D motion tracks in two calibrated views to robosuite OSC_POSE delta actions.
+
+The pipeline of the paper's "Action Inference" (numpy, batched; no loop over points or steps):
+
+1. ``triangulate_tracks``: the current keypoints and the predicted tracks of every view are
+   triangulated together (one DLT solve), each with its mean reprojection error [px].
+2. Outliers are dropped: a prediction farther than ``max_jump_px`` from the current keypoint in
+   its view (the official code's rule), a 3D point whose reprojection error exceeds
+   ``max_reproj_px`` (the views disagree), and, in the fit, a point whose residual after the
+   rigid fit exceeds ``max_residual_m`` (an error along the epipolar line, which reprojection
+   cannot see).
+3. ``fit_step_transforms``: one rigid transform (Kabsch) from the *current* 3D keypoints to
+   those of each future step (not chained step to step, so errors do not accumulate). A step
+   with fewer than 3 usable points holds the previous step's transform.
+4. ``ee_targets``: each transform moves the current end-effector pose (world frame):
+   p' = R p + t, R_ee' = R R_ee.
+5. ``TrackController.act``: every control step, a proportional command toward the target
+   interpolated for that step (linear position, geodesic rotation), as robosuite BASIC
+   OSC_POSE deltas in the base frame (whose rotation is identity in ``mtpi.sim.tasks``):
+   ``a[:3] = clip(gain_pos * (p* - p) / pos_scale)``,
+   ``a[3:6] = clip(gain_rot * rotvec(R* R^T) / rot_scale)``, ``a[6]`` = +1 close / -1 open.
+
+Shapes: V views, H predicted track steps, K keypoints; pixels are (u, v) floats as in
+``mtpi.geometry.camera``; world in metres; rotations are 3x3 matrices. Tracks are at
+10 fps and control at 20 Hz, so track step k is reached after ``k * steps_per_track_step``
+control steps.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+
+from mtpi.control.gripper import grip_command, vote_gripper
+from mtpi.geometry import (
+    apply_rigid,
+    axis_angle_to_matrix,
+    fit_rigid,
+    matrix_to_axis_angle,
+    projection_matrix,
+    triangulate,
+)
+
+__all__ = [
+    "ControlConfig",
+    "Plan",
+    "TrackController",
+    "deltas_to_actions",
+    "ee_targets",
+    "fit_step_transforms",
+    "interpolate_targets",
+    "projection_matrices",
+    "triangulate_tracks",
+]
+
+
+@dataclass
+class ControlConfig:
+    """Knobs of the track -> action conversion.
+
+    Attributes:
+        pos_scale: metres per unit of position action (robosuite BASIC OSC_POSE: 0.05).
+        rot_scale: radians per unit of rotation action (BASIC OSC_POSE: 0.5).
+        max_reproj_px: 3D points whose mean triangulation reprojection error exceeds this are
+            outliers (dropped from the rigid fit).
+        max_jump_px: a predicted point farther than this from the current keypoint of its view
+            is an outlier observation (the official code's rule).
+        max_residual_m: after a first rigid fit, the worst point of a step is dropped and the
+            step refitted while its residual exceeds this (and > 3 points remain); None: off.
+        action_horizon: track steps executed before predicting again.
+        steps_per_track_step: control steps per predicted track step (10 fps tracks, 20 Hz).
+        gain_pos, gain_rot: proportional gains on the position / orientation error (fraction of
+            the error commanded per control step).
+        lead_steps: the command aims at the target this many control steps beyond the next one.
+            robosuite's OSC (kp 150, critically damped) needs a standing offset of about 3.3
+            control steps of motion to keep moving, so a pure P command lags; aiming ahead
+            supplies that offset (gain_pos * (1 + lead_steps) ~ 3.3 removes the steady lag).
+            Defaults (gain 1, lead 3) from a sweep in the lift env: at 0.15 m/s the EE stays
+            within ~0.6 cm of the moving target (mean ~0.3 cm) and ends within ~0.6 cm; a pure
+            P command (lead 0) lags ~2 cm at gain 1 and ~5 cm at gain 0.5; higher gains with
+            less lead overshoot more (a 4 cm jump: 7 % at gain 1 / lead 3, 12 % at 1.3 / 2).
+        grasp_threshold: a view says "close" when its grasp prediction is above this.
+    """
+
+    pos_scale: float = 0.05
+    rot_scale: float = 0.5
+    max_reproj_px: float = 10.0
+    max_jump_px: float = 100.0
+    max_residual_m: float | None = 0.02
+    action_horizon: int = 8
+    steps_per_track_step: int = 2
+    gain_pos: float = 1.0
+    gain_rot: float = 1.0
+    lead_steps: int = 3
+    grasp_threshold: float = 0.5
+
+    def __post_init__(self):
+        if self.pos_scale <= 0 or self.rot_scale <= 0:
+            raise ValueError("pos_scale and rot_scale must be > 0")
+        if self.action_horizon < 1 or self.steps_per_track_step < 1:
+            raise ValueError("action_horizon and steps_per_track_step must be >= 1")
+        if self.lead_steps < 0:
+            raise ValueError("lead_steps must be >= 0")
+        if self.gain_pos <= 0 or self.gain_rot <= 0:
+            raise ValueError("gain_pos and gain_rot must be > 0")
+
+
+# ----------------------------------------------------------------------------- helpers
+
+
+def _np(x) -> np.ndarray:
+    if isinstance(x, torch.Tensor):
+        x = x.detach().cpu().numpy()
+    return np.asarray(x, dtype=np.float64)
+
+
+def projection_matrices(cameras) -> np.ndarray:
+    """(V, 3, 4) projection matrices of V cameras.
+
+    ``cameras``: an array (V, 3, 4) of projection matrices, or a sequence whose items are
+    ``(K, cam_to_world)`` pairs, ``CameraParams`` (``mtpi.data.schema``) or dicts with keys
+    ``K`` and ``cam_to_world`` (OpenCV axes, see ``mtpi.geometry.camera``).
+    """
+    if isinstance(cameras, np.ndarray | torch.Tensor):
+        P = _np(cameras)
+        if P.ndim == 3 and P.shape[1:] == (3, 4):
+            return P
+        raise ValueError(f"a camera array must be (V, 3, 4) projection matrices, got {P.shape}")
+    Ks, Ts = [], []
+    for cam in cameras:
+        if hasattr(cam, "K_array"):
+            K, T = cam.K_array(), cam.cam_to_world_array()
+        elif isinstance(cam, dict):
+            K, T = cam["K"], cam["cam_to_world"]
+        else:
+            K, T = cam
+        Ks.append(_np(K))
+        Ts.append(_np(T))
+    return projection_matrix(np.stack(Ks), np.stack(Ts))
+
+
+def _project_P(P: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """Pixels (V, K, 2) of world points X (K, 3) in the views of P (V, 3, 4)."""
+    q = np.einsum("vij,kj->vki", P[:, :, :3], X) + P[:, None, :, 3]
+    return q[..., :2] / q[..., 2:]
+
+
+# ----------------------------------------------------------------------------- geometry stages
+
+
+def triangulate_tracks(tracks, cameras, valid=None):
+    """Triangulate the tracks of V views.
+
+    Args:
+        tracks: (V, H, K, 2) pixels (any leading shape after V works); NaN = missing.
+        cameras: V cameras (see ``projection_matrices``).
+        valid: optional (V, H, K) bool mask of usable observations.
+
+    Returns:
+        X (H, K, 3) world points [m] and err (H, K) mean reprojection error [px] over the views
+        used; both NaN where fewer than 2 views observe a point.
+    """
+    uv = _np(tracks)
+    return triangulate(uv, projection_matrices(cameras), valid)
+
+
+def _spans_plane(points: np.ndarray, ok: np.ndarray, rel_tol: float = 1e-6) -> np.ndarray:
+    """(G, K, 3), (G, K) -> (G,) True where the ok points are not collinear/coincident."""
+    w = ok.astype(np.float64)
+    n = np.maximum(w.sum(-1, keepdims=True), 1.0)
+    p = np.where(ok[..., None], points, 0.0)
+    c = (p * w[..., None]).sum(-2) / n
+    d = (p - c[..., None, :]) * w[..., None]
+    s = np.linalg.svd(d, compute_uv=False)  # (G, 3), descending
+    return s[..., 1] > rel_tol * np.maximum(s[..., 0], 1e-12)
+
+
+def _fit_batch(src, dst, ok):
+    """fit_rigid for each step g of (G, K, 3) with masks ok (G, K); NaN where it cannot fit."""
+    try:
+        return fit_rigid(src, dst, weights=ok.astype(np.float64))
+    except ValueError:  # a near-degenerate step: fit one by one, mark failures
+        R = np.full(src.shape[:-2] + (3, 3), np.nan)
+        t = np.full(src.shape[:-2] + (3,), np.nan)
+        for g in range(src.shape[0]):
+            try:
+                R[g], t[g] = fit_rigid(src[g], dst[g], weights=ok[g].astype(np.float64))
+            except ValueError:
+                pass
+        return R, t
+
+
+def fit_step_transforms(
+    current_3d,
+    future_3d,
+    valid=None,
+    *,
+    min_points: int = 3,
+    max_residual_m: float | None = None,
+    return_mask: bool = False,
+):
+    """Rigid transforms from the current keypoints to those of each future step.
+
+    Args:
+        current_3d: (K, 3) current keypoints [m] (NaN = unknown).
+        future_3d: (H, K, 3) predicted keypoints [m] (NaN = unknown).
+        valid: optional (H, K) bool mask; NaN points are always skipped.
+        min_points: fewest usable, non-collinear points for a fit (>= 3).
+        max_residual_m: if set, drop the worst point of a step and refit while its residual
+            [m] exceeds this and more than ``min_points`` remain (robust to one bad point).
+        return_mask: also return ``used`` (H, K) (the points each fit used) and ``held`` (H,)
+            (steps that copied the previous transform).
+
+    Returns:
+        R (H, 3, 3), t (H, 3) with future ~ R @ current + t. Steps that cannot be fitted hold
+        the previous step's transform (identity for the first).
+    """
+    cur = _np(current_3d)
+    fut = _np(future_3d)
+    if cur.ndim != 2 or cur.shape[-1] != 3 or fut.shape[1:] != cur.shape:
+        raise ValueError(f"need current (K, 3) and future (H, K, 3), got {cur.shape}, {fut.shape}")
+    H, K = fut.shape[:2]
+    ok = np.isfinite(fut).all(-1) & np.isfinite(cur).all(-1)[None]
+    if valid is not None:
+        ok &= np.broadcast_to(np.asarray(valid, dtype=bool), (H, K))
+    src = np.broadcast_to(cur, fut.shape)
+    good = (ok.sum(-1) >= max(3, min_points)) & _spans_plane(src, ok) & _spans_plane(fut, ok)
+
+    R = np.full((H, 3, 3), np.nan)
+    t = np.full((H, 3), np.nan)
+    if good.any():
+        gi = np.flatnonzero(good)
+        s, d, m = src[gi], fut[gi], ok[gi]
+        Rg, tg = _fit_batch(s, d, m)
+        if max_residual_m is not None:
+            for _ in range(K - max(3, min_points)):
+                res = np.linalg.norm(apply_rigid(Rg, tg, s) - d, axis=-1)
+                res = np.where(m, res, -np.inf)
+                worst = res.argmax(-1)
+                redo = (res.max(-1) > max_residual_m) & (m.sum(-1) > max(3, min_points))
+                if not redo.any():
+                    break
+                m2 = m.copy()
+                m2[np.flatnonzero(redo), worst[redo]] = False
+                redo &= _spans_plane(s, m2) & _spans_plane(d, m2)
+                if not redo.any():
+                    break
+                ri = np.flatnonzero(redo)
+                Rr, tr = _fit_batch(s[ri], d[ri], m2[ri])
+                fine = np.isfinite(tr).all(-1)
+                ri = ri[fine]
+                Rg[ri], tg[ri], m[ri] = Rr[fine], tr[fine], m2[ri]
+        R[gi], t[gi] = Rg, tg
+        ok[gi] = m
+    fitted = np.isfinite(t).all(-1)
+    # hold the last fitted transform (identity before the first)
+    last = np.maximum.accumulate(np.where(fitted, np.arange(H), -1))
+    R_out = np.where((last >= 0)[:, None, None], R[np.maximum(last, 0)], np.eye(3))
+    t_out = np.where((last >= 0)[:, None], t[np.maximum(last, 0)], 0.0)
+    if return_mask:
+        used = ok & fitted[:, None]
+        return R_out, t_out, used, ~fitted
+    return R_out, t_out
+
+
+def ee_targets(R, t, ee_pos, ee_R):
+    """Move the current end-effector pose by each transform: (pos (H, 3), R (H, 3, 3)).
+
+    p' = R p + t and R_ee' = R @ R_ee, with R (H, 3, 3), t (H, 3), ee_pos (3,), ee_R (3, 3).
+    """
+    R, t = _np(R), _np(t)
+    p, Re = _np(ee_pos), _np(ee_R)
+    return R @ p + t, R @ Re
+
+
+def interpolate_targets(ee_pos, ee_R, target_pos, target_R, steps_per_track_step: int):
+    """Targets at every control step: (pos (H*s + 1, 3), R (H*s + 1, 3, 3)), s steps per track step.
+
+    Index c is the pose to be reached c control steps from now: 0 is the current pose, c = k*s
+    is track step k; in between, position is linear and rotation geodesic (slerp).
+    """
+    tp, tR = _np(target_pos), _np(target_R)
+    Hn, s = tp.shape[0], int(steps_per_track_step)
+    P = np.concatenate([_np(ee_pos)[None], tp])
+    Rk = np.concatenate([_np(ee_R)[None], tR])
+    rv = matrix_to_axis_angle(Rk[1:] @ np.swapaxes(Rk[:-1], -1, -2))  # (H, 3) step rotations
+    c = np.arange(Hn * s + 1)
+    k0 = np.minimum(c // s, Hn - 1)
+    frac = (c - k0 * s) / s
+    pos = (1 - frac)[:, None] * P[k0] + frac[:, None] * P[k0 + 1]
+    rot = axis_angle_to_matrix(frac[:, None] * rv[k0]) @ Rk[k0]
+    return pos, rot
+
+
+def _pose_action(target_pos, target_R, pos, R, gain_pos, gain_rot, cfg: ControlConfig):
+    a = np.empty(target_pos.shape[:-1] + (6,))
+    a[..., :3] = gain_pos * (target_pos - pos) / cfg.pos_scale
+    rel = target_R @ np.swapaxes(R, -1, -2)
+    a[..., 3:] = gain_rot * matrix_to_axis_angle(rel) / cfg.rot_scale
+    return np.clip(a, -1.0, 1.0)
+
+
+def deltas_to_actions(target_pos, target_R, ee_pos, ee_R, grip=None, config=None) -> np.ndarray:
+    """Open-loop chunk of OSC_POSE delta actions (N, 7), N = action_horizon * steps_per_track_step.
+
+    Each action is the step between consecutive interpolated targets (``interpolate_targets``):
+    ``[dp / pos_scale, rotvec(R_{c+1} R_c^T) / rot_scale, grip]``, clipped to [-1, 1]. ``grip``:
+    (H,) bool closed state per track step (None: open). This assumes the robot reaches every
+    setpoint; robosuite's OSC lags behind open-loop deltas, so prefer ``TrackController``.
+    """
+    cfg = config or ControlConfig()
+    s = cfg.steps_per_track_step
+    pos, rot = interpolate_targets(ee_pos, ee_R, target_pos, target_R, s)
+    n = min(cfg.action_horizon, len(_np(target_pos))) * s
+    out = np.empty((n, 7))
+    out[:, :6] = _pose_action(pos[1 : n + 1], rot[1 : n + 1], pos[:n], rot[:n], 1.0, 1.0, cfg)
+    closed = np.zeros(len(_np(target_pos)), bool) if grip is None else np.asarray(grip, bool)
+    out[:, 6] = grip_command(closed[np.arange(n) // s])
+    return out
+
+
+# ----------------------------------------------------------------------------- controller
+
+
+@dataclass
+class Plan:
+    """What ``TrackController.plan`` computed (H predicted steps, K keypoints)."""
+
+    current_3d: np.ndarray  # (K, 3) triangulated current keypoints [m]
+    points_3d: np.ndarray  # (H, K, 3) triangulated predictions [m]
+    reproj_err: np.ndarray  # (H, K) [px]
+    used: np.ndarray  # (H, K) points the rigid fits used
+    held: np.ndarray  # (H,) steps that held the previous transform
+    R: np.ndarray  # (H, 3, 3) current -> step transforms
+    t: np.ndarray  # (H, 3)
+    target_pos: np.ndarray  # (H, 3) EE targets, world
+    target_R: np.ndarray  # (H, 3, 3)
+    closed: np.ndarray  # (H,) gripper state per step
+    ctrl_pos: np.ndarray  # (H * s + 1, 3) per-control-step targets (0 = start pose)
+    ctrl_R: np.ndarray  # (H * s + 1, 3, 3)
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+class TrackController:
+    """Closed-loop execution of predicted tracks.
+
+    Usage, every ``action_horizon`` track steps::
+
+        ctrl.plan(tracks, grasp, cameras, current_kp_2d, ee_pos, ee_R)
+        while not ctrl.done:
+            obs = env.step(ctrl.act(*env.eef_pose()))
+
+    ``plan`` triangulates, fits and stores the targets (``self.last_plan``) and the stage times
+    (``self.timings``: triangulate, fit, total [s]); ``act`` returns the (7,) action for the
+    current control step and advances. The gripper state carries over between plans.
+    """
+
+    def __init__(self, config: ControlConfig | None = None, gripper_closed: bool = False):
+        self.config = config or ControlConfig()
+        self.gripper_closed = bool(gripper_closed)
+        self.last_plan: Plan | None = None
+        self.timings: dict[str, float] = {}
+        self._i = 0
+
+    def reset(self, gripper_closed: bool = False) -> None:
+        self.gripper_closed = bool(gripper_closed)
+        self.last_plan = None
+        self.timings = {}
+        self._i = 0
+
+    @property
+    def n_steps(self) -> int:
+        """Control steps per plan: action_horizon * steps_per_track_step (capped by H)."""
+        if self.last_plan is None:
+            return 0
+        H = len(self.last_plan.target_pos)
+        return min(self.config.action_horizon, H) * self.config.steps_per_track_step
+
+    @property
+    def step(self) -> int:
+        """Control steps executed since the last plan."""
+        return self._i
+
+    @property
+    def done(self) -> bool:
+        """True once action_horizon track steps have been executed (time to plan again)."""
+        return self._i >= self.n_steps
+
+    def plan(self, tracks, grasp, cameras, current_kp, ee_pos, ee_R, gripper_closed=None) -> Plan:
+        """Turn predicted tracks into EE targets.
+
+        Args:
+            tracks: (V, H, K, 2) predicted pixels of the K keypoints for H future steps.
+            grasp: (V, H) grasp predictions in [0, 1], or None to keep the gripper as it is.
+            cameras: V cameras (see ``projection_matrices``).
+            current_kp: (V, K, 2) current keypoints in each view (triangulated here, like the
+                tracks), or (K, 3) current keypoints in world metres.
+            ee_pos, ee_R: current end-effector pose (3,), (3, 3), world frame.
+            gripper_closed: current gripper state (default: the state this controller commanded).
+        """
+        cfg = self.config
+        t0 = time.perf_counter()
+        P = projection_matrices(cameras)
+        uv = _np(tracks)
+        cur = _np(current_kp)
+        V, H, K = uv.shape[:3]
+        if uv.shape != (V, H, K, 2) or V != P.shape[0]:
+            raise ValueError(f"tracks must be (V={P.shape[0]}, H, K, 2), got {uv.shape}")
+        if cur.shape == (V, K, 2):
+            cur_uv = cur
+            uv_all = np.concatenate([cur[:, None], uv], axis=1)  # (V, 1 + H, K, 2)
+        elif cur.shape == (K, 3):
+            cur_uv = _project_P(P, cur)
+            uv_all = uv
+        else:
+            raise ValueError(f"current_kp must be (V, K, 2) or (K, 3), got {cur.shape}")
+        # jump gate: predictions far from the current keypoint of their view
+        jump = np.linalg.norm(uv - cur_uv[:, None], axis=-1) > cfg.max_jump_px  # (V, H, K)
+        ok_obs = ~jump
+        if uv_all is not uv:
+            ok_obs = np.concatenate([np.ones((V, 1, K), bool), ok_obs], axis=1)
+        X, err = triangulate(uv_all, P, ok_obs)
+        if uv_all is uv:
+            cur3d = cur
+        else:
+            cur3d, X, cur_err, err = X[0], X[1:], err[0], err[1:]
+            cur3d = np.where((cur_err <= cfg.max_reproj_px)[:, None], cur3d, np.nan)
+        t1 = time.perf_counter()
+        ok = err <= cfg.max_reproj_px  # NaN -> False
+        R, t, used, held = fit_step_transforms(
+            cur3d, X, ok, max_residual_m=cfg.max_residual_m, return_mask=True
+        )
+        t2 = time.perf_counter()
+        tp, tR = ee_targets(R, t, ee_pos, ee_R)
+        if gripper_closed is not None:
+            self.gripper_closed = bool(gripper_closed)
+        if grasp is None:
+            closed = np.full(H, self.gripper_closed)
+        else:
+            closed = vote_gripper(grasp, self.gripper_closed, cfg.grasp_threshold)
+        cpos, cR = interpolate_targets(ee_pos, ee_R, tp, tR, cfg.steps_per_track_step)
+        t3 = time.perf_counter()
+        self.timings = {"triangulate": t1 - t0, "fit": t2 - t1, "total": t3 - t0}
+        self.last_plan = Plan(
+            current_3d=cur3d,
+            points_3d=X,
+            reproj_err=err,
+            used=used,
+            held=held,
+            R=R,
+            t=t,
+            target_pos=tp,
+            target_R=tR,
+            closed=closed,
+            ctrl_pos=cpos,
+            ctrl_R=cR,
+            timings=dict(self.timings),
+        )
+        self._i = 0
+        return self.last_plan
+
+    def act(self, ee_pos, ee_R) -> np.ndarray:
+        """(7,) OSC_POSE delta action for the current control step, then advance one step.
+
+        Aims at the target of control step ``step + 1 + lead_steps`` (the last predicted step
+        once past it); may be called after ``done`` (keeps following / holding the targets).
+        """
+        if self.last_plan is None:
+            raise RuntimeError("TrackController.act called before plan")
+        cfg, p = self.config, self.last_plan
+        last = len(p.ctrl_pos) - 1
+        c = min(self._i + 1 + cfg.lead_steps, last)
+        a = np.empty(7)
+        a[:6] = _pose_action(
+            p.ctrl_pos[c], p.ctrl_R[c], _np(ee_pos), _np(ee_R), cfg.gain_pos, cfg.gain_rot, cfg
+        )
+        k = min(self._i // cfg.steps_per_track_step, len(p.closed) - 1)
+        self.gripper_closed = bool(p.closed[k])
+        a[6] = grip_command(self.gripper_closed)
+        self._i += 1
+        return a

@@ -1,0 +1,324 @@
+"""Tests for mtpi.control: tracks -> triangulation -> rigid fits -> EE targets -> OSC actions."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import time
+
+import numpy as np
+import pytest
+
+from mtpi.control import (
+    ControlConfig,
+    TrackController,
+    deltas_to_actions,
+    ee_targets,
+    fit_step_transforms,
+    grip_command,
+    triangulate_tracks,
+    vote_gripper,
+)
+from mtpi.geometry import (
+    axis_angle_to_matrix,
+    camera_center,
+    compose,
+    intrinsics_from_fovy,
+    look_at,
+    make_transform,
+    matrix_to_axis_angle,
+    project,
+    projection_matrix,
+)
+
+W = H_IMG = 128
+K_CAM = intrinsics_from_fovy(38.0, W, H_IMG)
+TARGET = np.array([-0.04, 0.0, 0.95])
+CAMS = [
+    (K_CAM, look_at(np.array([0.55, 0.42, 1.30]), TARGET)),
+    (K_CAM, look_at(np.array([0.55, -0.42, 1.30]), TARGET)),
+]
+CENTER = np.array([-0.10, 0.0, 1.03])
+# gripper-like, coplanar: [anchor, a1, a2, b1, b2] in the gripper's x = 0 plane
+KP_LOCAL = np.array(
+    [
+        [0.0, 0.0, 0.025],
+        [0.0, 0.03, 0.013],
+        [0.0, 0.03, -0.03],
+        [0.0, -0.03, 0.013],
+        [0.0, -0.03, -0.03],
+    ]
+)
+EE_POS = CENTER + np.array([0.0, 0.0, -0.02])
+EE_R = axis_angle_to_matrix(np.array([np.pi, 0.0, 0.0]))  # pointing down, like the Panda
+
+
+def rot_err_deg(Ra, Rb):
+    return np.rad2deg(np.linalg.norm(matrix_to_axis_angle(Ra @ np.swapaxes(Rb, -1, -2)), axis=-1))
+
+
+def project_views(X, cams=CAMS):
+    """(..., 3) world -> (V, ..., 2) pixels."""
+    return np.stack([project(X, K, T)[0] for K, T in cams])
+
+
+def random_motion(rng, n=16):
+    """A random walk of rigid motions about CENTER: (R (n, 3, 3), t (n, 3)), X' = R X + t."""
+    rv = np.cumsum(rng.normal(scale=0.03, size=(n, 3)), axis=0)  # ~0.5 rad over 16 steps
+    dp = np.cumsum(rng.normal(scale=0.006, size=(n, 3)), axis=0)  # a few cm
+    R = axis_angle_to_matrix(rv)
+    t = CENTER + dp - R @ CENTER
+    return R, t
+
+
+@pytest.fixture(scope="module")
+def scene():
+    rng = np.random.default_rng(0)
+    kp = CENTER + KP_LOCAL
+    R, t = random_motion(rng)
+    fut = kp @ np.swapaxes(R, -1, -2) + t[:, None]  # (H, K, 3)
+    return kp, R, t, fut
+
+
+# ----------------------------------------------------------------------------- geometry
+
+
+def test_exact_recovery_and_ee_targets(scene):
+    kp, R_gt, t_gt, fut = scene
+    X0, e0 = triangulate_tracks(project_views(kp), CAMS)
+    X, err = triangulate_tracks(project_views(fut), CAMS)
+    assert X.shape == fut.shape and err.shape == fut.shape[:2]
+    assert np.abs(X - fut).max() < 1e-9 and np.nanmax(err) < 1e-6
+    R, t = fit_step_transforms(X0, X, err < 10.0)
+    assert np.abs(R - R_gt).max() < 1e-6 and np.abs(t - t_gt).max() < 1e-6
+
+    pos, Re = ee_targets(R, t, EE_POS, EE_R)
+    T_gt = compose(make_transform(R_gt, t_gt), make_transform(EE_R, EE_POS))  # (H, 4, 4)
+    assert np.abs(pos - T_gt[:, :3, 3]).max() < 1e-6
+    assert np.abs(Re - T_gt[:, :3, :3]).max() < 1e-6
+
+
+def test_noise_1px(scene):
+    """1 px (std per coordinate) noise on every current and predicted pixel.
+
+    At 128 px and ~1 m, 1 px is ~5 mm, and the 5 points span only 6 cm: the EE position error
+    is ~0.5 cm on average (95th percentile ~1 cm), the rotation is much noisier (~11 deg mean).
+    """
+    kp, R_gt, t_gt, fut = scene
+    rng = np.random.default_rng(1)
+    pos_gt, R_ee_gt = ee_targets(R_gt, t_gt, EE_POS, EE_R)
+    errs, rots = [], []
+    for _ in range(50):
+        cur2d = project_views(kp) + rng.normal(size=(2, 5, 2))
+        tracks = project_views(fut) + rng.normal(size=(2, 16, 5, 2))
+        plan = TrackController().plan(tracks, None, CAMS, cur2d, EE_POS, EE_R)
+        errs.append(np.linalg.norm(plan.target_pos - pos_gt, axis=-1))
+        rots.append(rot_err_deg(plan.target_R, R_ee_gt))
+    e, r = np.concatenate(errs) * 100, np.concatenate(rots)
+    print(
+        f"1 px noise, {e.size} steps: EE position error mean {e.mean():.2f} cm, p90 "
+        f"{np.percentile(e, 90):.2f}, max {e.max():.2f}; rotation mean {r.mean():.1f} deg, "
+        f"p90 {np.percentile(r, 90):.1f}"
+    )
+    assert e.mean() < 1.0 and np.percentile(e, 90) < 1.0 and e.max() < 2.5
+
+
+def _epipolar_direction(X, cams=CAMS):
+    """Unit direction of the epipolar line of view 0's ray through X, in view 1, at X."""
+    C0 = camera_center(projection_matrix(*cams[0]))
+    a = project(X, *cams[1])[0]
+    b = project(X + 0.01 * (X - C0) / np.linalg.norm(X - C0), *cams[1])[0]
+    return (b - a) / np.linalg.norm(b - a)
+
+
+@pytest.mark.parametrize("along_epipolar", [False, True])
+def test_outlier_rejected(scene, along_epipolar):
+    kp, R_gt, t_gt, fut = scene
+    tracks = project_views(fut)
+    h, k = 5, 2
+    d = _epipolar_direction(fut[h, k])
+    if not along_epipolar:
+        d = np.array([-d[1], d[0]])  # across the epipolar line: the views disagree
+    tracks[1, h, k] += 50.0 * d
+    ctl = TrackController()
+    plan = ctl.plan(tracks, None, CAMS, project_views(kp), EE_POS, EE_R)
+    if along_epipolar:  # consistent views, wrong depth: caught by the fit residual
+        assert plan.reproj_err[h, k] < 1.0
+        assert np.linalg.norm(plan.points_3d[h, k] - fut[h, k]) > 0.03
+    else:  # caught by the reprojection test
+        assert plan.reproj_err[h, k] > ctl.config.max_reproj_px
+    assert not plan.used[h, k] and plan.used.sum() == 16 * 5 - 1
+    assert np.abs(plan.R - R_gt).max() < 1e-6 and np.abs(plan.t - t_gt).max() < 1e-6
+    # without the residual gate an along-epipolar outlier corrupts the fit
+    if along_epipolar:
+        R, t = fit_step_transforms(plan.current_3d, plan.points_3d, plan.reproj_err < 10.0)
+        assert np.abs(t[h] - t_gt[h]).max() > 1e-3
+
+
+def test_jump_gate_and_hold(scene):
+    kp, R_gt, t_gt, fut = scene
+    tracks = project_views(fut)
+    tracks[0, 3, 4] += 120.0  # > max_jump_px from the current keypoint
+    tracks[:, 0, :3] = np.nan  # step 0: only 2 points -> identity
+    tracks[:, 7, 1:] = np.nan  # step 7: 1 point -> holds step 6
+    plan = TrackController().plan(tracks, None, CAMS, project_views(kp), EE_POS, EE_R)
+    assert np.isnan(plan.points_3d[3, 4]).all() and not plan.used[3, 4]
+    assert list(np.flatnonzero(plan.held)) == [0, 7]
+    assert np.allclose(plan.R[0], np.eye(3)) and np.allclose(plan.t[0], 0.0)
+    assert np.allclose(plan.R[7], R_gt[6]) and np.allclose(plan.t[7], t_gt[6])
+    assert np.abs(plan.t[1:7] - t_gt[1:7]).max() < 1e-6
+    # the 3D current-keypoint input gives the same plan
+    plan3 = TrackController().plan(tracks, None, CAMS, kp, EE_POS, EE_R)
+    assert np.allclose(plan3.target_pos, plan.target_pos, atol=1e-9)
+
+
+def test_open_loop_deltas_reach_target(scene):
+    kp, R_gt, t_gt, fut = scene
+    cfg = ControlConfig(action_horizon=4)
+    pos, Re = ee_targets(R_gt * 1.0, t_gt, EE_POS, EE_R)
+    pos = EE_POS + 0.1 * (pos - EE_POS)  # keep the deltas inside [-1, 1]
+    a = deltas_to_actions(pos, Re, EE_POS, EE_R, grip=np.arange(16) >= 3, config=cfg)
+    assert a.shape == (8, 7) and np.abs(a).max() <= 1.0
+    assert np.allclose(EE_POS + a[:, :3].sum(0) * cfg.pos_scale, pos[3])
+    Rc = EE_R
+    for ai in a:
+        Rc = axis_angle_to_matrix(ai[3:6] * cfg.rot_scale) @ Rc
+    assert rot_err_deg(Rc, Re[3]) < 1e-6
+    assert list(a[:, 6]) == [-1.0] * 6 + [1.0] * 2
+
+
+# ----------------------------------------------------------------------------- gripper
+
+
+@pytest.mark.parametrize(
+    ("closed", "votes", "expected"),
+    [
+        (False, (0.0, 0.0), False),
+        (False, (0.9, 0.1), False),
+        (False, (0.1, 0.9), False),
+        (False, (0.9, 0.9), True),
+        (True, (0.9, 0.9), True),
+        (True, (0.9, 0.1), True),
+        (True, (0.1, 0.9), True),
+        (True, (0.1, 0.1), False),
+    ],
+)
+def test_vote_truth_table(closed, votes, expected):
+    out = vote_gripper(np.array(votes)[:, None], closed)
+    assert out.shape == (1,) and bool(out[0]) is expected
+
+
+def test_vote_sequence():
+    g = np.array([[0.9, 0.9, 0.9, 0.2, 0.1, 0.8], [0.1, 0.9, 0.6, 0.8, 0.3, 0.7]])
+    assert vote_gripper(g, False).tolist() == [False, True, True, True, False, True]
+    assert vote_gripper(g, True).tolist() == [True, True, True, True, False, True]
+    # a view without a prediction (NaN) does not vote; no votes at all holds the state
+    g2 = np.array([[0.9, np.nan], [np.nan, np.nan]])
+    assert vote_gripper(g2, False).tolist() == [True, True]
+    assert grip_command([True, False]).tolist() == [1.0, -1.0]
+
+
+# ----------------------------------------------------------------------------- simulation
+
+
+@pytest.fixture(scope="module")
+def lift_env():
+    from mtpi.sim.tasks import make_env
+
+    env = make_env("lift", "robot")
+    yield env
+    env.close()
+
+
+def _gt_motion(k, n, p0, direction, dist, yaw):
+    """Rigid motion at track step k of n: translate by dist * direction, yaw about the EE."""
+    s = min(k / n, 1.0)
+    R = axis_angle_to_matrix(np.array([0.0, 0.0, yaw * s]))
+    return R, p0 + s * dist * direction - R @ p0
+
+
+def _run_closed_loop(env, dist, n, yaw, direction, cfg, H=16):
+    """Oracle tracks of a known motion, replanned every action_horizon steps; returns errors."""
+    from mtpi.sim.cameras import camera_params
+
+    env.reset(seed=0)
+    cams = [
+        camera_params(env.mj_model, env.mj_data, c, W, H_IMG) for c in ("cam_left", "cam_right")
+    ]
+    p0, R0 = env.eef_pose()
+    kp0 = env.keypoints_3d()
+    ctl = TrackController(cfg)
+    grips, track_err, k_done = [], [], 0
+    while k_done < n:
+        Rs, ts = zip(
+            *(
+                _gt_motion(k, n, p0, direction, dist, yaw)
+                for k in range(k_done + 1, k_done + H + 1)
+            ),
+            strict=True,
+        )
+        fut = kp0 @ np.swapaxes(np.stack(Rs), -1, -2) + np.stack(ts)[:, None]
+        tracks = np.stack([project(fut, c.K_array(), c.cam_to_world_array())[0] for c in cams])
+        cur = np.stack(
+            [project(env.keypoints_3d(), c.K_array(), c.cam_to_world_array())[0] for c in cams]
+        )
+        ctl.plan(tracks, np.zeros((2, H)), cams, cur, *env.eef_pose())
+        while not ctl.done:
+            a = ctl.act(*env.eef_pose())
+            grips.append(a[6])
+            env.step(a)
+            R, t = _gt_motion(
+                k_done + ctl.step / cfg.steps_per_track_step, n, p0, direction, dist, yaw
+            )
+            track_err.append(np.linalg.norm(env.eef_pose()[0] - (R @ p0 + t)))
+        k_done += cfg.action_horizon
+    R, t = _gt_motion(n, n, p0, direction, dist, yaw)
+    pos, Re = env.eef_pose()
+    return (
+        np.linalg.norm(pos - (R @ p0 + t)),
+        rot_err_deg(Re, R @ R0),
+        max(track_err),
+        np.array(grips),
+    )
+
+
+@pytest.mark.parametrize(
+    ("dist", "n", "label"), [(0.08, 16, "8 cm / 1.6 s"), (0.12, 8, "12 cm / 0.8 s = 0.15 m/s")]
+)
+def test_closed_loop_in_sim(lift_env, dist, n, label):
+    direction = np.array([1.0, 1.0, 0.5]) / 1.5
+    cfg = ControlConfig()
+    pe, re, te, grips = _run_closed_loop(lift_env, dist, n, np.deg2rad(20.0), direction, cfg)
+    print(f"{label} + 20 deg yaw: final {pe * 100:.2f} cm, {re:.2f} deg; max lag {te * 100:.2f} cm")
+    assert pe < 0.01 and re < 5.0
+    assert te < 0.015
+    assert np.all(grips == -1.0)
+
+
+# ----------------------------------------------------------------------------- timing
+
+
+def test_planning_time(scene):
+    kp, R_gt, t_gt, fut = scene
+    rng = np.random.default_rng(2)
+    tracks = project_views(fut) + rng.normal(scale=0.5, size=(2, 16, 5, 2))
+    cur2d = project_views(kp)
+    grasp = rng.uniform(size=(2, 16))
+    ctl = TrackController()
+    for _ in range(20):
+        ctl.plan(tracks, grasp, CAMS, cur2d, EE_POS, EE_R)
+    stages = {"triangulate": [], "fit": [], "total": []}
+    t0 = time.perf_counter()
+    for _ in range(200):
+        ctl.plan(tracks, grasp, CAMS, cur2d, EE_POS, EE_R)
+        for key in stages:
+            stages[key].append(ctl.timings[key])
+    wall = (time.perf_counter() - t0) / 200
+    mean = {k: 1e3 * float(np.mean(v)) for k, v in stages.items()}
+    print(
+        f"plan (5 kp, 2 views, 16 steps): {wall * 1e3:.3f} ms/call; "
+        + ", ".join(f"{k} {v:.3f} ms" for k, v in mean.items())
+    )
+    assert mean["total"] < 5.0
