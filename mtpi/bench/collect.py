@@ -55,13 +55,15 @@ def plain_loop(task: str, embodiment: str, seeds: list[int], size: int) -> dict:
 
 
 def mtpi_collect(task: str, embodiment: str, seeds: list[int], size: int) -> dict:
-    from mtpi.data.collection import EmbodimentConfig, Recorder, RecordConfig, TaskConfig
+    from mtpi.data.collection import EmbodimentConfig, RecordConfig, Recorder, TaskConfig
     from mtpi.data.store import EpisodeStore
     from mtpi.sim.tracker import TrackerConfig
 
     record = RecordConfig()
     record.camera.width = record.camera.height = size
-    emb = EmbodimentConfig(name=embodiment, tracker=TrackerConfig() if embodiment == "human" else None)
+    emb = EmbodimentConfig(
+        name=embodiment, tracker=TrackerConfig() if embodiment == "human" else None
+    )
     rec = Recorder(TaskConfig(name=task), emb, record)
     steps = frames = 0
     with tempfile.TemporaryDirectory() as tmp:
