@@ -27,6 +27,8 @@ register()
 
 
 def validate(cfg) -> None:
+    if OmegaConf.is_missing(cfg, "out"):
+        raise UserError("out= is required: the episode store path, e.g. out=data/lift_robot")
     if cfg.task.name not in TASKS:
         raise UserError(f"unknown task {cfg.task.name!r}; choose one of {', '.join(TASKS)}")
     if cfg.embodiment.name not in EMBODIMENTS:

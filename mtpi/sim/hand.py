@@ -36,7 +36,7 @@ _THUMB_REST_EULER = (-35.0, 15.0, 48.0)  # xyz degrees: roll into the palm, pitc
 _THUMB_CURL = (20, 35, 40)
 REST_CURL = 0.12
 # Where a grasped object's centre sits in the hand frame when the hand is closed.
-GRASP_POINT = np.array([0.085, 0.012, -0.045])
+GRASP_POINT = np.array([0.085, 0.012, -0.033])  # fingertips stay above the table
 
 
 def _q(euler_xyz_deg) -> str:

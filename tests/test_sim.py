@@ -1,0 +1,531 @@
+"""Simulation and recording checked against geometry and simulator ground truth.
+
+Recording is slow (software rendering), so recorders and recorded episodes are shared per module:
+``recorder(task, embodiment)`` builds each environment once and ``recorded(task, embodiment, i)``
+records episode ``i`` of the default seed stream once, keeping the segmentation masks of both
+calibrated views at every stored frame. Human recorders use an exact tracker (no noise, jitter
+or drops), so their stored keypoints are the exact projections of the hand joints. MUJOCO_GL is
+set in conftest.py before mujoco is imported.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import cv2
+import mujoco
+import numpy as np
+import pytest
+
+from mtpi.data import schema
+from mtpi.data.collection import (
+    CameraConfig,
+    EmbodimentConfig,
+    RecordConfig,
+    Recorder,
+    TaskConfig,
+    episode_seed,
+)
+from mtpi.geometry import project, projection_matrix, triangulate
+from mtpi.sim.cameras import camera_params
+from mtpi.sim.tracker import TrackerConfig
+
+VIEWS = ("cam_left", "cam_right")
+SEED = 0  # root seed; episode i uses episode_seed(SEED, embodiment, i)
+EXACT = TrackerConfig(noise_px=0.0, jitter_px=0.0, drop_prob=0.0)
+TASK_OBJECT_BODY = {"lift": "cube", "serve": "item", "drawer": "door"}
+DILATE = np.ones((3, 3), np.uint8)
+
+
+def make_recorder(
+    task: str,
+    embodiment: str,
+    tracker: TrackerConfig | None = None,
+    direction: str = "both",
+    camera: CameraConfig | None = None,
+) -> Recorder:
+    if embodiment == "human" and tracker is None:
+        tracker = EXACT
+    emb = EmbodimentConfig(name=embodiment, tracker=tracker)
+    return Recorder(
+        TaskConfig(name=task, direction=direction),
+        emb,
+        RecordConfig(camera=camera or CameraConfig()),
+    )
+
+
+@dataclass
+class Recorded:
+    """An episode with what the ``on_frame`` callback saw at each stored frame."""
+
+    ep: schema.Episode | None
+    seg: dict[str, np.ndarray]  # view -> (T, H, W) geom ids, -1 background
+    manipulator: np.ndarray  # geom ids of the gripper / hand
+    obj: np.ndarray  # geom ids of the task object
+    obj_pos: np.ndarray  # (T, 3) task-object body position, world metres
+    model: mujoco.MjModel
+    order: int  # position in the sequence of recordings of this module (for ordering checks)
+
+
+_ORDER = itertools.count()
+
+
+def record_with_masks(rec: Recorder, seed: int) -> Recorded:
+    seg: dict[str, list] = {v: [] for v in VIEWS}
+    obj_pos: list[np.ndarray] = []
+    body = TASK_OBJECT_BODY[rec.task.name]
+
+    def on_frame(env, renderer):
+        for v in VIEWS:
+            seg[v].append(renderer.segmentation(env.mj_data, v))
+        obj_pos.append(env.body_pos(body))
+
+    ep = rec.record(seed, on_frame=on_frame)
+    env = rec.env
+    return Recorded(
+        ep=ep,
+        seg={v: np.asarray(s) for v, s in seg.items()},
+        manipulator=np.asarray(env.manipulator_geoms()),
+        obj=np.asarray(env.object_geoms),
+        obj_pos=np.asarray(obj_pos),
+        model=env.mj_model,
+        order=next(_ORDER),
+    )
+
+
+@pytest.fixture(scope="module")
+def recorder():
+    cache: dict[tuple[str, str], Recorder] = {}
+
+    def get(task: str, embodiment: str) -> Recorder:
+        if (task, embodiment) not in cache:
+            cache[(task, embodiment)] = make_recorder(task, embodiment)
+        return cache[(task, embodiment)]
+
+    yield get
+    for rec in cache.values():
+        rec.close()
+
+
+@pytest.fixture(scope="module")
+def recorded(recorder):
+    cache: dict[tuple[str, str, int], Recorded] = {}
+
+    def get(task: str, embodiment: str, index: int = 0) -> Recorded:
+        key = (task, embodiment, index)
+        if key not in cache:
+            rec = recorder(task, embodiment)
+            cache[key] = record_with_masks(rec, episode_seed(SEED, embodiment, index))
+        return cache[key]
+
+    return get
+
+
+def stored_projections(ep: schema.Episode) -> np.ndarray:
+    """(V, 3, 4) projection matrices from the stored calibration."""
+    return np.stack(
+        [
+            projection_matrix(
+                np.asarray(ep.attrs.cameras[v]["K"]),
+                np.asarray(ep.attrs.cameras[v]["cam_to_world"]),
+            )
+            for v in VIEWS
+        ]
+    )
+
+
+def inside_image(uv: np.ndarray, width: int, height: int) -> np.ndarray:
+    u, v = uv[..., 0], uv[..., 1]
+    return np.isfinite(uv).all(-1) & (u >= 0) & (u < width) & (v >= 0) & (v < height)
+
+
+def on_mask_fraction(kp: np.ndarray, masks: np.ndarray, keep: np.ndarray | None = None) -> float:
+    """Fraction of in-image keypoints (T, K, 2) whose pixel (floor u, floor v) is on ``masks``."""
+    T, H, W = masks.shape
+    ok = inside_image(kp, W, H) if keep is None else keep & inside_image(kp, W, H)
+    t, k = np.nonzero(ok)
+    assert t.size > 0, "no keypoint inside the image"
+    u = np.floor(kp[t, k, 0]).astype(int)
+    v = np.floor(kp[t, k, 1]).astype(int)
+    return float(masks[t, v, u].mean())
+
+
+# ----------------------------------------------------------------------------- triangulation
+
+
+@pytest.mark.parametrize(
+    ("task", "embodiment"),
+    [("lift", "robot"), ("serve", "robot"), ("drawer", "robot"), ("lift", "human")],
+)
+def test_stored_keypoints_triangulate_to_truth(recorded, task, embodiment):
+    ep = recorded(task, embodiment).ep
+    assert ep is not None
+    P = stored_projections(ep)
+    uv = np.stack([ep.arrays[f"views/{v}/keypoints"] for v in VIEWS]).astype(np.float64)
+    truth = ep.arrays["truth/keypoints_3d"].astype(np.float64)
+    X, reproj = triangulate(uv, P)
+    both = np.isfinite(uv).all(-1).all(0)  # seen (inside the image) in both views
+    # measured: lift 100%, serve ~100%, drawer 85% (the gripper leaves cam_right's image)
+    assert both.mean() > 0.75, f"only {both.mean():.0%} of keypoints are seen in both views"
+    assert np.isfinite(X[both]).all()
+    err = np.linalg.norm(X[both] - truth[both], axis=-1)
+    assert err.max() < 1e-3, f"triangulation error up to {1e3 * err.max():.3f} mm"
+    assert np.nanmax(reproj[both]) < 0.05  # px: stored 2D and stored cameras agree
+    # the keypoints move (a frozen scene would triangulate trivially)
+    assert np.ptp(truth[:, 0], axis=0).max() > 0.05
+
+
+# ----------------------------------------------------------------------------- keypoints on masks
+
+
+@pytest.mark.parametrize("embodiment", ["robot", "human"])
+def test_keypoints_land_on_manipulator_mask(recorded, embodiment):
+    r = recorded("lift", embodiment)
+    ep = r.ep
+    assert ep is not None
+    truth3d = ep.arrays["truth/keypoints_3d"].astype(np.float64)
+    for v in VIEWS:
+        seg = r.seg[v]
+        assert seg.shape[0] == ep.attrs.length
+        manip = np.isin(seg, r.manipulator)
+        assert manip.any(axis=(1, 2)).all(), f"{v}: manipulator not rendered in some frame"
+        manip_d = np.stack([cv2.dilate(m.astype(np.uint8), DILATE) for m in manip]).astype(bool)
+        obj = np.isin(seg, r.obj)
+        kp = ep.arrays[f"views/{v}/keypoints"]
+        T, H, W = seg.shape
+        ok = inside_image(kp, W, H)
+
+        # A keypoint hidden behind the grasped cube (the far finger) legitimately lands on the
+        # cube: exclude those, but only when the point really is behind the cube's centre.
+        cam = ep.attrs.cameras[v]
+        K, T_cw = np.asarray(cam["K"]), np.asarray(cam["cam_to_world"])
+        _, kp_depth = project(truth3d, K, T_cw)
+        _, obj_depth = project(r.obj_pos, K, T_cw)
+        t, k = np.nonzero(ok)
+        u, vv = np.floor(kp[t, k, 0]).astype(int), np.floor(kp[t, k, 1]).astype(int)
+        on_obj = np.zeros_like(ok)
+        on_obj[t, k] = obj[t, vv, u] & ~manip_d[t, vv, u]
+        behind = kp_depth > obj_depth[:, None]
+        occluded = on_obj & behind
+        assert occluded.sum() <= 0.15 * ok.sum(), f"{v}: {occluded.sum()} keypoints on the object"
+
+        frac_all = on_mask_fraction(kp, manip_d)
+        frac = on_mask_fraction(kp, manip_d, keep=~occluded)
+        assert frac >= 0.9, f"{v}: only {frac:.1%} of unoccluded keypoints on the manipulator"
+        assert frac_all >= 0.85, f"{v}: only {frac_all:.1%} of keypoints on the manipulator"
+
+        # the check can fail: keypoints 40 px (~12 cm) off miss the manipulator
+        for shift in ((40, 0), (-40, 0), (0, 40)):
+            shifted = kp + np.asarray(shift, np.float32)
+            if inside_image(shifted, W, H).sum() < 20:
+                continue
+            wrong = on_mask_fraction(shifted, manip_d)
+            assert wrong < 0.5, f"{v}: shift {shift} still lands on the mask ({wrong:.0%})"
+        # nor do they mostly land on the object
+        assert on_mask_fraction(kp, obj) < 0.2
+
+
+# ----------------------------------------------------------------------------- determinism
+
+
+def assert_episodes_equal(a: schema.Episode, b: schema.Episode) -> None:
+    assert set(a.arrays) == set(b.arrays)
+    for key in sorted(a.arrays):
+        x, y = a.arrays[key], b.arrays[key]
+        assert x.dtype == y.dtype and x.shape == y.shape, key
+        assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), f"{key} differs"
+    assert a.attrs == b.attrs
+
+
+@pytest.mark.parametrize("embodiment", ["robot", "human"])
+def test_recording_is_deterministic(recorder, recorded, embodiment):
+    s0 = episode_seed(SEED, embodiment, 0)
+    # seed s0, then seed s1, then s0 again, all with one recorder (the first two come from the
+    # module cache, recorded with an on_frame callback; the last one without)
+    first_rec = recorded("lift", embodiment, 0)
+    other_rec = recorded("lift", embodiment, 1)
+    assert first_rec.order < other_rec.order
+    assert other_rec.ep.attrs.seed == episode_seed(SEED, embodiment, 1) != s0
+    first, other = first_rec.ep, other_rec.ep
+    rec = recorder("lift", embodiment)
+    again = rec.record(s0)
+    fresh_rec = make_recorder("lift", embodiment)
+    try:
+        fresh = fresh_rec.record(s0)
+    finally:
+        fresh_rec.close()
+    assert first is not None and other is not None and again is not None and fresh is not None
+    assert_episodes_equal(first, again)
+    assert_episodes_equal(first, fresh)
+    for v in VIEWS:
+        a, b = first.arrays[f"views/{v}/keypoints"], other.arrays[f"views/{v}/keypoints"]
+        n = min(len(a), len(b))
+        assert not np.array_equal(a[:n], b[:n], equal_nan=True)
+    assert first.attrs.task_info != other.attrs.task_info
+
+
+def test_episode_seed_streams():
+    seeds = {
+        episode_seed(0, s, i, a)
+        for s in ("robot", "human", "eval")
+        for i in range(3)
+        for a in range(2)
+    }
+    assert len(seeds) == 18
+    assert episode_seed(0, "robot", 1) == episode_seed(0, "robot", 1)
+    assert episode_seed(0, "robot", 1) != episode_seed(1, "robot", 1)
+    assert all(0 <= s < 2**32 for s in seeds)
+
+
+# ----------------------------------------------------------------------------- demonstrators
+
+COMBOS = [
+    ("lift", "robot"),
+    ("lift", "human"),
+    ("serve", "robot"),
+    ("serve", "human"),
+    ("drawer", "robot"),
+    ("drawer", "human"),
+]
+
+
+@pytest.mark.parametrize(("task", "embodiment"), COMBOS)
+def test_demonstrator_succeeds(recorded, task, embodiment):
+    for index in (0, 1):
+        r = recorded(task, embodiment, index)
+        ep = r.ep
+        assert ep is not None, f"{task}/{embodiment} demonstrator failed on episode {index}"
+        attrs = ep.attrs
+        assert attrs.success and attrs.task == task and attrs.embodiment == embodiment
+        assert attrs.seed == episode_seed(SEED, embodiment, index)
+        assert attrs.length == len(ep.arrays["truth/keypoints_3d"]) > 10
+        assert attrs.views == list(VIEWS)
+        final = r.obj_pos[-1]
+        start = r.obj_pos[0]
+        if task == "lift":
+            assert final[2] - start[2] > 0.09
+        elif task == "serve":
+            plate = np.asarray(attrs.task_info["plate_xy"])
+            assert np.linalg.norm(final[:2] - plate) < 0.075
+            assert abs(final[2] - start[2]) < 0.02  # put down, not held up
+        else:
+            assert abs(final[1]) < 0.015 < abs(start[1])
+        for v in VIEWS:
+            assert ep.arrays[f"views/{v}/rgb"].shape == (attrs.length, 128, 128, 3)
+            assert ep.arrays[f"views/{v}/rgb"].std() > 5  # not a blank render
+
+
+def test_demonstrator_rgb_matches_segmentation(recorded):
+    """The stored RGB shows the scene the masks describe: the red cube is where its mask is."""
+    r = recorded("lift", "robot")
+    for v in VIEWS:
+        rgb = r.ep.arrays[f"views/{v}/rgb"][0].astype(int)
+        cube = np.isin(r.seg[v][0], r.obj)
+        redness = rgb[..., 0] - (rgb[..., 1] + rgb[..., 2]) / 2
+        assert cube.sum() > 50
+        assert redness[cube].mean() > redness[~cube].mean() + 40
+
+
+@pytest.mark.parametrize("embodiment", ["robot", "human"])
+@pytest.mark.parametrize("direction", ["left", "right"])
+def test_drawer_direction(direction, embodiment):
+    rec = make_recorder("drawer", embodiment, direction=direction)
+    door: list[float] = []
+    try:
+        ep = rec.record(
+            episode_seed(SEED, embodiment, 0), on_frame=lambda env, r: door.append(env.door_y())
+        )
+        final = rec.env.door_y()
+    finally:
+        rec.close()
+    assert ep is not None
+    assert ep.attrs.task_info["direction"] == direction
+    sign = 1.0 if direction == "left" else -1.0  # pushing left (+y) closes a door open at -y
+    assert -sign * door[0] > 0.09  # starts open on the side it is pushed from
+    assert sign * (door[-1] - door[0]) > 0.08  # moved in the pushed direction
+    assert abs(door[-1]) < 0.015 and abs(final) < 0.015  # ends closed
+
+
+def test_drawer_both_draws_a_direction_per_episode(recorded):
+    """direction=both: each episode draws left or right, and the door starts on the other side."""
+    for emb in ("robot", "human"):
+        for i in (0, 1):
+            r = recorded("drawer", emb, i)
+            info = r.ep.attrs.task_info
+            assert info["direction"] in ("left", "right")
+            sign = 1.0 if info["direction"] == "left" else -1.0
+            assert np.isclose(r.obj_pos[0, 1], -sign * info["door_offset"], atol=1e-6)
+
+
+# ----------------------------------------------------------------------------- human specifics
+
+
+def test_human_arrays(recorded):
+    ep = recorded("lift", "human").ep
+    T = ep.attrs.length
+    subset = list(schema.DEFAULT_HAND_SUBSET)
+    assert ep.arrays["truth/hand_joints_3d"].shape == (T, 21, 3)
+    np.testing.assert_array_equal(
+        ep.arrays["truth/keypoints_3d"], ep.arrays["truth/hand_joints_3d"][:, subset]
+    )
+    assert not any(k.startswith("robot/") for k in ep.arrays)
+    assert "views/cam_wrist/rgb" not in ep.arrays
+    for v in VIEWS:
+        joints = ep.arrays[f"views/{v}/hand_joints"]
+        assert joints.shape == (T, 21, 2) and joints.dtype == np.float32
+        np.testing.assert_array_equal(
+            ep.arrays[f"views/{v}/keypoints"], joints[:, subset], strict=True
+        )
+        # exact tracker: the stored keypoints are the exact projections of the 3D joints
+        cam = ep.attrs.cameras[v]
+        uv, depth = project(
+            ep.arrays["truth/hand_joints_3d"].astype(np.float64),
+            np.asarray(cam["K"]),
+            np.asarray(cam["cam_to_world"]),
+        )
+        assert (depth > 0).all()
+        ok = np.isfinite(joints).all(-1)
+        assert ok.mean() > 0.95
+        np.testing.assert_allclose(joints[ok], uv[ok], atol=1e-3)
+        np.testing.assert_array_equal(
+            ep.arrays[f"views/{v}/visible"], np.isfinite(joints[:, subset]).all(-1)
+        )
+
+
+@pytest.fixture(scope="module")
+def noisy_episodes():
+    """Human lift episode 0 recorded with a noisy tracker and with a dropping tracker."""
+    out = {}
+    for name, cfg in (
+        ("noise", TrackerConfig(noise_px=2.0, jitter_px=0.0, drop_prob=0.0)),
+        ("drop", TrackerConfig(noise_px=0.0, jitter_px=0.0, drop_prob=0.3)),
+    ):
+        rec = make_recorder("lift", "human", tracker=cfg)
+        try:
+            out[name] = rec.record(episode_seed(SEED, "human", 0))
+        finally:
+            rec.close()
+    return out
+
+
+def test_tracker_noise(noisy_episodes, recorded):
+    ep = noisy_episodes["noise"]
+    exact = recorded("lift", "human").ep
+    assert ep is not None
+    for v in VIEWS:
+        # the scene and motion do not depend on the tracker
+        np.testing.assert_array_equal(
+            ep.arrays[f"truth/views/{v}/keypoints"], exact.arrays[f"truth/views/{v}/keypoints"]
+        )
+        d = ep.arrays[f"views/{v}/hand_joints"] - exact.arrays[f"views/{v}/hand_joints"]
+        d = d[np.isfinite(d)]
+        assert d.size > 1000
+        assert 1.5 < d.std() < 2.5, f"{v}: tracker noise std {d.std():.2f} px, expected ~2"
+        assert abs(d.mean()) < 0.3
+        kd = ep.arrays[f"views/{v}/keypoints"] - ep.arrays[f"truth/views/{v}/keypoints"]
+        assert 1.5 < np.nanstd(kd) < 2.5
+
+
+def test_tracker_drops(noisy_episodes):
+    ep = noisy_episodes["drop"]
+    assert ep is not None
+    for v in VIEWS:
+        joints = ep.arrays[f"views/{v}/hand_joints"]
+        lost = np.isnan(joints).all(axis=(1, 2))
+        assert 0 < lost.sum() < len(lost), f"{v}: {lost.sum()} of {len(lost)} frames lost"
+        # a frame is lost entirely or not at all (the exact joints are all inside the image)
+        assert np.isfinite(joints[~lost]).all()
+        assert (ep.arrays[f"views/{v}/visible"][lost] == 0).all()
+        assert (ep.arrays[f"views/{v}/visible"][~lost] == 1).all()
+        assert np.isfinite(ep.arrays[f"truth/views/{v}/keypoints"]).all()
+        assert (ep.arrays[f"views/{v}/grasp"][lost] == 0).all()  # no hand, no grasp
+
+
+@pytest.mark.parametrize("index", [0, 1])
+def test_human_grasp_labels_agree_with_contact(recorded, index):
+    ep = recorded("lift", "human", index).ep
+    contact = ep.arrays["truth/contact"]
+    assert contact.any() and not contact.all()
+    for v in VIEWS:
+        grasp = ep.arrays[f"views/{v}/grasp"]
+        assert grasp.dtype == np.uint8 and set(np.unique(grasp)) <= {0, 1}
+        assert grasp.any(), f"{v}: no grasp frame"
+        agree = float(np.mean(grasp == contact))
+        assert agree >= 0.7, f"{v}: grasp label agrees with contact on {agree:.0%} of frames"
+
+
+def test_robot_grasp_label_is_gripper_command(recorded):
+    ep = recorded("lift", "robot").ep
+    actions = ep.arrays["robot/actions"]
+    grasp = ep.arrays["views/cam_left/grasp"]
+    np.testing.assert_array_equal(grasp, ep.arrays["views/cam_right/grasp"])
+    assert grasp.any() and not grasp.all()
+    # truth/contact follows the closed gripper around the cube
+    contact = ep.arrays["truth/contact"]
+    assert contact.any() and np.mean(contact <= grasp) > 0.9
+    assert actions.shape == (ep.attrs.length, 7)
+    closing = actions[:-1, 6] > 0
+    assert closing.any() and (~closing).any()
+
+
+# ----------------------------------------------------------------------------- calibration
+
+
+def test_camera_params_match_renderer(recorder):
+    """The cube centre, projected with camera_params, is the centre of the cube's rendered mask."""
+    rec = recorder("lift", "robot")
+    env, renderer = rec.env, rec.renderer
+    W, H = renderer.width, renderer.height
+    for seed in range(4):
+        env.reset(seed=seed)
+        mujoco.mj_forward(env.mj_model, env.mj_data)
+        cube = env.body_pos("cube")
+        for v in VIEWS:
+            cam = camera_params(env.mj_model, env.mj_data, v, W, H)
+            assert (cam.width, cam.height) == (W, H)
+            uv, depth = project(cube, np.asarray(cam.K), np.asarray(cam.cam_to_world))
+            assert depth > 0
+            mask = np.isin(renderer.segmentation(env.mj_data, v), env.object_geoms)
+            assert mask.sum() > 50
+            assert mask[int(np.floor(uv[1])), int(np.floor(uv[0]))]
+            ys, xs = np.nonzero(mask)
+            centroid = np.array([xs.mean() + 0.5, ys.mean() + 0.5])  # pixel centres at +0.5
+            # measured <= 0.3 px; a half-pixel convention error or a flipped axis fails this
+            assert np.linalg.norm(uv - centroid) < 0.45, (seed, v, uv, centroid)
+
+
+def test_stored_cameras_match_renderer_with_viewpoint_jitter():
+    """Per-episode jittered viewpoints: the calibration stored with the episode is what was rendered."""
+    rec = make_recorder("lift", "human", camera=CameraConfig(viewpoint_jitter=True))
+    first: dict = {}
+
+    def on_frame(env, renderer):
+        if not first:
+            first["cube"] = env.body_pos("cube")
+            first.update(
+                {v: np.isin(renderer.segmentation(env.mj_data, v), env.object_geoms) for v in VIEWS}
+            )
+
+    try:
+        ep = rec.record(123, on_frame=on_frame)
+    finally:
+        rec.close()
+    assert ep is not None
+    for v in VIEWS:
+        cam = ep.camera(v)
+        default = look_at_default(v)
+        moved = np.linalg.norm(cam.cam_to_world_array()[:3, 3] - default[:3, 3])
+        assert 1e-3 < moved < 0.11  # jittered, within sqrt(3) * eye_jitter_m
+        uv, _ = project(first["cube"], cam.K_array(), cam.cam_to_world_array())
+        ys, xs = np.nonzero(first[v])
+        centroid = np.array([xs.mean() + 0.5, ys.mean() + 0.5])
+        assert np.linalg.norm(uv - centroid) < 0.45, (v, uv, centroid)
+
+
+def look_at_default(view: str) -> np.ndarray:
+    from mtpi.geometry import look_at
+    from mtpi.sim.tasks import DEFAULT_CAMERAS
+
+    spec = {c.name: c for c in DEFAULT_CAMERAS}[view]
+    return look_at(np.asarray(spec.eye), np.asarray(spec.target))
