@@ -1,0 +1,101 @@
+"""Episode schema: the one contract between collection, the store, datasets and previews.
+
+A store is a zarr (v2) directory group. Root attrs: ``schema_version``, ``task``, ``embodiment``.
+Each episode is a child group ``ep_{index:06d}`` written atomically (see ``store.py``), with attrs
+``EpisodeAttrs`` and these arrays (T = number of frames, K = 5 keypoints, J = 21 hand joints):
+
+    views/{cam}/rgb          (T, H, W, 3) uint8    top-down images (origin top-left)
+    views/{cam}/keypoints    (T, K, 2)    float32  (u, v) pixels; NaN where the tracker lost the hand
+    views/{cam}/grasp        (T,)         uint8    grasp label (robot: gripper command; human: heuristic)
+    views/{cam}/hand_joints  (T, J, 2)    float32  human only: all 21 tracked joints (OpenPose order)
+    views/{cam}/visible      (T, K)       uint8    1 where the keypoint is tracked and inside the image
+                                                   (occlusion is not tested)
+    truth/keypoints_3d       (T, K, 3)    float32  world-frame metres, simulator ground truth
+    truth/hand_joints_3d     (T, J, 3)    float32  human only
+    truth/contact            (T,)         uint8    simulator contact between manipulator and object
+    truth/views/{cam}/keypoints (T, K, 2) float32  exact projections before tracker noise
+    robot/eef_pos            (T, 3)       float32  robot only, world frame metres
+    robot/eef_quat           (T, 4)       float32  robot only, xyzw (robosuite convention)
+    robot/joint_pos          (T, 7)       float32  robot only
+    robot/gripper_qpos       (T, 2)       float32  robot only
+    robot/actions            (T, 7)       float32  robot only, OSC_POSE delta [dx,dy,dz,ax,ay,az,grip]
+                                                   taken after frame t (last row repeats zeros)
+
+Cameras that have keypoints are the calibrated third-person views (``cam_left``, ``cam_right``);
+a robot episode may also hold ``views/cam_wrist/rgb`` (no keypoints) for the image baselines.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+SCHEMA_VERSION = 1
+EPISODE_PREFIX = "ep_"
+KEYPOINT_NAMES = ("anchor", "a1", "a2", "b1", "b2")
+# OpenPose / MANO 21-joint order.
+HAND_JOINT_NAMES = (
+    "wrist",
+    "thumb_cmc", "thumb_mcp", "thumb_ip", "thumb_tip",
+    "index_mcp", "index_pip", "index_dip", "index_tip",
+    "middle_mcp", "middle_pip", "middle_dip", "middle_tip",
+    "ring_mcp", "ring_pip", "ring_dip", "ring_tip",
+    "pinky_mcp", "pinky_pip", "pinky_dip", "pinky_tip",
+)  # fmt: skip
+# Default 5-point subset of the 21 joints: wrist, thumb base+tip, index base+tip.
+DEFAULT_HAND_SUBSET = (0, 2, 4, 5, 8)
+TASKS = ("lift", "serve", "drawer")
+EMBODIMENTS = ("robot", "human")
+
+
+def episode_name(index: int) -> str:
+    return f"{EPISODE_PREFIX}{index:06d}"
+
+
+@dataclass
+class CameraParams:
+    """A calibrated pinhole camera. ``K`` (3, 3) pixels; ``cam_to_world`` (4, 4), OpenCV axes."""
+
+    name: str
+    K: list[list[float]]
+    cam_to_world: list[list[float]]
+    width: int
+    height: int
+
+    def K_array(self) -> np.ndarray:
+        return np.asarray(self.K, dtype=np.float64)
+
+    def cam_to_world_array(self) -> np.ndarray:
+        return np.asarray(self.cam_to_world, dtype=np.float64)
+
+
+@dataclass
+class EpisodeAttrs:
+    task: str
+    embodiment: str
+    seed: int
+    success: bool
+    length: int
+    fps: float
+    cameras: dict[str, dict] = field(default_factory=dict)  # name -> asdict(CameraParams)
+    views: list[str] = field(default_factory=list)  # views that carry keypoints
+    attempts: int = 1  # 1 + number of failed tries before this success
+    keypoint_names: list[str] = field(default_factory=lambda: list(KEYPOINT_NAMES))
+    hand_subset: list[int] = field(default_factory=lambda: list(DEFAULT_HAND_SUBSET))
+    task_info: dict = field(default_factory=dict)  # e.g. {"direction": "left"}
+    schema_version: int = SCHEMA_VERSION
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass
+class Episode:
+    """One demonstration: ``arrays`` maps schema paths (``views/cam_left/rgb``) to arrays."""
+
+    attrs: EpisodeAttrs
+    arrays: dict[str, np.ndarray]
+
+    def camera(self, name: str) -> CameraParams:
+        return CameraParams(**self.attrs.cameras[name])
