@@ -1,6 +1,6 @@
 """Collecting demonstrations: run a scripted demonstrator in a task, record, write the store.
 
-``record_episode`` runs one seeded attempt and returns an ``Episode`` (or ``None`` when the
+``Recorder.record`` runs one seeded attempt and returns an ``Episode`` (or ``None`` when the
 demonstrator failed); ``collect`` fills a store up to ``num_episodes``, resuming where an earlier
 run stopped, optionally with worker processes (spawned, so no OpenGL context crosses a fork).
 """
@@ -13,9 +13,11 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from mtpi.data import schema
 from mtpi.data.grasp_label import GraspLabelConfig, grasp_labels, mask_distance
+from mtpi.geometry.camera import in_image, project
 from mtpi.sim.tracker import TrackerConfig, track
 
 # Independent seed streams, so robot and human scenes are not paired and evaluation scenes
@@ -109,13 +111,16 @@ class Recorder:
         env.reset(seed=seed)
         mujoco.mj_forward(env.mj_model, env.mj_data)
         expert = ScriptedExpert(env, np.random.default_rng([seed, 1]))
-        cams = {v: camera_params(env.mj_model, env.mj_data, v, cam.width, cam.height) for v in self.views}
+        cams = {
+            v: camera_params(env.mj_model, env.mj_data, v, cam.width, cam.height)
+            for v in self.views
+        }
         P = {v: (np.asarray(c.K), np.asarray(c.cam_to_world)) for v, c in cams.items()}
 
         frames: dict[str, list] = {k: [] for k in ("kp3d", "joints3d", "contact", "grip", "robot")}
         rgb = {v: [] for v in self.views + ([WRIST_CAMERA] if self.store_wrist else [])}
         dist = {v: [] for v in self.views}
-        step, hold, action = 0, 0, np.zeros(env.action_dim)
+        step, hold = 0, 0
         while True:
             if step % self.rec.frame_skip == 0:
                 for v in rgb:
@@ -152,8 +157,6 @@ class Recorder:
         env = self.env
         robot = env.robots[0]
         sid = robot.eef_site_id["right"]
-        from scipy.spatial.transform import Rotation
-
         return {
             "eef_pos": env.mj_data.site_xpos[sid].copy(),
             "eef_quat": Rotation.from_matrix(env.mj_data.site_xmat[sid].reshape(3, 3)).as_quat(),
@@ -163,8 +166,6 @@ class Recorder:
         }
 
     def _episode(self, seed, cams, P, frames, rgb, dist) -> schema.Episode:
-        from mtpi.geometry.camera import project
-
         T = len(frames["kp3d"])
         cam = self.rec.camera
         arrays: dict[str, np.ndarray] = {}
@@ -180,18 +181,19 @@ class Recorder:
         for v in self.views:
             K, T_cw = P[v]
             pts = j3d if self.human else kp3d
-            uv, depth = project(pts.astype(np.float64), K, T_cw)
+            uv, _ = project(pts.astype(np.float64), K, T_cw)
             exact = uv.astype(np.float32)
             if self.human:
-                tracked = track(exact, cam.width, cam.height, self.emb.tracker or TrackerConfig(), tracker_rng)
+                tracked = track(
+                    exact, cam.width, cam.height, self.emb.tracker or TrackerConfig(), tracker_rng
+                )
                 arrays[f"views/{v}/hand_joints"] = tracked
                 kp = tracked[:, subset]
                 arrays[f"truth/views/{v}/keypoints"] = exact[:, subset]
                 grasp = grasp_labels(tracked, np.asarray(dist[v]), self.emb.grasp_label)
             else:
                 kp = exact.copy()
-                inside = (kp[..., 0] >= 0) & (kp[..., 0] < cam.width) & (kp[..., 1] >= 0) & (kp[..., 1] < cam.height)
-                kp[~inside] = np.nan
+                kp[~in_image(kp, cam.width, cam.height)] = np.nan
                 arrays[f"truth/views/{v}/keypoints"] = exact
                 grasp = np.asarray(frames["grip"], dtype=np.uint8)
             arrays[f"views/{v}/rgb"] = np.asarray(rgb[v], dtype=np.uint8)
@@ -205,7 +207,9 @@ class Recorder:
         if not self.human:
             for key in ("eef_pos", "eef_quat", "joint_pos", "gripper_qpos", "action"):
                 name = "actions" if key == "action" else key
-                arrays[f"robot/{name}"] = np.asarray([f[key] for f in frames["robot"]], dtype=np.float32)
+                arrays[f"robot/{name}"] = np.asarray(
+                    [f[key] for f in frames["robot"]], dtype=np.float32
+                )
         attrs = schema.EpisodeAttrs(
             task=self.task.name,
             embodiment=self.emb.name,
@@ -243,7 +247,12 @@ def _work(job: tuple[int, int, int]) -> dict:
             ep.attrs.attempts = attempt + 1
             store.write_episode(index, ep)
             return _stats(index, ep, attempt, time.perf_counter() - t0)
-    return {"index": index, "ok": False, "failures": max_retries + 1, "seconds": time.perf_counter() - t0}
+    return {
+        "index": index,
+        "ok": False,
+        "failures": max_retries + 1,
+        "seconds": time.perf_counter() - t0,
+    }
 
 
 def _stats(index: int, ep: schema.Episode, failures: int, seconds: float) -> dict:
@@ -311,7 +320,7 @@ def collect(
         "already_present": len(have),
         "collected": len(ok),
         "failed_episodes": [r["index"] for r in results if not r["ok"]],
-        "in_store": len(EpisodeStore.open(out)),
+        "in_store": len(have) + len(ok),
         "retries": failures,
         "attempts": len(ok) + failures,
         "demo_success_rate": len(ok) / max(len(ok) + failures, 1),

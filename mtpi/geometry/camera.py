@@ -70,6 +70,12 @@ def project(points, K, cam_to_world):
     return q[..., :2] / q[..., 2:3], p_cam[..., 2]
 
 
+def in_image(uv, width: int, height: int):
+    """(..., 2) pixels -> (...,) bool: finite and inside a ``width`` x ``height`` image."""
+    u, v = uv[..., 0], uv[..., 1]
+    return (u >= 0) & (u < width) & (v >= 0) & (v < height)
+
+
 def look_at(eye, target, up=(0.0, 0.0, 1.0)):
     """cam_to_world (4, 4) of a camera at ``eye`` (3,) looking at ``target`` (3,), OpenCV axes.
 

@@ -21,6 +21,7 @@ from robosuite.environments.manipulation.manipulation_env import ManipulationEnv
 from robosuite.models.arenas import TableArena
 from robosuite.models.tasks import ManipulationTask
 
+from mtpi.data.schema import DEFAULT_HAND_SUBSET
 from mtpi.sim import hand as hand_model
 from mtpi.sim.cameras import CameraSpec, camera_xml
 
@@ -160,6 +161,8 @@ class MtpiEnv(ManipulationEnv):
             [g for g in range(m.ngeom) if self._body_name(m.geom_bodyid[g]).startswith("gripper0_")]
         )
         self.object_geoms = self._geoms_of(self.task_object)
+        names = (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in self.object_geoms)
+        self._object_geom_names = [n for n in names if n]
         if self.embodiment == "human":
             # hide the Panda: invisible, unrendered group, no collisions
             m.geom_rgba[self.robot_geoms, 3] = 0.0
@@ -192,8 +195,7 @@ class MtpiEnv(ManipulationEnv):
         """Reset; with ``seed`` the scene (and nothing else) is drawn from that seed alone."""
         if seed is not None:
             self._episode_rng = np.random.default_rng(seed)
-        obs = super().reset()
-        return obs
+        return super().reset()
 
     def _reset_internal(self):
         super()._reset_internal()
@@ -249,8 +251,6 @@ class MtpiEnv(ManipulationEnv):
     def keypoints_3d(self) -> np.ndarray:
         """(5, 3) world metres, order [anchor, a1, a2, b1, b2] (see DESIGN.md)."""
         if self.embodiment == "human":
-            from mtpi.data.schema import DEFAULT_HAND_SUBSET
-
             return self.hand.joints_3d(self.mj_data)[list(DEFAULT_HAND_SUBSET)]
         d = self.mj_data
         R = d.xmat[self._kp_bodies].reshape(-1, 3, 3)
@@ -268,12 +268,9 @@ class MtpiEnv(ManipulationEnv):
         """Simulator ground truth of the grasp: the hand's weld, or both finger pads touching."""
         if self.hand is not None:
             return self.hand.attached(self.mj_data)
-        if not len(self.object_geoms):
+        if not self._object_geom_names:
             return False
-        names = [
-            mujoco.mj_id2name(self.mj_model, mujoco.mjtObj.mjOBJ_GEOM, g) for g in self.object_geoms
-        ]
-        return bool(self._check_grasp(self.robots[0].gripper, [n for n in names if n]))
+        return bool(self._check_grasp(self.robots[0].gripper, self._object_geom_names))
 
     def eef_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Robot grip site position (3,) and orientation matrix (3, 3), world frame."""

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mtpi.geometry.camera import in_image
+
 
 @dataclass
 class TrackerConfig:
@@ -47,8 +49,5 @@ def track(
         else:
             t += 1
     out[lost] = np.nan
-    outside = (
-        (out[..., 0] < 0) | (out[..., 0] >= width) | (out[..., 1] < 0) | (out[..., 1] >= height)
-    )
-    out[outside] = np.nan
+    out[~in_image(out, width, height)] = np.nan
     return out.astype(np.float32)
