@@ -123,6 +123,19 @@ def draw_keypoints(
         )
 
 
+def draw_tracks(img: np.ndarray, tracks: np.ndarray, scale: int) -> None:
+    """Draw (H, K, 2) image-pixel motion tracks (one polyline per keypoint) onto ``img`` in place."""
+    pts = to_tile_coords(np.asarray(tracks, dtype=np.float64), scale)
+    limit = 4 * max(img.shape[:2])
+    for k in range(pts.shape[1]):
+        line = pts[:, k]
+        line = line[np.all(np.isfinite(line), axis=1) & np.all(np.abs(line) < limit, axis=1)]
+        if len(line) < 2:
+            continue
+        poly = np.round(line * (1 << SHIFT)).astype(np.int32).reshape(-1, 1, 2)
+        cv2.polylines(img, [poly], False, keypoint_color(k), max(1, scale // 2), cv2.LINE_AA, SHIFT)
+
+
 def _label(img: np.ndarray, lines: Sequence[tuple[str, tuple[int, int, int]]]) -> None:
     font, scale, thick = cv2.FONT_HERSHEY_SIMPLEX, max(0.35, img.shape[1] / 700), 1
     y = BORDER + 2

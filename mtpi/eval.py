@@ -1,0 +1,85 @@
+"""Evaluate a policy in closed loop on the robot.
+
+    python -m mtpi.eval policy=oracle task=lift num_episodes=20 [policy.noise_px=2]
+    python -m mtpi.eval checkpoint=PATH task=lift num_episodes=50 [video=true] [workers=2]
+
+Writes ``results.json`` (success rate, per-episode success / length / seed, timing per stage)
+and, with ``video=true``, ``videos/episode_NNN.mp4`` into the Hydra run dir.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import traceback
+from pathlib import Path
+
+from mtpi.cli import UserError, one_line_errors, setup_rendering
+
+setup_rendering()
+
+import hydra  # noqa: E402
+from hydra.core.hydra_config import HydraConfig  # noqa: E402
+from omegaconf import DictConfig, OmegaConf  # noqa: E402
+
+from mtpi.config import register  # noqa: E402
+
+register()
+
+
+def _policy_factory(cfg: DictConfig):
+    """A picklable zero-argument builder of the policy (each worker builds its own)."""
+    from hydra.utils import instantiate
+
+    from mtpi.policies.base import load_policy, read_checkpoint
+
+    if cfg.checkpoint is not None:
+        ckpt = read_checkpoint(cfg.checkpoint)  # fail here, once, with a one-line error
+        if ckpt["task"] != cfg.task.name:
+            raise UserError(
+                f"checkpoint {cfg.checkpoint} was trained on task {ckpt['task']!r}, not {cfg.task.name!r}"
+            )
+        return functools.partial(load_policy, cfg.checkpoint)
+    if cfg.policy is None:
+        raise UserError("give a policy: checkpoint=PATH or policy=oracle")
+    return functools.partial(instantiate, OmegaConf.to_container(cfg.policy, resolve=True))
+
+
+@hydra.main(config_path="../conf", config_name="eval", version_base="1.3")
+@one_line_errors
+def main(cfg: DictConfig) -> None:
+    from mtpi.evaluation import EvalSettings, evaluate
+
+    run_dir = Path(HydraConfig.get().runtime.output_dir)
+    factory = _policy_factory(cfg)
+    if cfg.task.direction not in ("left", "right", "both"):
+        raise UserError(f"task.direction must be left, right or both, got {cfg.task.direction!r}")
+    settings = EvalSettings(
+        task=cfg.task.name,
+        task_options={"direction": cfg.task.direction} if cfg.task.name == "drawer" else {},
+        width=cfg.camera.width,
+        height=cfg.camera.height,
+        max_steps=cfg.max_steps or int(1.5 * cfg.task.max_steps),
+        control=OmegaConf.to_object(cfg.control),
+        video_dir=str(run_dir / "videos") if cfg.video else None,
+    )
+    result = {"status": "failed", "overrides": list(HydraConfig.get().overrides.task)}
+    try:
+        metrics = evaluate(settings, factory, cfg.num_episodes, cfg.seed, cfg.workers, cfg.progress)
+        result.update(status="ok", metrics=metrics)
+    except Exception:
+        result["error"] = traceback.format_exc(limit=3)
+        raise
+    finally:
+        (run_dir / "results.json").write_text(json.dumps(result, indent=2))
+    t = metrics["timing_ms_per_cycle"]
+    print(
+        f"{cfg.task.name}: success {100 * metrics['success_rate']:.0f}% "
+        f"({sum(e['success'] for e in metrics['episodes'])}/{cfg.num_episodes}); per cycle "
+        f"render {t['render']:.1f} ms, policy {t['policy']:.1f} ms, geometry {t['geometry']:.2f} ms; "
+        f"results in {run_dir / 'results.json'}"
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,214 @@
+"""The closed-loop evaluator: any policy, on the robot, through the two-view control stack.
+
+Each cycle: render both calibrated views, compute the robot's current keypoints from forward
+kinematics and the cameras, ask the policy for tracks per view, turn them into OSC_POSE actions
+(``mtpi.control.TrackController``) and execute ``action_horizon`` track steps. Test scenes come
+from the ``eval`` seed stream, disjoint from every training stream (``episode_seed``).
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from mtpi.control import ControlConfig, TrackController
+from mtpi.data.collection import episode_seed
+from mtpi.geometry.camera import project
+from mtpi.policies.base import EpisodeContext, Observation
+
+STAGES = ("render", "policy", "geometry", "control", "sim")
+
+
+@dataclass
+class EvalSettings:
+    task: str
+    task_options: dict
+    width: int = 128
+    height: int = 128
+    max_steps: int = 400  # control steps per episode
+    control: ControlConfig = field(default_factory=ControlConfig)
+    video_dir: str | None = None  # an mp4 per episode when set
+
+
+class Evaluator:
+    """Owns one robot environment, renderer and policy; runs seeded episodes."""
+
+    def __init__(self, settings: EvalSettings, policy):
+        from mtpi.sim.cameras import camera_params
+        from mtpi.sim.rendering import FastRenderer
+        from mtpi.sim.tasks import DEFAULT_CAMERAS, make_env
+
+        self.s, self.policy = settings, policy
+        self.env = make_env(settings.task, "robot", task_options=settings.task_options)
+        self.renderer = FastRenderer(self.env.mj_model, settings.width, settings.height)
+        self.views = [c.name for c in DEFAULT_CAMERAS]
+        self.env.reset(seed=0)
+        m, d = self.env.mj_model, self.env.mj_data
+        self.cameras = [camera_params(m, d, v, settings.width, settings.height) for v in self.views]
+        self.controller = TrackController(settings.control)
+
+    def close(self) -> None:
+        self.renderer.close()
+        self.env.close()
+        if hasattr(self.policy, "close"):
+            self.policy.close()
+
+    def current_keypoints(self) -> np.ndarray:
+        """(V, K, 2) pixels of the robot keypoints in each view (FK + calibrated cameras)."""
+        kp = self.env.keypoints_3d()
+        return np.stack(
+            [project(kp, np.asarray(c.K), np.asarray(c.cam_to_world))[0] for c in self.cameras]
+        ).astype(np.float32)
+
+    def run_episode(self, index: int, seed: int) -> dict:
+        env, ctrl, clock = self.env, self.controller, {k: 0.0 for k in STAGES}
+        env.reset(seed=seed)
+        self.policy.reset(EpisodeContext(self.s.task, seed, dict(self.s.task_options)))
+        ctrl.reset()
+        writer = _VideoWriter(self.s.video_dir, index) if self.s.video_dir else None
+        step, cycles, success = 0, 0, False
+        while step < self.s.max_steps and not success:
+            t0 = time.perf_counter()
+            images = np.stack([self.renderer.rgb(env.mj_data, v) for v in self.views])
+            kp = self.current_keypoints()
+            t1 = time.perf_counter()
+            pred = self.policy.predict(Observation(images, kp, self.cameras, step))
+            t2 = time.perf_counter()
+            ctrl.plan(pred.tracks, pred.grasp, self.cameras, kp, *env.eef_pose())
+            t3 = time.perf_counter()
+            clock["render"] += t1 - t0
+            clock["policy"] += t2 - t1
+            clock["geometry"] += t3 - t2
+            if writer is not None:
+                writer.add(images, kp, pred.tracks)
+            cycles += 1
+            while not ctrl.done and step < self.s.max_steps:
+                t4 = time.perf_counter()
+                action = ctrl.act(*env.eef_pose())
+                t5 = time.perf_counter()
+                env.step(action)
+                clock["control"] += t5 - t4
+                clock["sim"] += time.perf_counter() - t5
+                step += 1
+                if writer is not None and ctrl.step % self.s.control.steps_per_track_step == 0:
+                    frames = np.stack([self.renderer.rgb(env.mj_data, v) for v in self.views])
+                    writer.add(frames, self.current_keypoints(), pred.tracks)
+                if env._check_success():
+                    success = True
+                    break
+        if writer is not None:
+            writer.close()
+        return {
+            "index": index,
+            "seed": int(seed),
+            "success": bool(success),
+            "length_steps": step,
+            "cycles": cycles,
+            "task_info": dict(env.episode_info),
+            "seconds": clock,
+        }
+
+
+class _VideoWriter:
+    """An mp4 of both views side by side, a frame per track step (10 fps), with the current
+    keypoints and the tracks of the plan being executed (rendering it is not in the timings)."""
+
+    def __init__(self, directory: str, index: int, fps: float = 10.0):
+        self.path = Path(directory) / f"episode_{index:03d}.mp4"
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.fps, self._w = fps, None
+
+    def add(self, images, keypoints, tracks) -> None:
+        import cv2
+
+        from mtpi.data.preview import draw_keypoints, draw_tracks, upscale_factor
+
+        scale = upscale_factor(*images.shape[1:3])
+        tiles = []
+        for img, kp, tr in zip(images, keypoints, tracks, strict=True):
+            tile = np.ascontiguousarray(np.repeat(np.repeat(img, scale, 0), scale, 1))
+            draw_tracks(tile, tr, scale)
+            draw_keypoints(tile, kp, scale)
+            tiles.append(tile)
+        frame = cv2.cvtColor(np.concatenate(tiles, axis=1), cv2.COLOR_RGB2BGR)
+        if self._w is None:
+            h, w = frame.shape[:2]
+            self._w = cv2.VideoWriter(
+                str(self.path), cv2.VideoWriter_fourcc(*"mp4v"), self.fps, (w, h)
+            )
+        self._w.write(frame)
+
+    def close(self) -> None:
+        if self._w is not None:
+            self._w.release()
+
+
+# ---- running many episodes ------------------------------------------------------------
+_WORKER: dict = {}
+
+
+def _init_worker(settings: EvalSettings, policy_factory, mujoco_gl: str) -> None:
+    os.environ.setdefault("MUJOCO_GL", mujoco_gl)
+    _WORKER["evaluator"] = Evaluator(settings, policy_factory())
+
+
+def _run(job: tuple[int, int]) -> dict:
+    return _WORKER["evaluator"].run_episode(*job)
+
+
+def evaluate(
+    settings: EvalSettings,
+    policy_factory,
+    num_episodes: int,
+    seed: int,
+    workers: int = 1,
+    progress: bool = True,
+) -> dict:
+    """Run ``num_episodes`` seeded episodes; ``policy_factory()`` builds the policy (per worker)."""
+    from tqdm import tqdm
+
+    jobs = [(i, episode_seed(seed, "eval", i)) for i in range(num_episodes)]
+    gl = os.environ.get("MUJOCO_GL", "egl")
+    results = []
+    t0 = time.perf_counter()
+    bar = tqdm(total=len(jobs), desc=f"eval {settings.task}", disable=not progress)
+    try:
+        if workers <= 1 or len(jobs) <= 1:
+            _init_worker(settings, policy_factory, gl)
+            try:
+                for job in jobs:
+                    results.append(_run(job))
+                    bar.update()
+            finally:
+                _WORKER.pop("evaluator").close()
+        else:
+            ctx = mp.get_context("spawn")
+            with ctx.Pool(workers, _init_worker, (settings, policy_factory, gl)) as pool:
+                for r in pool.imap_unordered(_run, jobs):
+                    results.append(r)
+                    bar.update()
+    finally:
+        bar.close()
+    results.sort(key=lambda r: r["index"])
+    cycles = max(sum(r["cycles"] for r in results), 1)
+    steps = max(sum(r["length_steps"] for r in results), 1)
+    total = {k: sum(r["seconds"][k] for r in results) for k in STAGES}
+    return {
+        "task": settings.task,
+        "task_options": settings.task_options,
+        "num_episodes": num_episodes,
+        "success_rate": float(np.mean([r["success"] for r in results])) if results else 0.0,
+        "episodes": results,
+        "seeds": [r["seed"] for r in results],
+        "timing_ms_per_cycle": {
+            k: 1e3 * total[k] / cycles for k in ("render", "policy", "geometry")
+        },
+        "timing_ms_per_step": {k: 1e3 * total[k] / steps for k in ("control", "sim")},
+        "wall_s": time.perf_counter() - t0,
+        "control": asdict(settings.control),
+    }

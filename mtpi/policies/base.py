@@ -1,0 +1,87 @@
+"""The interface every policy implements, and loading one from a checkpoint.
+
+A policy sees, per cycle, one image and the current keypoints of each calibrated view and
+predicts motion tracks and grasps for H future steps in each view::
+
+    policy.reset(context)                 # start of an episode
+    prediction = policy.predict(obs)      # Observation -> Prediction
+
+Learned policies (``mtpi.policies.mtpi`` etc.) also implement ``compute_loss(batch)`` for the
+trainer and keep their normaliser in their state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from mtpi.data.schema import CameraParams
+
+
+@dataclass
+class EpisodeContext:
+    """What the evaluator knows at the start of an episode (the oracle uses the scene seed)."""
+
+    task: str
+    seed: int
+    task_options: dict = field(default_factory=dict)
+
+
+@dataclass
+class Observation:
+    images: np.ndarray  # (V, H, W, 3) uint8, top-down
+    keypoints: np.ndarray  # (V, K, 2) float32 pixels, current keypoints of each view
+    cameras: list[CameraParams]  # calibration of each view (for the oracle and control only)
+    step: int  # control steps since the episode started
+
+
+@dataclass
+class Prediction:
+    tracks: np.ndarray  # (V, H, K, 2) float pixels of the future keypoints, steps t+1..t+H
+    grasp: np.ndarray  # (V, H) in [0, 1]
+
+
+class Policy(Protocol):
+    def reset(self, context: EpisodeContext) -> None: ...
+
+    def predict(self, obs: Observation) -> Prediction: ...
+
+
+CHECKPOINT_KEYS = ("policy_config", "state_dict", "task")
+
+
+def read_checkpoint(path: str) -> dict:
+    """Read an mtpi checkpoint (a torch file with ``CHECKPOINT_KEYS``); one-line errors."""
+    from pathlib import Path
+
+    import torch
+
+    from mtpi.cli import UserError
+
+    p = Path(path)
+    if not p.is_file():
+        raise UserError(f"no checkpoint at {path} (train one with python -m mtpi.train ...)")
+    try:
+        ckpt = torch.load(p, map_location="cpu", weights_only=False)
+    except Exception as e:  # any unpickling failure means the same thing to the user
+        raise UserError(
+            f"cannot read checkpoint {path}: {type(e).__name__}; is it an mtpi checkpoint?"
+        ) from e
+    missing = [k for k in CHECKPOINT_KEYS if not isinstance(ckpt, dict) or k not in ckpt]
+    if missing:
+        raise UserError(f"{path} is not an mtpi checkpoint (missing {', '.join(missing)})")
+    return ckpt
+
+
+def load_policy(path: str):
+    """Rebuild the policy stored in a checkpoint (config + weights), in eval mode."""
+    from hydra.utils import instantiate
+
+    ckpt = read_checkpoint(path)
+    policy = instantiate(ckpt["policy_config"])
+    policy.load_state_dict(ckpt["state_dict"])
+    if hasattr(policy, "eval"):
+        policy.eval()
+    return policy

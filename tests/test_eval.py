@@ -1,0 +1,117 @@
+"""Closed-loop evaluation: the oracle through the real control stack, the CLI and its errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import cv2
+import numpy as np
+import pytest
+import torch
+
+from mtpi.data.collection import episode_seed
+from mtpi.evaluation import EvalSettings, Evaluator
+from mtpi.policies.base import EpisodeContext, Observation
+from mtpi.policies.oracle import OraclePolicy
+
+
+@pytest.fixture(scope="module")
+def lift_evaluator():
+    ev = Evaluator(EvalSettings(task="lift", task_options={}, max_steps=300), OraclePolicy())
+    yield ev
+    ev.close()
+
+
+def test_oracle_succeeds_on_lift(lift_evaluator):
+    results = [lift_evaluator.run_episode(i, episode_seed(0, "eval", i)) for i in range(3)]
+    assert all(r["success"] for r in results), results
+    assert all(r["cycles"] >= 2 for r in results)  # really closed loop: several plans
+
+
+def test_oracle_without_its_tracks_fails(lift_evaluator):
+    """Frozen tracks (the current keypoints repeated) never lift the cube: success is earned."""
+
+    class Still(OraclePolicy):
+        def predict(self, obs):
+            pred = super().predict(obs)
+            pred.tracks[:] = obs.keypoints[:, None]
+            return pred
+
+    still = Evaluator(EvalSettings(task="lift", task_options={}, max_steps=120), Still())
+    try:
+        assert not still.run_episode(0, episode_seed(0, "eval", 0))["success"]
+    finally:
+        still.close()
+
+
+def test_oracle_tracks_match_projection_and_noise(lift_evaluator):
+    ev = lift_evaluator
+    ev.env.reset(seed=11)
+    exact, noisy = OraclePolicy(), OraclePolicy(noise_px=2.0)
+    for p in (exact, noisy):
+        p.reset(EpisodeContext("lift", 11))
+    obs = Observation(None, ev.current_keypoints(), ev.cameras, step=0)
+    a, b = exact.predict(obs), noisy.predict(obs)
+    assert a.tracks.shape == (2, 16, 5, 2) and a.grasp.shape == (2, 16)
+    # the oracle's demonstrator starts where the robot is: step 0 of its keypoints is "now"
+    np.testing.assert_allclose(exact.kp3d[0], ev.env.keypoints_3d(), atol=1e-9)
+    assert 1.7 < np.std(b.tracks - a.tracks) < 2.3
+
+
+def test_eval_seeds_are_disjoint_from_training_seeds():
+    train = {
+        episode_seed(0, s, i, a) for s in ("robot", "human") for i in range(500) for a in range(3)
+    }
+    test = {episode_seed(0, "eval", i) for i in range(200)}
+    assert not train & test
+
+
+def _eval(tmp_path, *overrides):
+    cmd = [sys.executable, "-m", "mtpi.eval", f"hydra.run.dir={tmp_path}/run", "progress=false"]
+    return subprocess.run([*cmd, *overrides], capture_output=True, text=True, cwd=tmp_path)
+
+
+def test_eval_cli_writes_results_and_videos(tmp_path):
+    r = _eval(tmp_path, "policy=oracle", "task=lift", "num_episodes=2", "video=true")
+    assert r.returncode == 0, r.stderr[-2000:]
+    res = json.loads((tmp_path / "run" / "results.json").read_text())
+    m = res["metrics"]
+    assert res["status"] == "ok" and m["success_rate"] == 1.0
+    assert [e["seed"] for e in m["episodes"]] == [episode_seed(0, "eval", i) for i in range(2)]
+    assert set(m["timing_ms_per_cycle"]) == {"render", "policy", "geometry"}
+    assert 0 < m["timing_ms_per_cycle"]["geometry"] < 50
+    for i in range(2):
+        cap = cv2.VideoCapture(str(tmp_path / "run" / "videos" / f"episode_{i:03d}.mp4"))
+        n = 0
+        while cap.read()[0]:
+            n += 1
+        assert n >= m["episodes"][i]["length_steps"] // 2
+
+
+@pytest.mark.parametrize(
+    "make, words",
+    [
+        (lambda p: p.write_bytes(b"not a checkpoint"), "cannot read checkpoint"),
+        (lambda p: torch.save({"state_dict": {}}, p), "not an mtpi checkpoint"),
+        (
+            lambda p: torch.save({"policy_config": {}, "state_dict": {}, "task": "serve"}, p),
+            "trained on task 'serve'",
+        ),
+        (None, "no checkpoint at"),
+    ],
+)
+def test_eval_bad_checkpoint_is_one_line_error(tmp_path, make, words):
+    ckpt = tmp_path / "model.pt"
+    if make is not None:
+        make(ckpt)
+    r = _eval(tmp_path, f"checkpoint={ckpt}", "task=lift", "num_episodes=1")
+    assert r.returncode == 2
+    last = r.stderr.strip().splitlines()[-1]
+    assert last.startswith("error:") and words in last and "Traceback" not in r.stderr
+
+
+def test_eval_without_policy_is_one_line_error(tmp_path):
+    r = _eval(tmp_path, "task=lift")
+    assert r.returncode == 2 and r.stderr.strip().splitlines()[-1].startswith("error:")
