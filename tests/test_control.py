@@ -85,6 +85,10 @@ def scene():
 # ----------------------------------------------------------------------------- geometry
 
 
+# The per-step stage on its own: these motions are random walks, not smooth in time.
+RAW = ControlConfig(smooth_degree=None)
+
+
 def test_exact_recovery_and_ee_targets(scene):
     kp, R_gt, t_gt, fut = scene
     X0, e0 = triangulate_tracks(project_views(kp), CAMS)
@@ -113,7 +117,7 @@ def test_noise_1px(scene):
     for _ in range(50):
         cur2d = project_views(kp) + rng.normal(size=(2, 5, 2))
         tracks = project_views(fut) + rng.normal(size=(2, 16, 5, 2))
-        plan = TrackController().plan(tracks, None, CAMS, cur2d, EE_POS, EE_R)
+        plan = TrackController(RAW).plan(tracks, None, CAMS, cur2d, EE_POS, EE_R)
         errs.append(np.linalg.norm(plan.target_pos - pos_gt, axis=-1))
         rots.append(rot_err_deg(plan.target_R, R_ee_gt))
     e, r = np.concatenate(errs) * 100, np.concatenate(rots)
@@ -142,7 +146,7 @@ def test_outlier_rejected(scene, along_epipolar):
     if not along_epipolar:
         d = np.array([-d[1], d[0]])  # across the epipolar line: the views disagree
     tracks[1, h, k] += 50.0 * d
-    ctl = TrackController()
+    ctl = TrackController(RAW)
     plan = ctl.plan(tracks, None, CAMS, project_views(kp), EE_POS, EE_R)
     if along_epipolar:  # consistent views, wrong depth: caught by the fit residual
         assert plan.reproj_err[h, k] < 1.0
@@ -163,14 +167,14 @@ def test_jump_gate_and_hold(scene):
     tracks[0, 3, 4] += 120.0  # > max_jump_px from the current keypoint
     tracks[:, 0, :3] = np.nan  # step 0: only 2 points -> identity
     tracks[:, 7, 1:] = np.nan  # step 7: 1 point -> holds step 6
-    plan = TrackController().plan(tracks, None, CAMS, project_views(kp), EE_POS, EE_R)
+    plan = TrackController(RAW).plan(tracks, None, CAMS, project_views(kp), EE_POS, EE_R)
     assert np.isnan(plan.points_3d[3, 4]).all() and not plan.used[3, 4]
     assert list(np.flatnonzero(plan.held)) == [0, 7]
     assert np.allclose(plan.R[0], np.eye(3)) and np.allclose(plan.t[0], 0.0)
     assert np.allclose(plan.R[7], R_gt[6]) and np.allclose(plan.t[7], t_gt[6])
     assert np.abs(plan.t[1:7] - t_gt[1:7]).max() < 1e-6
     # the 3D current-keypoint input gives the same plan
-    plan3 = TrackController().plan(tracks, None, CAMS, kp, EE_POS, EE_R)
+    plan3 = TrackController(RAW).plan(tracks, None, CAMS, kp, EE_POS, EE_R)
     assert np.allclose(plan3.target_pos, plan.target_pos, atol=1e-9)
 
 
@@ -295,6 +299,52 @@ def test_closed_loop_in_sim(lift_env, dist, n, label):
     assert pe < 0.01 and re < 5.0
     assert te < 0.015
     assert np.all(grips == -1.0)
+
+
+def _smooth_scene(rng):
+    """A smooth motion (quadratic in time, with a yaw) of the gripper points over 16 steps."""
+    s = np.arange(1, 17) / 16
+    R = axis_angle_to_matrix(np.outer(0.3 * s, [0.0, 0.0, 1.0]))
+    t = CENTER + np.outer(0.08 * s - 0.03 * s**2, [1.0, 0.5, -0.3]) - R @ CENTER
+    kp = CENTER + KP_LOCAL
+    return kp, R, t, kp @ np.swapaxes(R, -1, -2) + t[:, None]
+
+
+def test_smoothing_reduces_noise_on_smooth_motion():
+    rng = np.random.default_rng(3)
+    kp, R_gt, t_gt, fut = _smooth_scene(rng)
+    pos_gt, _ = ee_targets(R_gt, t_gt, EE_POS, EE_R)
+    err = {}
+    for name, cfg in (("raw", RAW), ("smooth", ControlConfig(smooth_degree=3))):
+        noise = np.random.default_rng(4)
+        e = []
+        for _ in range(30):
+            cur2d = project_views(kp) + noise.normal(size=(2, 5, 2))
+            tracks = project_views(fut) + noise.normal(size=(2, 16, 5, 2))
+            plan = TrackController(cfg).plan(tracks, None, CAMS, cur2d, EE_POS, EE_R)
+            e.append(np.linalg.norm(plan.target_pos - pos_gt, axis=-1))
+        err[name] = float(np.mean(e))
+    print(
+        f"1 px noise, smooth motion: EE error raw {err['raw'] * 100:.2f} cm, smoothed {err['smooth'] * 100:.2f} cm"
+    )
+    assert err["smooth"] < 0.8 * err["raw"]
+    # without noise the smoothed plan is exact: the motion is within the polynomial's reach
+    plan = TrackController(ControlConfig(smooth_degree=3)).plan(
+        project_views(fut), None, CAMS, project_views(kp), EE_POS, EE_R
+    )
+    assert np.abs(plan.target_pos - pos_gt).max() < 2e-3
+
+
+def test_smoothing_after_outlier_gates():
+    """An along-epipolar outlier is dropped before smoothing, so it cannot bend the track."""
+    kp, R_gt, t_gt, fut = _smooth_scene(np.random.default_rng(5))
+    tracks = project_views(fut)
+    h, k = 5, 2
+    tracks[1, h, k] += 50.0 * _epipolar_direction(fut[h, k])
+    plan = TrackController(ControlConfig(smooth_degree=3)).plan(
+        tracks, None, CAMS, project_views(kp), EE_POS, EE_R
+    )
+    assert np.abs(plan.t - t_gt).max() < 2e-3
 
 
 # ----------------------------------------------------------------------------- timing

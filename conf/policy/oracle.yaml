@@ -1,6 +1,6 @@
 # Ground-truth future tracks from the scripted robot demonstrator (proves geometry + control).
 _target_: mtpi.policies.oracle.OraclePolicy
 horizon: 16
-steps_per_track_step: 2
+steps_per_track_step: ${control.steps_per_track_step}  # one source of truth
 noise_px: 0.0
 seed: 0

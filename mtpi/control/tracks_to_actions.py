@@ -28,6 +28,7 @@ control steps.
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass, field
 
@@ -83,6 +84,12 @@ class ControlConfig:
             P command (lead 0) lags ~2 cm at gain 1 and ~5 cm at gain 0.5; higher gains with
             less lead overshoot more (a 4 cm jump: 7 % at gain 1 / lead 3, 12 % at 1.3 / 2).
         grasp_threshold: a view says "close" when its grasp prediction is above this.
+        smooth_degree: if set, after the outlier gates each keypoint's triangulated 3D track
+            is replaced by a least-squares polynomial of this degree in time and the steps are
+            refitted (per-step prediction noise averages out; motion that stops or turns
+            sharply is rounded). With 2 px oracle noise on lift, degree 3 raised success from
+            3/10 to 8/10, but it rounds the stop of a short motion (the closed-loop sim test
+            ends 1.1 cm off instead of 0.2 cm), so it is off by default. None: off.
     """
 
     pos_scale: float = 0.05
@@ -96,6 +103,7 @@ class ControlConfig:
     gain_rot: float = 1.0
     lead_steps: int = 3
     grasp_threshold: float = 0.5
+    smooth_degree: int | None = None
 
     def __post_init__(self):
         if self.pos_scale <= 0 or self.rot_scale <= 0:
@@ -165,6 +173,33 @@ def triangulate_tracks(tracks, cameras, valid=None):
     """
     uv = _np(tracks)
     return triangulate(uv, projection_matrices(cameras), valid)
+
+
+@functools.lru_cache(maxsize=256)
+def _smoother(weights: tuple[float, ...], degree: int) -> np.ndarray:
+    """(H, H+1) matrix taking samples at t=0..H (with these weights) to the weighted
+    least-squares polynomial of ``degree`` evaluated at t=1..H. Cached: masks repeat, and tiny
+    batched LAPACK solves were measured at ~10-20 ms here."""
+    w = np.asarray(weights)
+    V = np.polynomial.legendre.legvander(np.linspace(-1.0, 1.0, len(w)), degree)  # (H+1, D)
+    VtW = V.T * w
+    return V[1:] @ np.linalg.pinv(VtW @ V) @ VtW
+
+
+def smooth_tracks_3d(current_3d, future_3d, ok, degree: int):
+    """Least-squares polynomial in time through each keypoint's 3D track (noise is per step,
+    motion is smooth). ``current_3d`` (K, 3) at t=0, ``future_3d`` (H, K, 3) at t=1..H, ``ok``
+    (H, K) usable points; returns the smoothed (H, K, 3) (NaN where a keypoint has fewer than
+    ``degree + 1`` usable samples). The current point anchors the fit with a large weight."""
+    H, K = future_3d.shape[:2]
+    X = np.concatenate([current_3d[None], future_3d])  # (H+1, K, 3)
+    w = np.concatenate([np.isfinite(current_3d).all(-1)[None] * 100.0, ok.astype(float)])
+    X = np.where(w[..., None] > 0, X, 0.0)
+    enough = (w[1:] > 0).sum(0) >= degree + 1
+    S = np.stack([_smoother(tuple(w[:, k]), degree) for k in range(K)])  # (K, H, H+1), cached
+    out = np.einsum("kts,skc->tkc", S, X)
+    out[:, ~enough] = np.nan
+    return out
 
 
 def _spans_plane(points: np.ndarray, ok: np.ndarray, rel_tol: float = 1e-6) -> np.ndarray:
@@ -433,6 +468,11 @@ class TrackController:
         R, t, used, held = fit_step_transforms(
             cur3d, X, ok, max_residual_m=cfg.max_residual_m, return_mask=True
         )
+        if cfg.smooth_degree is not None:  # smooth the points the gates kept, then refit
+            X = smooth_tracks_3d(cur3d, X, used, cfg.smooth_degree)
+            R, t, used, held = fit_step_transforms(
+                cur3d, X, np.isfinite(X).all(-1), max_residual_m=None, return_mask=True
+            )
         t2 = time.perf_counter()
         tp, tR = ee_targets(R, t, ee_pos, ee_R)
         if gripper_closed is not None:

@@ -1,0 +1,21 @@
+# The oracle (ground-truth tracks) through the two-view control stack, against added pixel noise.
+#   python -m mtpi.eval --config-dir sweeps --config-name oracle_noise
+# Results: multirun/oracle_noise/<date>/<job>/results.json; the drawer's two directions are
+# swept apart in oracle_noise_drawer.yaml.
+defaults:
+  - eval
+  - override policy: oracle
+  - _self_
+
+num_episodes: 20
+workers: 2
+progress: false
+
+hydra:
+  mode: MULTIRUN
+  sweep:
+    dir: multirun/oracle_noise/${now:%Y-%m-%d_%H-%M-%S}
+  sweeper:
+    params:
+      task: lift,serve
+      policy.noise_px: 0,1,2,4
