@@ -79,7 +79,8 @@ def plan(env: MtpiEnv) -> list[Waypoint]:
         robot = env.embodiment == "robot"
         yaw, grip = (np.pi / 2, 0.0) if robot else (0.0, 0.5)  # non-prehensile: grasp label 0
         clear = 0.045 if robot else 0.095  # tool point to door edge before the push
-        z = TABLE_TOP + 0.012 + dz if robot else TABLE_TOP + 0.045
+        # robot: the hand body (not the open fingers) meets the door, well below its top edge
+        z = TABLE_TOP + dz if robot else TABLE_TOP + 0.035
         start = np.array([x, y_c - d * (dy + clear), z])
         return [
             Waypoint(start + [0, 0, 0.12], yaw, grip),

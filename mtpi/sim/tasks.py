@@ -375,10 +375,10 @@ class DrawerEnv(MtpiEnv):
         wood, dark = (0.55, 0.38, 0.22, 1), (0.12, 0.1, 0.09, 1)
         cab = (
             f'<body name="cabinet" pos="{x} 0 {TABLE_TOP}">'
-            + _box("cab_rail_bottom", (0, 0, 0.006), (0.03, 0.30, 0.006), wood)
+            + _box("cab_rail_bottom", (0, 0, 0.006), (0.03, 0.34, 0.006), wood)
             + _box("cab_target", (-0.0305, 0, 0.006), (0.0005, dy, 0.0062), dark, 0, 0)
-            + _box("cab_post_l", (0.0, 0.295, 0.015 + dz), (0.03, 0.005, 0.015 + dz), wood)
-            + _box("cab_post_r", (0.0, -0.295, 0.015 + dz), (0.03, 0.005, 0.015 + dz), wood)
+            + _box("cab_post_l", (0.0, 0.335, 0.015 + dz), (0.03, 0.005, 0.015 + dz), wood)
+            + _box("cab_post_r", (0.0, -0.335, 0.015 + dz), (0.03, 0.005, 0.015 + dz), wood)
             + "</body>"
         )
         door = (
