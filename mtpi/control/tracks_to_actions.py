@@ -86,10 +86,13 @@ class ControlConfig:
         grasp_threshold: a view says "close" when its grasp prediction is above this.
         smooth_degree: if set, after the outlier gates each keypoint's triangulated 3D track
             is replaced by a least-squares polynomial of this degree in time and the steps are
-            refitted (per-step prediction noise averages out; motion that stops or turns
-            sharply is rounded). With 2 px oracle noise on lift, degree 3 raised success from
-            3/10 to 8/10, but it rounds the stop of a short motion (the closed-loop sim test
-            ends 1.1 cm off instead of 0.2 cm), so it is off by default. None: off.
+            refitted: per-step prediction noise averages out, smooth motion is kept, a motion
+            that stops inside the horizon is rounded a little. Measured (oracle, 20 episodes,
+            ``python -m mtpi.eval --config-dir sweeps --config-name oracle_noise``): degree 3
+            raised lift success at 1/2/4 px noise from 80/40/15 % to 95/80/45 % and serve from
+            45/30/5 % to 100/90/45 %; in the closed-loop sim test (12 cm stopping after 8 of 16
+            steps) the final error is 0.5 cm raw, 1.1 cm at degree 3, 0.7 cm at degree 4, hence
+            4. None: off (the raw per-step fit).
     """
 
     pos_scale: float = 0.05
@@ -103,7 +106,7 @@ class ControlConfig:
     gain_rot: float = 1.0
     lead_steps: int = 3
     grasp_threshold: float = 0.5
-    smooth_degree: int | None = None
+    smooth_degree: int | None = 4
 
     def __post_init__(self):
         if self.pos_scale <= 0 or self.rot_scale <= 0:
