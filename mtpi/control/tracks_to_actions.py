@@ -212,8 +212,9 @@ def _spans_plane(points: np.ndarray, ok: np.ndarray, rel_tol: float = 1e-6) -> n
     p = np.where(ok[..., None], points, 0.0)
     c = (p * w[..., None]).sum(-2) / n
     d = (p - c[..., None, :]) * w[..., None]
-    s = np.linalg.svd(d, compute_uv=False)  # (G, 3), descending
-    return s[..., 1] > rel_tol * np.maximum(s[..., 0], 1e-12)
+    # eigenvalues of the 3x3 scatter = squared singular values of d; cheaper than svd(d)
+    ev = np.sqrt(np.maximum(np.linalg.eigvalsh(np.swapaxes(d, -1, -2) @ d), 0.0))  # ascending
+    return ev[..., 1] > rel_tol * np.maximum(ev[..., 2], 1e-12)
 
 
 def _fit_batch(src, dst, ok):

@@ -120,12 +120,41 @@ def _skew(r):
     return torch.stack([o, -z, y, z, o, -x, -y, x, o], dim=-1).reshape(r.shape[:-1] + (3, 3))
 
 
+# numpy closed forms: scipy's Rotation costs ~20-40 us per call of object set-up, which the
+# control loop pays every step; these are a few us and fall back to scipy only near pi.
+def _np_axis_angle_to_matrix(r: np.ndarray) -> np.ndarray:
+    th2 = (r * r).sum(-1)[..., None, None]
+    small = th2 < 1e-2
+    th = np.sqrt(np.where(small, 1.0, th2))
+    A = np.where(small, 1 - th2 / 6 * (1 - th2 / 20 * (1 - th2 / 42)), np.sin(th) / th)
+    B = np.where(
+        small, 0.5 * (1 - th2 / 12 * (1 - th2 / 30 * (1 - th2 / 56))), (1 - np.cos(th)) / (th * th)
+    )
+    x, y, z = r[..., 0], r[..., 1], r[..., 2]
+    o = np.zeros_like(x)
+    K = np.stack([o, -z, y, z, o, -x, -y, x, o], axis=-1).reshape(r.shape[:-1] + (3, 3))
+    return np.eye(3) + A * K + B * (K @ K)
+
+
+def _np_matrix_to_axis_angle(m: np.ndarray) -> np.ndarray:
+    cos = np.clip((m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2] - 1) / 2, -1.0, 1.0)
+    th = np.arccos(cos)
+    v = np.stack(
+        [m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]], -1
+    )
+    small = th < 1e-4
+    factor = np.where(small, 0.5 + th * th / 12, th / (2 * np.sin(np.where(small, 1.0, th))))
+    out = v * factor[..., None]  # v = 2 sin(th) * axis
+    near_pi = th > np.pi - 1e-3  # the skew part vanishes: take scipy's robust path
+    if np.any(near_pi):
+        out[near_pi] = Rotation.from_matrix(m[near_pi].reshape(-1, 3, 3)).as_rotvec()
+    return out
+
+
 def axis_angle_to_matrix(rotvec):
     """Rotation vectors (..., 3) (axis * angle [rad]) -> rotation matrices (..., 3, 3)."""
     if not _is_torch(rotvec):
-        r = np.asarray(rotvec, dtype=np.float64)
-        mats = Rotation.from_rotvec(r.reshape(-1, 3)).as_matrix()
-        return mats.reshape(r.shape[:-1] + (3, 3))
+        return _np_axis_angle_to_matrix(np.asarray(rotvec, dtype=np.float64))
     r = _to_backend(rotvec, rotvec)
     th2 = (r * r).sum(-1)[..., None, None]
     small = th2 < 1e-2  # theta < 0.1 rad: Taylor series (exact to ~1e-18 there)
@@ -191,8 +220,7 @@ def matrix_to_axis_angle(R):
     At exactly pi the sign of the axis is arbitrary (r and -r are the same rotation).
     """
     if not _is_torch(R):
-        m = np.asarray(R, dtype=np.float64)
-        return Rotation.from_matrix(m.reshape(-1, 3, 3)).as_rotvec().reshape(m.shape[:-2] + (3,))
+        return _np_matrix_to_axis_angle(np.asarray(R, dtype=np.float64))
     q = _matrix_to_quaternion(_to_backend(R, R))
     w, v = q[..., :1], q[..., 1:]
     n = torch.linalg.vector_norm(v, dim=-1, keepdim=True)
