@@ -240,6 +240,7 @@ def fit_step_transforms(
     min_points: int = 3,
     max_residual_m: float | None = None,
     return_mask: bool = False,
+    check_collinear: bool = True,
 ):
     """Rigid transforms from the current keypoints to those of each future step.
 
@@ -252,6 +253,9 @@ def fit_step_transforms(
             [m] exceeds this and more than ``min_points`` remain (robust to one bad point).
         return_mask: also return ``used`` (H, K) (the points each fit used) and ``held`` (H,)
             (steps that copied the previous transform).
+        check_collinear: screen out collinear point sets before the batched fit; without it a
+            degenerate step makes the batch fall back to step-by-step fits (same result, slower
+            on such inputs, faster when the points are known to be well spread).
 
     Returns:
         R (H, 3, 3), t (H, 3) with future ~ R @ current + t. Steps that cannot be fitted hold
@@ -266,7 +270,9 @@ def fit_step_transforms(
     if valid is not None:
         ok &= np.broadcast_to(np.asarray(valid, dtype=bool), (H, K))
     src = np.broadcast_to(cur, fut.shape)
-    good = (ok.sum(-1) >= max(3, min_points)) & _spans_plane(src, ok) & _spans_plane(fut, ok)
+    good = ok.sum(-1) >= max(3, min_points)
+    if check_collinear:
+        good &= _spans_plane(src, ok) & _spans_plane(fut, ok)
 
     R = np.full((H, 3, 3), np.nan)
     t = np.full((H, 3), np.nan)
@@ -475,7 +481,7 @@ class TrackController:
         if cfg.smooth_degree is not None:  # smooth the points the gates kept, then refit
             X = smooth_tracks_3d(cur3d, X, used, cfg.smooth_degree)
             R, t, used, held = fit_step_transforms(
-                cur3d, X, np.isfinite(X).all(-1), max_residual_m=None, return_mask=True
+                cur3d, X, np.isfinite(X).all(-1), return_mask=True, check_collinear=False
             )
         t2 = time.perf_counter()
         tp, tR = ee_targets(R, t, ee_pos, ee_R)

@@ -7,6 +7,8 @@ type of ``uv`` (or ``X``): torch in -> torch out, otherwise numpy float64.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import torch
 
@@ -67,6 +69,13 @@ def _check_views(P: np.ndarray) -> None:
         )
 
 
+@functools.lru_cache(maxsize=64)
+def _check_views_once(P_bytes: bytes, shape: tuple) -> None:
+    """``_check_views`` memoised on the matrices: a control loop triangulates with the same
+    cameras every cycle (failures raise every time; only passes are cached)."""
+    _check_views(np.frombuffer(P_bytes, dtype=np.float64).reshape(shape))
+
+
 def reprojection_errors(X, uv, P):
     """Pixel distance between the projection of X (..., 3) and uv (V, ..., 2) in each view.
 
@@ -110,7 +119,7 @@ def triangulate(uv, P, valid=None):
     torch_mode = _is_torch(uv)
     xp = torch if torch_mode else np
     P_np = _to_numpy(P)
-    _check_views(P_np)
+    _check_views_once(np.ascontiguousarray(P_np, dtype=np.float64).tobytes(), P_np.shape)
     V = P_np.shape[0]
     if uv.shape[0] != V or uv.shape[-1] != 2:
         raise ValueError(f"uv must have shape (V={V}, ..., 2), got {tuple(uv.shape)}")
