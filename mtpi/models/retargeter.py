@@ -1,0 +1,111 @@
+"""Keypoint retargeting network (paper, "Keypoint Retargeting Network").
+
+An MLP trained on human keypoints to undo uniform noise added to every point but the anchor;
+frozen afterwards and applied to the conditioning keypoints of both embodiments, so robot
+keypoints are moved towards human-hand spacing while human keypoints pass nearly unchanged.
+
+Avoiding the released code's defect 6: the noise is symmetric, ``U(-noise_px, noise_px)`` in
+pixels, added *before* any normalisation; the network sees keypoints relative to the anchor,
+divided by a fixed ``scale_px`` (no data-dependent offset), at training and at policy time alike.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from torch import nn
+
+
+class KeypointRetargeter(nn.Module):
+    """(B, K, 2) pixels -> (B, K, 2) pixels; the anchor (index 0) is returned unchanged."""
+
+    def __init__(self, num_keypoints: int = 5, hidden: int = 128, scale_px: float = 32.0):
+        super().__init__()
+        self.num_keypoints, self.scale_px = num_keypoints, scale_px
+        d = 2 * (num_keypoints - 1)
+        self.mlp = nn.Sequential(nn.Linear(d, hidden), nn.Tanh(), nn.Linear(hidden, d))
+
+    def forward(self, kp: torch.Tensor) -> torch.Tensor:
+        anchor = kp[..., :1, :]
+        rel = (kp[..., 1:, :] - anchor) / self.scale_px
+        flat = rel.flatten(-2)
+        out = flat + self.mlp(flat)  # residual: an untrained net is the identity
+        return torch.cat(
+            [anchor, anchor + out.unflatten(-1, rel.shape[-2:]) * self.scale_px], dim=-2
+        )
+
+    def freeze(self) -> KeypointRetargeter:
+        self.eval()
+        for p in self.parameters():
+            p.requires_grad_(False)
+        return self
+
+
+@dataclass
+class RetargeterTraining:
+    noise_px: float = 8.0
+    epochs: int = 300
+    batch_size: int = 64
+    lr: float = 1e-3
+    val_fraction: float = 0.1
+    seed: int = 0
+
+
+def add_noise(kp: torch.Tensor, noise_px: float, generator: torch.Generator) -> torch.Tensor:
+    """Uniform noise in [-noise_px, noise_px] on every keypoint but the anchor (pixels)."""
+    noise = (torch.rand(kp.shape, generator=generator, dtype=kp.dtype) * 2 - 1) * noise_px
+    noise[..., 0, :] = 0.0
+    return kp + noise
+
+
+def train_retargeter(
+    human_kp: np.ndarray, cfg: RetargeterTraining, model: KeypointRetargeter | None = None
+):
+    """Train on human keypoints (N, K, 2) pixels (frames with NaN are skipped).
+
+    Returns the frozen model and metrics in pixels on held-out frames: ``val_noisy_px`` (mean
+    error of the noisy input), ``val_denoised_px`` (after the network), ``val_clean_px`` (how
+    far it moves clean keypoints: ~0 means identity on human data).
+    """
+    kp = np.asarray(human_kp, dtype=np.float32)
+    kp = kp[np.isfinite(kp).all(axis=(1, 2))]
+    if len(kp) < 10:
+        raise ValueError(f"need at least 10 fully tracked human frames, got {len(kp)}")
+    g = torch.Generator().manual_seed(cfg.seed)
+    perm = torch.randperm(len(kp), generator=g)
+    n_val = max(1, int(cfg.val_fraction * len(kp)))
+    data = torch.from_numpy(kp)
+    val, train = data[perm[:n_val]], data[perm[n_val:]]
+    torch.manual_seed(cfg.seed)
+    model = model or KeypointRetargeter(num_keypoints=kp.shape[1])
+    opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
+    for _ in range(cfg.epochs):
+        order = torch.randperm(len(train), generator=g)
+        for i in range(0, len(train), cfg.batch_size):
+            clean = train[order[i : i + cfg.batch_size]]
+            loss = nn.functional.mse_loss(model(add_noise(clean, cfg.noise_px, g)), clean)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+    model.freeze()
+    with torch.no_grad():
+        noisy = add_noise(val, cfg.noise_px, torch.Generator().manual_seed(cfg.seed + 1))
+        metrics = {
+            "val_noisy_px": _mean_px(noisy, val),
+            "val_denoised_px": _mean_px(model(noisy), val),
+            "val_clean_px": _mean_px(model(val), val),
+        }
+    return model, metrics
+
+
+def _mean_px(a: torch.Tensor, b: torch.Tensor) -> float:
+    """Mean point distance (pixels) over the non-anchor keypoints."""
+    return float(torch.linalg.vector_norm(a[..., 1:, :] - b[..., 1:, :], dim=-1).mean())
+
+
+def spacing(kp: np.ndarray | torch.Tensor) -> np.ndarray:
+    """(N, K, 2) -> (N, K-1) distances of each keypoint from the anchor, pixels."""
+    kp = torch.as_tensor(kp)
+    return torch.linalg.vector_norm(kp[..., 1:, :] - kp[..., :1, :], dim=-1).numpy()

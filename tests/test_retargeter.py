@@ -1,0 +1,68 @@
+"""The keypoint retargeter: denoises what it was trained on, leaves clean human keypoints alone."""
+
+import numpy as np
+import torch
+
+from mtpi.models.retargeter import (
+    KeypointRetargeter,
+    RetargeterTraining,
+    add_noise,
+    spacing,
+    train_retargeter,
+)
+
+# a hand-like template (pixels from the wrist): thumb base, thumb tip, index base, index tip
+TEMPLATE = np.array([[0, 0], [10, -8], [18, -14], [22, 2], [34, 4]], dtype=np.float32)
+
+
+def hand_keypoints(n: int, seed: int = 0) -> np.ndarray:
+    """Random rotations, scales and positions of the template, with a little finger flexion."""
+    rng = np.random.default_rng(seed)
+    th = rng.uniform(-np.pi, np.pi, n)
+    rot = np.stack([np.cos(th), -np.sin(th), np.sin(th), np.cos(th)], -1).reshape(n, 2, 2)
+    flex = TEMPLATE[None] * np.concatenate(
+        [np.ones((n, 3, 1)), rng.uniform(0.7, 1.0, (n, 2, 1))], 1
+    )
+    scale = rng.uniform(0.8, 1.2, (n, 1, 1))
+    return (np.einsum("nij,nkj->nki", rot, flex) * scale + rng.uniform(20, 100, (n, 1, 2))).astype(
+        np.float32
+    )
+
+
+def test_untrained_retargeter_is_identity_and_keeps_the_anchor():
+    kp = torch.from_numpy(hand_keypoints(8))
+    model = KeypointRetargeter()
+    torch.nn.init.zeros_(model.mlp[-1].weight)
+    torch.nn.init.zeros_(model.mlp[-1].bias)
+    assert torch.allclose(model(kp), kp, atol=1e-5)
+    trained = KeypointRetargeter()
+    assert torch.equal(trained(kp)[:, 0], kp[:, 0])  # anchor never moves
+
+
+def test_retargeter_reduces_the_noise_it_was_trained_on():
+    cfg = RetargeterTraining(noise_px=6.0, epochs=60, seed=0)
+    model, m = train_retargeter(hand_keypoints(2000), cfg)
+    # measured: noisy 4.6 px -> denoised 2.4 px, clean moved 1.0 px (8 noisy dims, ~4 dof hand)
+    assert m["val_denoised_px"] < 0.6 * m["val_noisy_px"]
+    assert m["val_clean_px"] < 0.5 * m["val_noisy_px"]  # close to identity on human keypoints
+    assert not any(p.requires_grad for p in model.parameters())
+
+
+def test_noise_is_symmetric_and_spares_the_anchor():
+    kp = torch.zeros(20000, 5, 2)
+    noisy = add_noise(kp, 8.0, torch.Generator().manual_seed(0))
+    assert torch.all(noisy[:, 0] == 0)
+    assert abs(float(noisy[:, 1:].mean())) < 0.1 and float(noisy.abs().max()) <= 8.0
+    assert 4.4 < float(noisy[:, 1:].std()) < 4.8  # U(-8, 8) has std 8 / sqrt(3) = 4.62
+
+
+def test_robot_like_spacing_moves_towards_human_spacing():
+    model, _ = train_retargeter(hand_keypoints(2000), RetargeterTraining(noise_px=8.0, epochs=60))
+    human = hand_keypoints(200, seed=1)
+    robot = human.copy()
+    robot[:, 1:] = robot[:, :1] + (robot[:, 1:] - robot[:, :1]) * 0.75  # a smaller "gripper"
+    with torch.no_grad():
+        moved = model(torch.from_numpy(robot)).numpy()
+    gap_before = np.abs(spacing(robot) - spacing(human)).mean()
+    gap_after = np.abs(spacing(moved) - spacing(human)).mean()
+    assert gap_after < gap_before
