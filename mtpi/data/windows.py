@@ -1,0 +1,147 @@
+"""Training samples for motion-track policies: one view, one anchor frame, the next H frames.
+
+A sample is ``(episode, view, t)``: the image at t, the keypoints at t and the keypoints and
+grasps at t+1..t+H (the last frame repeated past the end of the episode, as Diffusion Policy
+pads). Each view is its own sample (the model is viewpoint-agnostic). Frames whose current
+keypoints contain NaN are never anchors; NaN future points are masked out of the loss. Only
+``views/*/{rgb,keypoints,grasp}`` are read: camera calibration is never used (human video has none).
+
+Shapes of one sample: ``image (3, S, S) uint8``, ``keypoints (K, 2)`` px, ``future (H, K, 2)`` px
+(NaN replaced by 0), ``future_mask (H, K) bool``, ``grasp (H,) float``, ``embodiment ()`` 0 robot /
+1 human.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import torch
+from torch.utils.data import Dataset, Sampler
+
+from mtpi.data.store import EpisodeStore
+
+EMBODIMENT_ID = {"robot": 0, "human": 1}
+
+
+def select_episodes(indices: list[int], n: int | None, seed: int) -> list[int]:
+    """A seeded random subset of ``n`` episodes (all when ``n`` is None), sorted; not the first n."""
+    indices = sorted(indices)
+    if n is None or n >= len(indices):
+        return indices
+    if n < 0:
+        raise ValueError(f"cannot keep {n} episodes")
+    rng = np.random.default_rng(seed)
+    return sorted(rng.choice(indices, size=n, replace=False).tolist())
+
+
+def split_episodes(
+    indices: list[int], val_fraction: float, seed: int
+) -> tuple[list[int], list[int]]:
+    """Seeded split into (train, val) episodes; at least one validation episode if > 1 episode."""
+    indices = sorted(indices)
+    n_val = int(round(val_fraction * len(indices)))
+    if val_fraction > 0 and len(indices) > 1:
+        n_val = max(n_val, 1)
+    perm = np.random.default_rng(seed).permutation(len(indices))
+    val = sorted(indices[i] for i in perm[:n_val])
+    return sorted(set(indices) - set(val)), val
+
+
+class WindowDataset(Dataset):
+    """All ``(episode, view, t)`` windows of some episodes of one store, held in memory."""
+
+    def __init__(
+        self, path: str, episodes: list[int] | None = None, horizon: int = 16, image_size: int = 128
+    ):
+        store = EpisodeStore.open(path)
+        self.embodiment = store.embodiment
+        self.horizon, self.image_size = horizon, image_size
+        episodes = store.episode_indices() if episodes is None else episodes
+        self.images, self.keypoints, self.grasp, index = [], [], [], []
+        for ep in episodes:
+            for v in store.read_attrs(ep).views:
+                rgb = np.asarray(store.read_array(ep, f"views/{v}/rgb"))
+                kp = np.asarray(store.read_array(ep, f"views/{v}/keypoints"), dtype=np.float32)
+                h, w = rgb.shape[1:3]
+                if (h, w) != (image_size, image_size):  # resize, keypoints scaled with the image
+                    size = (image_size, image_size)
+                    rgb = np.stack([cv2.resize(f, size, interpolation=cv2.INTER_AREA) for f in rgb])
+                    kp = kp * np.array([image_size / w, image_size / h], dtype=np.float32)
+                seq = len(self.images)
+                self.images.append(rgb)
+                self.keypoints.append(kp)
+                self.grasp.append(
+                    np.asarray(store.read_array(ep, f"views/{v}/grasp"), dtype=np.float32)
+                )
+                anchors = np.flatnonzero(np.isfinite(kp).all(axis=(1, 2)))
+                index.extend((seq, int(t)) for t in anchors)
+        self.index = np.asarray(index, dtype=np.int64).reshape(-1, 2)
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+        seq, t = self.index[i]
+        kp, grasp = self.keypoints[seq], self.grasp[seq]
+        steps = np.minimum(np.arange(t + 1, t + 1 + self.horizon), len(kp) - 1)
+        future = kp[steps]
+        mask = np.isfinite(future).all(-1)
+        return {
+            "image": torch.from_numpy(np.ascontiguousarray(self.images[seq][t].transpose(2, 0, 1))),
+            "keypoints": torch.from_numpy(kp[t]),
+            "future": torch.from_numpy(np.nan_to_num(future, nan=0.0)),
+            "future_mask": torch.from_numpy(mask),
+            "grasp": torch.from_numpy(grasp[steps]),
+            "embodiment": torch.tensor(EMBODIMENT_ID[self.embodiment]),
+        }
+
+
+class MixedBatchSampler(Sampler[list[int]]):
+    """Batches of a ``ConcatDataset([robot, human])`` with a fixed human fraction.
+
+    Each batch holds ``round(human_fraction * batch_size)`` human samples and the rest robot
+    samples; each side is reshuffled whenever it is used up (so the smaller set is cycled).
+    ``len`` is the number of batches that covers the larger side once. Seeded per epoch.
+    """
+
+    def __init__(
+        self, n_robot: int, n_human: int, batch_size: int, human_fraction: float, seed: int = 0
+    ):
+        if not 0.0 <= human_fraction <= 1.0:
+            raise ValueError(f"human_fraction must be in [0, 1], got {human_fraction}")
+        self.n_robot, self.n_human, self.batch_size = n_robot, n_human, batch_size
+        self.n_h = round(human_fraction * batch_size) if n_human else 0
+        self.n_r = batch_size - self.n_h if n_robot else 0
+        if self.n_r == 0 and self.n_h == 0:
+            raise ValueError(
+                "no samples to draw: both datasets are empty or the fraction excludes them"
+            )
+        self.seed, self.epoch = seed, 0
+
+    def __len__(self) -> int:
+        per = [n / k for n, k in ((self.n_robot, self.n_r), (self.n_human, self.n_h)) if k]
+        return max(1, int(np.ceil(max(per))))
+
+    def set_epoch(self, epoch: int) -> None:
+        self.epoch = epoch
+
+    def __iter__(self):
+        rng = np.random.default_rng([self.seed, self.epoch])
+        streams = [_Cycle(self.n_robot, 0, rng), _Cycle(self.n_human, self.n_robot, rng)]
+        for _ in range(len(self)):
+            yield streams[0].take(self.n_r) + streams[1].take(self.n_h)
+
+
+class _Cycle:
+    def __init__(self, n: int, offset: int, rng: np.random.Generator):
+        self.n, self.offset, self.rng, self.order = n, offset, rng, np.zeros(0, dtype=np.int64)
+
+    def take(self, k: int) -> list[int]:
+        out = []
+        while len(out) < k:
+            if not len(self.order):
+                self.order = self.rng.permutation(self.n)
+            m = min(k - len(out), len(self.order))
+            out += (self.order[:m] + self.offset).tolist()
+            self.order = self.order[m:]
+        return out
