@@ -1,0 +1,166 @@
+"""MT-π: image + current keypoints of one view -> future keypoint offsets and grasp for H steps.
+
+A composition of parts (``mtpi.models``), each chosen by ``_target_`` in the config:
+
+    image (B, 3, S, S) ─ encoder ─ MLP ─► feature f (B, F) ──┐
+    keypoints (B, K, 2) px ─ retargeter (frozen) ─ /S ───────┴► cond (B, F + 2K)
+    noisy action (B, H, 2K + 1) ─ backbone(·, t, cond) ─► predicted noise
+
+The action of step h is the K offsets from the current keypoints, scaled to [-1, 1] by a
+normaliser fitted on the training data (``fit_normaliser``) and stored in the policy's state,
+plus the grasp in [-1, 1]. Training uses diffusers' DDPM noise schedule; ``predict`` runs DDIM
+with ``num_inference_steps``. Alignment losses (``kl``, ``da``) act on f with their weights
+applied once; the DA reversal strength follows training progress passed by the trainer.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from diffusers import DDIMScheduler, DDPMScheduler
+from torch import nn
+
+from mtpi.models.alignment import DomainAdversarial, KLAlignment
+from mtpi.models.retargeter import KeypointRetargeter
+from mtpi.policies.base import Observation, Prediction
+
+
+class MTPiPolicy(nn.Module):
+    """Args:
+    encoder: an image encoder module with ``out_dim``.
+    backbone: a callable ``(input_dim, cond_dim) -> module`` (a ``_partial_`` config).
+    horizon: H predicted steps; num_keypoints: K; image_size: S (pixels of the input images).
+    retargeter: a trained ``KeypointRetargeter`` (frozen) or None (``retarget=off``).
+    kl_weight, da_weight: weights of the alignment losses (0 = off).
+    """
+
+    def __init__(
+        self,
+        encoder: nn.Module,
+        backbone,
+        horizon: int = 16,
+        num_keypoints: int = 5,
+        image_size: int = 128,
+        feature_dim: int = 256,
+        num_train_timesteps: int = 100,
+        num_inference_steps: int = 16,
+        retargeter: KeypointRetargeter | None = None,
+        kl_weight: float = 0.0,
+        da_weight: float = 0.0,
+    ):
+        super().__init__()
+        self.horizon, self.K, self.image_size = horizon, num_keypoints, image_size
+        self.action_dim = 2 * num_keypoints + 1
+        self.encoder = encoder
+        self.compress = nn.Sequential(
+            nn.Linear(encoder.out_dim, feature_dim), nn.Mish(), nn.Linear(feature_dim, feature_dim)
+        )
+        self.backbone = backbone(
+            input_dim=self.action_dim, cond_dim=feature_dim + 2 * num_keypoints
+        )
+        self.retargeter = retargeter.freeze() if retargeter is not None else None
+        self.kl_weight, self.da_weight = kl_weight, da_weight
+        self.kl = KLAlignment()
+        self.da = DomainAdversarial(feature_dim) if da_weight > 0 else None
+        sched = dict(
+            num_train_timesteps=num_train_timesteps,
+            beta_schedule="squaredcos_cap_v2",
+            prediction_type="epsilon",
+            clip_sample=True,
+        )
+        self.train_scheduler = DDPMScheduler(**sched)
+        self.infer_scheduler = DDIMScheduler(**sched)
+        self.num_inference_steps = num_inference_steps
+        # offset normaliser: x_norm = (x - centre) / half_range, per offset coordinate (2K,)
+        self.register_buffer("offset_centre", torch.zeros(2 * num_keypoints))
+        self.register_buffer("offset_half_range", torch.ones(2 * num_keypoints))
+
+    # ---- normalisation ---------------------------------------------------------------------
+    def fit_normaliser(self, offsets: np.ndarray) -> None:
+        """Fit on training offsets (N, H, K, 2) pixels (NaN ignored), both embodiments together."""
+        flat = np.asarray(offsets, dtype=np.float64).reshape(-1, 2 * self.K)
+        lo, hi = np.nanmin(flat, axis=0), np.nanmax(flat, axis=0)
+        self.offset_centre.copy_(torch.as_tensor((lo + hi) / 2))
+        self.offset_half_range.copy_(torch.as_tensor(np.maximum((hi - lo) / 2, 1e-3)))
+
+    def _condition(self, images: torch.Tensor, keypoints: torch.Tensor):
+        feats = self.compress(self.encoder(images))
+        kp = keypoints if self.retargeter is None else self.retargeter(keypoints)
+        kp_n = kp.flatten(1) / self.image_size * 2 - 1
+        return feats, torch.cat([feats, kp_n], dim=-1)
+
+    def _encode_actions(self, future, keypoints, grasp):
+        off = (future - keypoints[:, None]).flatten(2)  # (B, H, 2K)
+        off = (off - self.offset_centre) / self.offset_half_range
+        return torch.cat([off, grasp[..., None] * 2 - 1], dim=-1)
+
+    def _decode_actions(self, x, keypoints):
+        off = x[..., : 2 * self.K] * self.offset_half_range + self.offset_centre
+        tracks = keypoints[:, None] + off.unflatten(-1, (self.K, 2))
+        return tracks, ((x[..., -1] + 1) / 2).clamp(0, 1)
+
+    # ---- training --------------------------------------------------------------------------
+    def compute_loss(
+        self, batch: dict[str, torch.Tensor], progress: float = 0.0
+    ) -> dict[str, torch.Tensor]:
+        """Diffusion loss on masked offsets and grasp, plus weighted alignment losses."""
+        images, kp = batch["image"], batch["keypoints"].float()
+        feats, cond = self._condition(images, kp)
+        mask = batch["future_mask"].float()  # (B, H, K): NaN future points do not count
+        w = torch.cat([mask.repeat_interleave(2, dim=-1), torch.ones_like(mask[..., :1])], dim=-1)
+        x0 = self._encode_actions(batch["future"].float(), kp, batch["grasp"].float()) * w
+        noise = torch.randn_like(x0)
+        t = torch.randint(
+            0, self.train_scheduler.config.num_train_timesteps, (len(x0),), device=x0.device
+        )
+        pred = self.backbone(self.train_scheduler.add_noise(x0, noise, t), t, cond)
+        err = (pred - noise) ** 2 * w
+        losses = {"diffusion": err.sum() / w.sum().clamp(min=1.0)}
+        is_human = batch["embodiment"] == 1
+        total = losses["diffusion"]
+        if self.kl_weight > 0:
+            losses["kl"] = self.kl(feats, is_human)
+            total = total + self.kl_weight * losses["kl"]
+        if self.da is not None:
+            losses["da"] = self.da(feats, is_human, progress)
+            total = total + self.da_weight * losses["da"]
+        losses["total"] = total
+        return losses
+
+    # ---- inference -------------------------------------------------------------------------
+    @torch.no_grad()
+    def sample(
+        self,
+        images: torch.Tensor,
+        keypoints: torch.Tensor,
+        generator: torch.Generator | None = None,
+    ):
+        """(N, 3, S, S), (N, K, 2) px -> tracks (N, H, K, 2) px, grasp (N, H) in [0, 1]."""
+        keypoints = keypoints.float()
+        _, cond = self._condition(images, keypoints)
+        x = torch.randn(
+            (len(images), self.horizon, self.action_dim), generator=generator, device=cond.device
+        )
+        self.infer_scheduler.set_timesteps(self.num_inference_steps)
+        for t in self.infer_scheduler.timesteps:
+            eps = self.backbone(x, t.expand(len(x)).to(cond.device), cond)
+            x = self.infer_scheduler.step(eps, t, x, generator=generator).prev_sample
+        return self._decode_actions(x, keypoints)
+
+    def reset(self, context) -> None:  # the Policy interface; MT-π keeps no episode state
+        pass
+
+    def predict(self, obs: Observation) -> Prediction:
+        """Each view is predicted independently (one batch of V samples)."""
+        device = self.offset_centre.device
+        images = torch.as_tensor(
+            np.ascontiguousarray(obs.images.transpose(0, 3, 1, 2)), device=device
+        )
+        if images.shape[-1] != self.image_size:
+            images = nn.functional.interpolate(
+                images.float(), size=(self.image_size,) * 2, mode="area"
+            )
+        scale = self.image_size / obs.images.shape[2]
+        kp = torch.as_tensor(obs.keypoints, device=device) * scale
+        tracks, grasp = self.sample(images, kp)
+        return Prediction(tracks=tracks.cpu().numpy() / scale, grasp=grasp.cpu().numpy())
