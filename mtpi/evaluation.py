@@ -8,8 +8,6 @@ from the ``eval`` seed stream, disjoint from every training stream (``episode_se
 
 from __future__ import annotations
 
-import multiprocessing as mp
-import os
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -19,6 +17,7 @@ import numpy as np
 from mtpi.control import ControlConfig, TrackController
 from mtpi.data.collection import episode_seed
 from mtpi.geometry.camera import project
+from mtpi.parallel import run_jobs
 from mtpi.policies.base import EpisodeContext, Observation
 
 STAGES = ("render", "policy", "geometry", "control", "sim")
@@ -149,16 +148,15 @@ class _VideoWriter:
 
 
 # ---- running many episodes ------------------------------------------------------------
-_WORKER: dict = {}
+class _EvalWorker:
+    def __init__(self, settings: EvalSettings, policy_factory):
+        self.evaluator = Evaluator(settings, policy_factory())
 
+    def __call__(self, job: tuple[int, int]) -> dict:
+        return self.evaluator.run_episode(*job)
 
-def _init_worker(settings: EvalSettings, policy_factory, mujoco_gl: str) -> None:
-    os.environ.setdefault("MUJOCO_GL", mujoco_gl)
-    _WORKER["evaluator"] = Evaluator(settings, policy_factory())
-
-
-def _run(job: tuple[int, int]) -> dict:
-    return _WORKER["evaluator"].run_episode(*job)
+    def close(self) -> None:
+        self.evaluator.close()
 
 
 def evaluate(
@@ -170,30 +168,11 @@ def evaluate(
     progress: bool = True,
 ) -> dict:
     """Run ``num_episodes`` seeded episodes; ``policy_factory()`` builds the policy (per worker)."""
-    from tqdm import tqdm
-
     jobs = [(i, episode_seed(seed, "eval", i)) for i in range(num_episodes)]
-    gl = os.environ.get("MUJOCO_GL", "egl")
-    results = []
     t0 = time.perf_counter()
-    bar = tqdm(total=len(jobs), desc=f"eval {settings.task}", disable=not progress)
-    try:
-        if workers <= 1 or len(jobs) <= 1:
-            _init_worker(settings, policy_factory, gl)
-            try:
-                for job in jobs:
-                    results.append(_run(job))
-                    bar.update()
-            finally:
-                _WORKER.pop("evaluator").close()
-        else:
-            ctx = mp.get_context("spawn")
-            with ctx.Pool(workers, _init_worker, (settings, policy_factory, gl)) as pool:
-                for r in pool.imap_unordered(_run, jobs):
-                    results.append(r)
-                    bar.update()
-    finally:
-        bar.close()
+    results = run_jobs(
+        _EvalWorker, (settings, policy_factory), jobs, workers, f"eval {settings.task}", progress
+    )
     results.sort(key=lambda r: r["index"])
     cycles = max(sum(r["cycles"] for r in results), 1)
     steps = max(sum(r["length_steps"] for r in results), 1)

@@ -7,8 +7,6 @@ run stopped, optionally with worker processes (spawned, so no OpenGL context cro
 
 from __future__ import annotations
 
-import multiprocessing as mp
-import os
 import time
 from dataclasses import dataclass, field
 
@@ -18,6 +16,7 @@ from scipy.spatial.transform import Rotation
 from mtpi.data import schema
 from mtpi.data.grasp_label import GraspLabelConfig, grasp_labels, mask_distance
 from mtpi.geometry.camera import in_image, project
+from mtpi.parallel import run_jobs
 from mtpi.sim.tracker import TrackerConfig, track
 
 # Independent seed streams, so robot and human scenes are not paired and evaluation scenes
@@ -225,34 +224,34 @@ class Recorder:
 
 
 # ---- parallel collection ---------------------------------------------------------------
-_WORKER: dict = {}
+class _CollectWorker:
+    """Records episode ``index`` with retries and writes it; one per process."""
 
+    def __init__(self, task, embodiment, record, out):
+        from mtpi.data.store import EpisodeStore
 
-def _init_worker(task, embodiment, record, out, mujoco_gl):
-    os.environ.setdefault("MUJOCO_GL", mujoco_gl)
-    from mtpi.data.store import EpisodeStore
+        self.recorder = Recorder(task, embodiment, record)
+        self.store = EpisodeStore.create_or_open(out, task.name, embodiment.name)
 
-    _WORKER["recorder"] = Recorder(task, embodiment, record)
-    _WORKER["store"] = EpisodeStore.create_or_open(out, task.name, embodiment.name)
+    def __call__(self, job: tuple[int, int, int]) -> dict:
+        index, seed, max_retries = job
+        rec = self.recorder
+        t0 = time.perf_counter()
+        for attempt in range(max_retries + 1):
+            ep = rec.record(episode_seed(seed, rec.emb.name, index, attempt))
+            if ep is not None:
+                ep.attrs.attempts = attempt + 1
+                self.store.write_episode(index, ep)
+                return _stats(index, ep, attempt, time.perf_counter() - t0)
+        return {
+            "index": index,
+            "ok": False,
+            "failures": max_retries + 1,
+            "seconds": time.perf_counter() - t0,
+        }
 
-
-def _work(job: tuple[int, int, int]) -> dict:
-    """Record episode ``index`` with retries; write it; return its statistics."""
-    index, seed, max_retries = job
-    rec, store = _WORKER["recorder"], _WORKER["store"]
-    t0 = time.perf_counter()
-    for attempt in range(max_retries + 1):
-        ep = rec.record(episode_seed(seed, rec.emb.name, index, attempt))
-        if ep is not None:
-            ep.attrs.attempts = attempt + 1
-            store.write_episode(index, ep)
-            return _stats(index, ep, attempt, time.perf_counter() - t0)
-    return {
-        "index": index,
-        "ok": False,
-        "failures": max_retries + 1,
-        "seconds": time.perf_counter() - t0,
-    }
+    def close(self) -> None:
+        self.recorder.close()
 
 
 def _stats(index: int, ep: schema.Episode, failures: int, seconds: float) -> dict:
@@ -280,35 +279,21 @@ def collect(
     progress: bool = True,
 ) -> dict:
     """Fill the store at ``out`` up to ``num_episodes`` episodes; returns a summary dict."""
-    from tqdm import tqdm
-
     from mtpi.data.store import EpisodeStore
 
     store = EpisodeStore.create_or_open(out, task.name, embodiment.name)
     have = set(store.episode_indices())
     todo = [i for i in range(num_episodes) if i not in have]
     jobs = [(i, seed, max_retries) for i in todo]
-    gl = os.environ.get("MUJOCO_GL", "egl")
-    results: list[dict] = []
     t0 = time.perf_counter()
-    bar = tqdm(total=len(jobs), desc=f"collect {task.name}/{embodiment.name}", disable=not progress)
-    try:
-        if workers <= 1 or len(jobs) <= 1:
-            _init_worker(task, embodiment, record, out, gl)
-            try:
-                for job in jobs:
-                    results.append(_work(job))
-                    bar.update()
-            finally:
-                _WORKER.pop("recorder").close()
-        else:
-            ctx = mp.get_context("spawn")
-            with ctx.Pool(workers, _init_worker, (task, embodiment, record, out, gl)) as pool:
-                for r in pool.imap_unordered(_work, jobs):
-                    results.append(r)
-                    bar.update()
-    finally:
-        bar.close()
+    results = run_jobs(
+        _CollectWorker,
+        (task, embodiment, record, out),
+        jobs,
+        workers,
+        f"collect {task.name}/{embodiment.name}",
+        progress,
+    )
     wall = time.perf_counter() - t0
     ok = [r for r in results if r["ok"]]
     failures = sum(r["failures"] for r in results)

@@ -1,0 +1,55 @@
+"""Running many seeded episodes in this process or in spawned worker processes.
+
+Collection and evaluation both hold an expensive simulator + renderer per process and map it
+over jobs. ``run_jobs`` does that with a progress bar: in-process for ``workers <= 1``, else a
+``spawn`` pool (no OpenGL context crosses a fork) whose workers build their own object once.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+from collections.abc import Callable, Sequence
+
+_STATE: dict = {}
+
+
+def _init(make_worker: Callable, args: tuple, mujoco_gl: str) -> None:
+    os.environ.setdefault("MUJOCO_GL", mujoco_gl)
+    _STATE["worker"] = make_worker(*args)
+
+
+def _call(job):
+    return _STATE["worker"](job)
+
+
+def run_jobs(
+    make_worker: Callable, args: tuple, jobs: Sequence, workers: int, desc: str, progress: bool
+) -> list:
+    """``make_worker(*args)`` -> a callable ``worker(job) -> result`` with ``close()``.
+
+    Returns the results (in completion order for a pool). ``make_worker`` and ``args`` must be
+    picklable when ``workers > 1``.
+    """
+    from tqdm import tqdm
+
+    results: list = []
+    bar = tqdm(total=len(jobs), desc=desc, disable=not progress)
+    try:
+        if workers <= 1 or len(jobs) <= 1:
+            worker = make_worker(*args)
+            try:
+                for job in jobs:
+                    results.append(worker(job))
+                    bar.update()
+            finally:
+                worker.close()
+        else:
+            gl = os.environ.get("MUJOCO_GL", "egl")
+            with mp.get_context("spawn").Pool(workers, _init, (make_worker, args, gl)) as pool:
+                for r in pool.imap_unordered(_call, jobs):
+                    results.append(r)
+                    bar.update()
+    finally:
+        bar.close()
+    return results
