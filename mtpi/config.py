@@ -13,7 +13,10 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from mtpi.control import ControlConfig
+from mtpi.data.augment import AugmentConfig
 from mtpi.data.collection import CameraConfig, EmbodimentConfig, RecordConfig, TaskConfig
+from mtpi.training.loggers import LoggerConfig
+from mtpi.training.trainer import TrainerConfig
 
 
 @dataclass
@@ -44,10 +47,57 @@ class EvalConfig:
     progress: bool = True
 
 
+@dataclass
+class DataConfig:
+    robot_path: str | None = None  # episode store of robot demos (at least one path is needed)
+    human_path: str | None = None  # episode store of human-hand demos
+    robot_demos: int | None = None  # episodes kept: a seeded random subset (None = all)
+    human_demos: int | None = None
+    human_fraction: float = 0.5  # share of human samples in each batch
+    val_fraction: float = 0.1  # held-out episodes per embodiment (seeded split)
+    val_samples: int = 256  # windows per embodiment scored at each validation
+    image_size: int = 128  # images resized to S x S, keypoints scaled with them
+    horizon: int = 16  # H future steps
+    augment: AugmentConfig = field(default_factory=AugmentConfig)
+
+
+@dataclass
+class RetargetConfig:
+    enabled: bool = True  # retarget=on|off
+    hidden: int = 128
+    scale_px: float = 32.0
+    noise_px: float = 8.0  # uniform noise U(-n, n) pixels on every point but the anchor
+    epochs: int = 300
+    batch_size: int = 64
+    lr: float = 1e-3
+
+
+@dataclass
+class LossConfig:
+    kl_weight: float = 0.0  # loss=kl
+    da_weight: float = 0.0  # loss=da
+
+
+@dataclass
+class TrainConfig:
+    task: TaskConfig = field(default_factory=TaskConfig)
+    policy: Any = MISSING  # policy group entry (_target_), e.g. policy=mtpi
+    data: DataConfig = field(default_factory=DataConfig)
+    retarget: RetargetConfig = field(default_factory=RetargetConfig)
+    loss: LossConfig = field(default_factory=LossConfig)
+    trainer: TrainerConfig = field(default_factory=TrainerConfig)
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
+    out: str = MISSING  # run directory (checkpoints/, metrics.jsonl, results.json)
+    seed: int = 0
+    resume: bool = False  # continue the run in `out` (starts fresh if there is none)
+    overwrite: bool = False  # replace a run already in `out`
+
+
 def register() -> None:
     cs = ConfigStore.instance()
     cs.store(name="collect_schema", node=CollectConfig)
     cs.store(name="eval_schema", node=EvalConfig)
+    cs.store(name="train_schema", node=TrainConfig)
 
 
-__all__ = ["CameraConfig", "CollectConfig", "EvalConfig", "register"]
+__all__ = ["CameraConfig", "CollectConfig", "EvalConfig", "TrainConfig", "register"]

@@ -48,7 +48,12 @@ def split_episodes(
 
 
 class WindowDataset(Dataset):
-    """All ``(episode, view, t)`` windows of some episodes of one store, held in memory."""
+    """All ``(episode, view, t)`` windows of some episodes of one store, held in memory.
+
+    Frames of all sequences (one per episode and view) are stored back to back, so a batch is
+    gathered with a few fancy-indexing operations. ``images`` / ``keypoints`` / ``grasp`` are
+    per-sequence views into those arrays; ``index`` holds the ``(sequence, t)`` anchors.
+    """
 
     def __init__(
         self, path: str, episodes: list[int] | None = None, horizon: int = 16, image_size: int = 128
@@ -57,7 +62,7 @@ class WindowDataset(Dataset):
         self.embodiment = store.embodiment
         self.horizon, self.image_size = horizon, image_size
         episodes = store.episode_indices() if episodes is None else episodes
-        self.images, self.keypoints, self.grasp, index = [], [], [], []
+        rgbs, kps, grasps, index = [], [], [], []
         for ep in episodes:
             for v in store.read_attrs(ep).views:
                 rgb = np.asarray(store.read_array(ep, f"views/{v}/rgb"))
@@ -67,33 +72,89 @@ class WindowDataset(Dataset):
                     size = (image_size, image_size)
                     rgb = np.stack([cv2.resize(f, size, interpolation=cv2.INTER_AREA) for f in rgb])
                     kp = kp * np.array([image_size / w, image_size / h], dtype=np.float32)
-                seq = len(self.images)
-                self.images.append(rgb)
-                self.keypoints.append(kp)
-                self.grasp.append(
-                    np.asarray(store.read_array(ep, f"views/{v}/grasp"), dtype=np.float32)
-                )
                 anchors = np.flatnonzero(np.isfinite(kp).all(axis=(1, 2)))
-                index.extend((seq, int(t)) for t in anchors)
+                index.extend((len(rgbs), int(t)) for t in anchors)
+                rgbs.append(rgb.transpose(0, 3, 1, 2))  # channels first, as the models take it
+                kps.append(kp)
+                grasps.append(np.asarray(store.read_array(ep, f"views/{v}/grasp"), np.float32))
         self.index = np.asarray(index, dtype=np.int64).reshape(-1, 2)
+        lengths = np.array([len(k) for k in kps], dtype=np.int64)
+        self.seq_start = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
+        self.seq_len = lengths
+        s = image_size
+        self._rgb = np.concatenate(rgbs) if rgbs else np.zeros((0, 3, s, s), np.uint8)
+        self._kp = np.concatenate(kps) if kps else np.zeros((0, 5, 2), np.float32)
+        self._grasp = np.concatenate(grasps) if grasps else np.zeros(0, np.float32)
+        cuts = self.seq_start[1:]
+        self.keypoints = np.split(self._kp, cuts) if kps else []
+        self.grasp = np.split(self._grasp, cuts) if kps else []
+        self.embodiment_id = EMBODIMENT_ID[self.embodiment]
 
     def __len__(self) -> int:
         return len(self.index)
 
-    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
-        seq, t = self.index[i]
-        kp, grasp = self.keypoints[seq], self.grasp[seq]
-        steps = np.minimum(np.arange(t + 1, t + 1 + self.horizon), len(kp) - 1)
-        future = kp[steps]
-        mask = np.isfinite(future).all(-1)
+    def _frames(self, indices) -> tuple[np.ndarray, np.ndarray]:
+        """Global frame numbers of the anchors (B,) and of their futures (B, H), end-padded."""
+        seq, t = self.index[np.asarray(indices, dtype=np.int64)].T
+        steps = np.minimum(t[:, None] + np.arange(1, self.horizon + 1), self.seq_len[seq, None] - 1)
+        start = self.seq_start[seq]
+        return start + t, start[:, None] + steps
+
+    def __getitems__(self, indices: list[int]) -> dict[str, torch.Tensor]:
+        """A whole batch at once (``DataLoader`` calls this), shapes as in the module doc + B."""
+        now, fut = self._frames(indices)
+        future = self._kp[fut]
         return {
-            "image": torch.from_numpy(np.ascontiguousarray(self.images[seq][t].transpose(2, 0, 1))),
-            "keypoints": torch.from_numpy(kp[t]),
+            "image": torch.from_numpy(self._rgb[now]),
+            "keypoints": torch.from_numpy(self._kp[now]),
             "future": torch.from_numpy(np.nan_to_num(future, nan=0.0)),
-            "future_mask": torch.from_numpy(mask),
-            "grasp": torch.from_numpy(grasp[steps]),
-            "embodiment": torch.tensor(EMBODIMENT_ID[self.embodiment]),
+            "future_mask": torch.from_numpy(np.isfinite(future).all(-1)),
+            "grasp": torch.from_numpy(self._grasp[fut]),
+            "embodiment": torch.full((len(now),), self.embodiment_id, dtype=torch.int64),
         }
+
+    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+        return {k: v[0] for k, v in self.__getitems__([i]).items()}
+
+    def offsets(self) -> np.ndarray:
+        """(N, H, K, 2) pixels: future minus current keypoints of every window (NaN where masked)."""
+        now, fut = self._frames(np.arange(len(self)))
+        return self._kp[fut] - self._kp[now][:, None]
+
+
+def keep_batch(batch):
+    """``collate_fn`` for datasets whose ``__getitems__`` already returns a stacked batch."""
+    return batch
+
+
+class MixedWindows(Dataset):
+    """Robot windows then human windows under one index, as ``MixedBatchSampler`` expects."""
+
+    def __init__(self, robot: WindowDataset | None, human: WindowDataset | None):
+        self.parts = [p for p in (robot, human) if p is not None and len(p)]
+        self.n_robot = len(robot) if robot is not None else 0
+        self.n_human = len(human) if human is not None else 0
+
+    def __len__(self) -> int:
+        return self.n_robot + self.n_human
+
+    def _locate(self, i: int) -> tuple[WindowDataset, int]:
+        first = self.parts[0]
+        return (first, i) if i < len(first) else (self.parts[1], i - len(first))
+
+    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+        part, j = self._locate(i)
+        return part[j]
+
+    def __getitems__(self, indices: list[int]) -> dict[str, torch.Tensor]:
+        """Robot part then human part of the batch, each gathered at once."""
+        idx = np.asarray(indices, dtype=np.int64)
+        first = self.parts[0]
+        split = [(first, idx[idx < len(first)])]
+        if len(self.parts) > 1:
+            split.append((self.parts[1], idx[idx >= len(first)] - len(first)))
+        got = [part.__getitems__(i) for part, i in split if len(i)]
+        return {k: torch.cat([g[k] for g in got]) for k in got[0]}
 
 
 class MixedBatchSampler(Sampler[list[int]]):

@@ -32,6 +32,7 @@ class MTPiPolicy(nn.Module):
     horizon: H predicted steps; num_keypoints: K; image_size: S (pixels of the input images).
     retargeter: a trained ``KeypointRetargeter`` (frozen) or None (``retarget=off``).
     kl_weight, da_weight: weights of the alignment losses (0 = off).
+    prediction_type: what the backbone predicts, ``epsilon`` (the paper's) or ``sample`` (x0).
     """
 
     def __init__(
@@ -47,6 +48,7 @@ class MTPiPolicy(nn.Module):
         retargeter: KeypointRetargeter | None = None,
         kl_weight: float = 0.0,
         da_weight: float = 0.0,
+        prediction_type: str = "epsilon",
     ):
         super().__init__()
         self.horizon, self.K, self.image_size = horizon, num_keypoints, image_size
@@ -65,7 +67,7 @@ class MTPiPolicy(nn.Module):
         sched = dict(
             num_train_timesteps=num_train_timesteps,
             beta_schedule="squaredcos_cap_v2",
-            prediction_type="epsilon",
+            prediction_type=prediction_type,
             clip_sample=True,
         )
         self.train_scheduler = DDPMScheduler(**sched)
@@ -114,7 +116,8 @@ class MTPiPolicy(nn.Module):
             0, self.train_scheduler.config.num_train_timesteps, (len(x0),), device=x0.device
         )
         pred = self.backbone(self.train_scheduler.add_noise(x0, noise, t), t, cond)
-        err = (pred - noise) ** 2 * w
+        target = noise if self.train_scheduler.config.prediction_type == "epsilon" else x0
+        err = (pred - target) ** 2 * w
         losses = {"diffusion": err.sum() / w.sum().clamp(min=1.0)}
         is_human = batch["embodiment"] == 1
         total = losses["diffusion"]
@@ -143,8 +146,8 @@ class MTPiPolicy(nn.Module):
         )
         self.infer_scheduler.set_timesteps(self.num_inference_steps)
         for t in self.infer_scheduler.timesteps:
-            eps = self.backbone(x, t.expand(len(x)).to(cond.device), cond)
-            x = self.infer_scheduler.step(eps, t, x, generator=generator).prev_sample
+            out = self.backbone(x, t.expand(len(x)).to(cond.device), cond)
+            x = self.infer_scheduler.step(out, t, x, generator=generator).prev_sample
         return self._decode_actions(x, keypoints)
 
     def reset(self, context) -> None:  # the Policy interface; MT-π keeps no episode state

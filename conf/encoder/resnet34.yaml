@@ -1,0 +1,3 @@
+# @package policy.encoder
+_target_: mtpi.models.encoders.resnet34
+weights_path: null

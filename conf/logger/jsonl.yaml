@@ -1,0 +1,3 @@
+# @package logger
+# metrics.jsonl in the run directory (always written, whatever the logger)
+name: jsonl

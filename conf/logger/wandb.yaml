@@ -1,0 +1,5 @@
+# @package logger
+# also log to wandb; offline unless logger.mode=online
+name: wandb
+project: mtpi
+mode: offline

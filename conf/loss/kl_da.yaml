@@ -1,0 +1,3 @@
+# @package loss
+kl_weight: 1.0
+da_weight: 0.5

@@ -1,0 +1,12 @@
+# MT-π: image + current keypoints -> future keypoint offsets + grasp (diffusion over H steps).
+# Encoder and backbone come from their own groups (encoder=..., backbone=...).
+_target_: mtpi.policies.mtpi.MTPiPolicy
+horizon: ${data.horizon}
+num_keypoints: 5
+image_size: ${data.image_size}
+feature_dim: 256
+num_train_timesteps: 100
+num_inference_steps: 16
+prediction_type: epsilon
+kl_weight: ${loss.kl_weight}
+da_weight: ${loss.da_weight}

@@ -1,0 +1,2 @@
+# @package retarget
+enabled: false

@@ -1,0 +1,26 @@
+# python -m mtpi.train policy=mtpi task=lift data.robot_path=data/lift_robot data.human_path=data/lift_human
+# python -m mtpi.train experiment=smoke            (a tiny model in < 2 minutes on 2 cores)
+# python -m mtpi.train ... out=runs/lift resume=true   (continue an interrupted run)
+defaults:
+  - train_schema
+  - task: lift
+  - policy: mtpi
+  - encoder: resnet18
+  - backbone: unet1d
+  - loss: diffusion
+  - retarget: "on"
+  - logger: jsonl
+  - _self_
+  - optional experiment: null
+
+out: ${hydra:runtime.output_dir}
+seed: 0
+
+hydra:
+  run:
+    dir: outputs/train/${task.name}/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/train/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}
+  job:
+    chdir: false

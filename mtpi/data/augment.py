@@ -1,0 +1,62 @@
+"""Training-time augmentation of window batches, applied on the training device.
+
+Photometric: per-sample brightness and contrast factors and Gaussian pixel noise. Geometric
+(optional, ``shift_px > 0``): a random integer shift of each image, with its current and future
+keypoints moved by the same pixels, so offsets (the policy's targets) are unchanged. Randomness
+comes from torch's generator on the batch device, which the trainer checkpoints.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch.nn import functional
+
+
+@dataclass
+class AugmentConfig:
+    enabled: bool = True
+    brightness: float = 0.2  # factor drawn from 1 +- brightness
+    contrast: float = 0.2  # factor drawn from 1 +- contrast, around each image's mean
+    noise_std: float = 0.02  # Gaussian noise, fraction of full scale
+    shift_px: int = 0  # max shift of image + keypoints together, pixels (0 = off)
+
+
+def augment(batch: dict[str, torch.Tensor], cfg: AugmentConfig) -> dict[str, torch.Tensor]:
+    """Return a copy of ``batch`` with ``image`` as float (B, 3, S, S) in [0, 1], augmented."""
+    out = dict(batch)
+    img = batch["image"].float() / 255.0 if batch["image"].dtype == torch.uint8 else batch["image"]
+    if not cfg.enabled:
+        out["image"] = img
+        return out
+    b, dev = len(img), img.device
+    if cfg.brightness > 0:
+        img = img * (1 + (torch.rand(b, 1, 1, 1, device=dev) * 2 - 1) * cfg.brightness)
+    if cfg.contrast > 0:
+        mean = img.mean(dim=(1, 2, 3), keepdim=True)
+        img = mean + (img - mean) * (
+            1 + (torch.rand(b, 1, 1, 1, device=dev) * 2 - 1) * cfg.contrast
+        )
+    if cfg.noise_std > 0:
+        img = img + torch.randn_like(img) * cfg.noise_std
+    if cfg.shift_px > 0:
+        img, shift = _shift(img, cfg.shift_px)
+        out["keypoints"] = batch["keypoints"] + shift[:, None]
+        out["future"] = batch["future"] + shift[:, None, None]
+    out["image"] = img.clamp(0, 1)
+    return out
+
+
+def _shift(img: torch.Tensor, max_px: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """Shift each image by an integer (du, dv) in [-max_px, max_px]; edges replicate.
+
+    Returns the shifted images and the shifts (B, 2) pixels (u right, v down)."""
+    b, _, h, w = img.shape
+    shift = torch.randint(-max_px, max_px + 1, (b, 2), device=img.device)
+    padded = functional.pad(img, (max_px,) * 4, mode="replicate")
+    out = torch.empty_like(img)
+    for i, (du, dv) in enumerate(shift.tolist()):
+        top, left = max_px - dv, max_px - du
+        out[i] = padded[i, :, top : top + h, left : left + w]
+    return out, shift.to(img.dtype)

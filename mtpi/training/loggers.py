@@ -1,0 +1,64 @@
+"""Metrics logging: a local JSONL file always, wandb when ``logger=wandb`` (offline by default).
+
+Each line of ``metrics.jsonl`` is ``{"step": n, "time_s": ..., <name>: value, ...}``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass
+class LoggerConfig:
+    name: str = "jsonl"  # jsonl | wandb
+    project: str = "mtpi"
+    entity: str | None = None
+    mode: str = "offline"  # wandb mode: offline (default, no network) | online | disabled
+    run_name: str | None = None
+
+
+class RunLogger:
+    def __init__(self, out_dir: Path, cfg: LoggerConfig, run_config: dict, resume: bool):
+        if cfg.name not in ("jsonl", "wandb"):
+            raise ValueError(f"logger.name must be jsonl or wandb, got {cfg.name!r}")
+        self.path = Path(out_dir) / "metrics.jsonl"
+        self.file = self.path.open("a" if resume else "w")
+        self.t0 = time.time()
+        self.wandb = None
+        if cfg.name == "wandb":
+            import wandb
+
+            id_file = Path(out_dir) / "wandb_id"
+            run_id = id_file.read_text().strip() if resume and id_file.exists() else None
+            self.wandb = wandb.init(
+                project=cfg.project,
+                entity=cfg.entity,
+                mode=cfg.mode,
+                dir=str(out_dir),
+                name=cfg.run_name,
+                config=run_config,
+                id=run_id,
+                resume="allow" if run_id else None,
+            )
+            id_file.write_text(self.wandb.id)
+
+    def log(self, step: int, metrics: dict) -> None:
+        row = {"step": step, "time_s": round(time.time() - self.t0, 3), **metrics}
+        self.file.write(json.dumps(row) + "\n")
+        self.file.flush()
+        if self.wandb is not None:
+            self.wandb.log(metrics, step=step)
+
+    def close(self) -> None:
+        self.file.close()
+        if self.wandb is not None:
+            self.wandb.finish()
+            self.wandb = None
+
+
+def read_metrics(path: str | Path) -> list[dict]:
+    """All rows of a ``metrics.jsonl`` file."""
+    return [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]

@@ -1,0 +1,251 @@
+"""Wire a training run from its config: run directory, datasets, retargeter, policy, trainer.
+
+    run = train(cfg)      # cfg: a resolved TrainConfig (see conf/train.yaml)
+
+Data: per embodiment, a seeded random subset of episodes (``data.robot_demos`` /
+``data.human_demos``), split by episode into train / val; windows of both views. The retargeter
+(``retarget=on``) is trained on the human training keypoints, frozen and stored in the policy.
+The normaliser is fitted on the training offsets of both embodiments. Writes into ``cfg.out``:
+``checkpoints/last.pt``, ``metrics.jsonl`` and ``results.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import random
+import shutil
+import time
+import traceback
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+import torch
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+
+from mtpi.cli import UserError
+from mtpi.data.augment import AugmentConfig, augment
+from mtpi.data.store import EpisodeStore, StoreError
+from mtpi.data.windows import (
+    MixedBatchSampler,
+    MixedWindows,
+    WindowDataset,
+    select_episodes,
+    split_episodes,
+)
+from mtpi.models.retargeter import RetargeterTraining, spacing, train_retargeter
+from mtpi.training.checkpoint import load_checkpoint
+from mtpi.training.loggers import LoggerConfig, RunLogger
+from mtpi.training.trainer import Trainer, TrainerConfig
+from mtpi.training.validation import validate_tracks
+
+# config sections that must match for resume=true to continue a run
+RESUME_KEYS = ("task", "policy", "data", "retarget", "loss", "seed")
+
+
+def seed_everything(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+def prepare_run_dir(cfg: dict) -> dict | None:
+    """Check ``cfg['out']`` against resume / overwrite; return the checkpoint to resume, if any."""
+    out = Path(cfg["out"])
+    if out.exists() and not out.is_dir():
+        raise UserError(f"out={out} is a file; give a directory for the run")
+    ckpt_path = out / "checkpoints" / "last.pt"
+    if not ckpt_path.exists():
+        return None
+    if cfg["overwrite"]:
+        shutil.rmtree(out / "checkpoints")
+        for name in ("metrics.jsonl", "results.json", "wandb_id"):
+            (out / name).unlink(missing_ok=True)
+        return None
+    ckpt = load_checkpoint(ckpt_path)
+    step, total = ckpt["train_state"]["step"], ckpt["config"]["trainer"]["steps"]
+    if not cfg["resume"]:
+        state = "a finished run" if ckpt["finished"] else f"an unfinished run (step {step}/{total})"
+        hint = "" if ckpt["finished"] else "pass resume=true to continue it, "
+        raise UserError(
+            f"{out} holds {state}; {hint}pass overwrite=true to replace it, or choose another out="
+        )
+    changed = [k for k in RESUME_KEYS if ckpt["config"].get(k) != cfg.get(k)]
+    if changed:
+        raise UserError(
+            f"resume=true but the config differs from the run in {out} in: {', '.join(changed)}; "
+            "resume with the same settings or start a new run"
+        )
+    return ckpt
+
+
+def load_windows(
+    cfg: dict, embodiment: str
+) -> tuple[WindowDataset | None, WindowDataset | None, dict]:
+    """(train, val, info) windows of one embodiment's store, or (None, None, {}) without a path."""
+    data = cfg["data"]
+    path = data[f"{embodiment}_path"]
+    if path is None:
+        return None, None, {}
+    try:
+        store = EpisodeStore.open(path)
+    except StoreError as e:
+        raise UserError(str(e)) from e
+    if store.embodiment != embodiment:
+        raise UserError(f"data.{embodiment}_path={path} holds {store.embodiment} episodes")
+    if store.task != cfg["task"]["name"]:
+        raise UserError(
+            f"data.{embodiment}_path={path} holds task {store.task!r}, not {cfg['task']['name']!r}"
+        )
+    available = store.episode_indices()
+    want = data[f"{embodiment}_demos"]
+    if want is not None and want > len(available):
+        raise UserError(
+            f"data.{embodiment}_demos={want} but {path} holds {len(available)} episodes; "
+            f"collect more (python -m mtpi.collect ... num_episodes={want}) or ask for fewer"
+        )
+    kept = select_episodes(available, want, cfg["seed"])
+    train_eps, val_eps = split_episodes(kept, data["val_fraction"], cfg["seed"])
+    kw = dict(horizon=data["horizon"], image_size=data["image_size"])
+    train, val = WindowDataset(path, train_eps, **kw), WindowDataset(path, val_eps, **kw)
+    if len(train) == 0:
+        raise UserError(f"no training windows in {path} (episodes {train_eps})")
+    info = {"train_episodes": train_eps, "val_episodes": val_eps, "train_windows": len(train)}
+    return train, val, info
+
+
+def fit_retargeter(cfg: dict, human: WindowDataset | None, robot: WindowDataset | None, model):
+    """Train ``model`` (a KeypointRetargeter) on the human training keypoints; report metrics."""
+    if human is None:
+        raise UserError("retarget=on needs human demos (data.human_path=...); or use retarget=off")
+    r = cfg["retarget"]
+    train_cfg = RetargeterTraining(
+        noise_px=r["noise_px"],
+        epochs=r["epochs"],
+        batch_size=r["batch_size"],
+        lr=r["lr"],
+        seed=cfg["seed"],
+    )
+    human_kp = np.concatenate(human.keypoints)
+    model, metrics = train_retargeter(human_kp, train_cfg, model)
+    if robot is not None:  # how far robot keypoint spacing moves towards the human spacing
+        kp = np.concatenate(robot.keypoints)
+        kp = kp[np.isfinite(kp).all(axis=(1, 2))]
+        with torch.no_grad():
+            moved = model(torch.from_numpy(kp)).numpy()
+        human_spacing = np.nanmean(
+            spacing(human_kp[np.isfinite(human_kp).all(axis=(1, 2))]), axis=0
+        )
+        metrics["robot_spacing_gap_px"] = float(np.abs(spacing(kp).mean(0) - human_spacing).mean())
+        metrics["retargeted_spacing_gap_px"] = float(
+            np.abs(spacing(moved).mean(0) - human_spacing).mean()
+        )
+    return metrics
+
+
+def build_policy(cfg: dict):
+    """The policy config (with the retargeter's architecture when on) and the policy itself."""
+    policy_cfg = dict(cfg["policy"])
+    r = cfg["retarget"]
+    if r["enabled"]:
+        policy_cfg["retargeter"] = {
+            "_target_": "mtpi.models.retargeter.KeypointRetargeter",
+            "num_keypoints": policy_cfg.get("num_keypoints", 5),
+            "hidden": r["hidden"],
+            "scale_px": r["scale_px"],
+        }
+    return policy_cfg, instantiate(policy_cfg)
+
+
+def train(cfg: DictConfig, overrides: list[str] | None = None) -> dict:
+    """Run (or resume) one training run; returns the dict written to ``results.json``."""
+    c = OmegaConf.to_container(cfg, resolve=True)
+    out = Path(c["out"])
+    ckpt = prepare_run_dir(c)
+    out.mkdir(parents=True, exist_ok=True)
+    result = {"status": "failed", "overrides": overrides or [], "task": c["task"]["name"]}
+    if ckpt is not None and ckpt["finished"]:
+        print(f"{out}: run already finished; nothing to do (overwrite=true trains again)")
+        return json.loads((out / "results.json").read_text())
+    logger = None
+    t_start = time.time()
+    try:
+        seed_everything(c["seed"])
+        robot_train, robot_val, robot_info = load_windows(c, "robot")
+        human_train, human_val, human_info = load_windows(c, "human")
+        if robot_train is None and human_train is None:
+            raise UserError("no data: give data.robot_path=... and/or data.human_path=...")
+        result["data"] = {"robot": robot_info, "human": human_info}
+        policy_cfg, policy = build_policy(c)
+        if getattr(policy, "retargeter", None) is not None and ckpt is None:
+            policy.retargeter.requires_grad_(True)
+            result["retargeter"] = fit_retargeter(c, human_train, robot_train, policy.retargeter)
+            policy.retargeter.freeze()
+        elif ckpt is not None:
+            result["retargeter"] = (
+                json.loads((out / "results.json").read_text()).get("retargeter")
+                if (out / "results.json").exists()
+                else None
+            )
+        if hasattr(policy, "fit_normaliser") and ckpt is None:
+            policy.fit_normaliser(
+                np.concatenate([d.offsets() for d in (robot_train, human_train) if d is not None])
+            )
+        dataset = MixedWindows(robot_train, human_train)
+        tcfg = TrainerConfig(**c["trainer"])
+        sampler = MixedBatchSampler(
+            dataset.n_robot,
+            dataset.n_human,
+            tcfg.batch_size,
+            c["data"]["human_fraction"],
+            c["seed"],
+        )
+        vals = {"robot": robot_val, "human": human_val}
+
+        def validate(p):
+            metrics = {}
+            for emb, ds in vals.items():
+                if ds is not None and len(ds):
+                    for k, v in validate_tracks(
+                        p, ds, c["data"]["val_samples"], seed=c["seed"]
+                    ).items():
+                        metrics[f"val/{emb}/{k}"] = v
+            return metrics
+
+        logger = RunLogger(out, LoggerConfig(**c["logger"]), c, resume=ckpt is not None)
+        trainer = Trainer(
+            policy,
+            dataset,
+            sampler,
+            tcfg,
+            out,
+            logger,
+            checkpoint_info={"policy_config": policy_cfg, "task": c["task"]["name"], "config": c},
+            transform=partial(augment, cfg=AugmentConfig(**c["data"]["augment"])),
+            validate=validate,
+        )
+        if ckpt is not None:
+            trainer.load(ckpt)
+            print(f"{out}: resuming at step {trainer.step}/{tcfg.steps}")
+        (out / "results.json").write_text(json.dumps({**result, "status": "running"}, indent=2))
+        metrics = trainer.fit()
+        result.update(
+            status="ok",
+            metrics=metrics,
+            steps=trainer.step,
+            checkpoint=str(trainer.ckpt_path),
+            device=str(trainer.device),
+            wall_s=round(time.time() - t_start, 1),
+        )
+        return result
+    except KeyboardInterrupt:
+        result["status"] = "interrupted"
+        raise
+    except Exception:
+        result["error"] = traceback.format_exc(limit=3)
+        raise
+    finally:
+        if logger is not None:
+            logger.close()
+        (out / "results.json").write_text(json.dumps(result, indent=2))

@@ -1,0 +1,200 @@
+"""The one training loop for every policy (MT-π and the baselines).
+
+A policy only needs ``compute_loss(batch, progress) -> {"total": loss, ...}`` (progress in
+[0, 1] drives schedules such as DANN's) and, for validation, ``predict``. The trainer owns:
+AdamW, cosine LR with linear warm-up (diffusers' schedule), gradient clipping, an EMA copy of the
+weights, checkpoints every ``ckpt_every`` steps and at the end (EMA weights as ``state_dict``,
+plus everything needed to resume bit-for-bit), validation with the EMA weights, JSONL/wandb
+metrics and a progress bar. CUDA is used when present (``device=auto``).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+from diffusers.optimization import get_cosine_schedule_with_warmup
+from torch.utils.data import DataLoader
+from tqdm import tqdm
+
+from mtpi.data.windows import keep_batch
+from mtpi.training.checkpoint import rng_state, save_checkpoint, set_rng_state
+from mtpi.training.ema import make_ema
+from mtpi.training.loggers import RunLogger
+
+
+@dataclass
+class TrainerConfig:
+    steps: int = 20000  # optimizer steps
+    batch_size: int = 64
+    lr: float = 1e-4
+    weight_decay: float = 1e-6
+    warmup_steps: int = 500
+    grad_clip: float = 5.0  # max gradient norm (0 = off)
+    ema_power: float = 0.75
+    ema_max_decay: float = 0.9999
+    log_every: int = 50
+    val_every: int = 1000  # 0 = only at the end
+    ckpt_every: int = 1000
+    num_workers: int = 0  # DataLoader worker processes (windows are in memory: 0 is usually best)
+    device: str = "auto"  # auto (cuda when present) | cpu | cuda
+    progress: bool = True
+
+
+def pick_device(name: str) -> torch.device:
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(name)
+
+
+class Trainer:
+    """Args:
+    policy: the module to train (already holding its fitted normaliser / retargeter).
+    dataset: a map-style dataset with ``__getitems__`` returning a stacked batch.
+    sampler: a batch sampler with ``set_epoch(e)`` (e.g. ``MixedBatchSampler``).
+    transform: batch -> batch on the device before the loss (augmentation).
+    validate: EMA policy -> {name: value}, called every ``val_every`` steps and at the end.
+    checkpoint_info: extra checkpoint keys (``policy_config``, ``task``, ``config``).
+    """
+
+    def __init__(
+        self,
+        policy: torch.nn.Module,
+        dataset,
+        sampler,
+        cfg: TrainerConfig,
+        out_dir: str | Path,
+        logger: RunLogger,
+        checkpoint_info: dict,
+        transform: Callable[[dict], dict] | None = None,
+        validate: Callable[[torch.nn.Module], dict] | None = None,
+    ):
+        self.cfg, self.out_dir, self.logger = cfg, Path(out_dir), logger
+        self.device = pick_device(cfg.device)
+        self.policy = policy.to(self.device)
+        self.dataset, self.sampler = dataset, sampler
+        self.transform, self.validate, self.info = transform, validate, checkpoint_info
+        params = [p for p in self.policy.parameters() if p.requires_grad]
+        self.optimizer = torch.optim.AdamW(params, lr=cfg.lr, weight_decay=cfg.weight_decay)
+        self.scheduler = get_cosine_schedule_with_warmup(
+            self.optimizer, min(cfg.warmup_steps, cfg.steps), cfg.steps
+        )
+        self.ema = make_ema(self.policy, cfg.ema_power, cfg.ema_max_decay)
+        self.step, self.epoch, self.batch_in_epoch = 0, 0, 0
+        self.last_val: dict = {}
+
+    @property
+    def ckpt_path(self) -> Path:
+        return self.out_dir / "checkpoints" / "last.pt"
+
+    # ---- state -------------------------------------------------------------------------------
+    def save(self, finished: bool = False) -> None:
+        save_checkpoint(
+            self.ckpt_path,
+            {
+                **self.info,
+                "state_dict": self.ema.module.state_dict(),
+                "finished": finished,
+                "metrics": self.last_val,
+                "train_state": {
+                    "step": self.step,
+                    "epoch": self.epoch,
+                    "batch_in_epoch": self.batch_in_epoch,
+                    "model": self.policy.state_dict(),
+                    "optimizer": self.optimizer.state_dict(),
+                    "scheduler": self.scheduler.state_dict(),
+                    "ema": self.ema.state_dict(),
+                    "rng": rng_state(),
+                },
+            },
+        )
+
+    def load(self, ckpt: dict) -> None:
+        st = ckpt["train_state"]
+        self.policy.load_state_dict(st["model"])
+        self.optimizer.load_state_dict(st["optimizer"])
+        self.scheduler.load_state_dict(st["scheduler"])
+        self.ema.load_state_dict(st["ema"])
+        self.step, self.epoch, self.batch_in_epoch = st["step"], st["epoch"], st["batch_in_epoch"]
+        self.last_val = ckpt.get("metrics", {})
+        set_rng_state(st["rng"])
+
+    # ---- loop --------------------------------------------------------------------------------
+    def _batches(self):
+        """Batches from the current data position on, forever (epochs advance the sampler)."""
+        while True:
+            self.sampler.set_epoch(self.epoch)
+            order = list(iter(self.sampler))[self.batch_in_epoch :]
+            loader = DataLoader(
+                self.dataset,
+                batch_sampler=order,
+                collate_fn=keep_batch,
+                num_workers=self.cfg.num_workers,
+                pin_memory=self.device.type == "cuda",
+                generator=torch.Generator(),  # never draws from the global RNG (exact resume)
+            )
+            for batch in loader:
+                self.batch_in_epoch += 1
+                yield batch
+            self.epoch, self.batch_in_epoch = self.epoch + 1, 0
+
+    def run_validation(self) -> dict:
+        if self.validate is None:
+            return {}
+        was_training = self.ema.module.training
+        self.ema.module.eval()
+        metrics = self.validate(self.ema.module)
+        self.ema.module.train(was_training)
+        self.last_val = metrics
+        self.logger.log(self.step, metrics)
+        return metrics
+
+    def fit(self) -> dict:
+        """Train until ``cfg.steps``; returns the final validation metrics."""
+        cfg = self.cfg
+        self.policy.train()
+        bar = tqdm(
+            total=cfg.steps, initial=self.step, disable=not cfg.progress, desc="train", ncols=100
+        )
+        batches = self._batches()
+        t_data = t_step = 0.0
+        n = 0
+        while self.step < cfg.steps:
+            t0 = time.perf_counter()
+            batch = next(batches)
+            batch = {k: v.to(self.device, non_blocking=True) for k, v in batch.items()}
+            if self.transform is not None:
+                batch = self.transform(batch)
+            t1 = time.perf_counter()
+            losses = self.policy.compute_loss(batch, progress=self.step / cfg.steps)
+            self.optimizer.zero_grad(set_to_none=True)
+            losses["total"].backward()
+            if cfg.grad_clip > 0:
+                torch.nn.utils.clip_grad_norm_(self.policy.parameters(), cfg.grad_clip)
+            self.optimizer.step()
+            self.scheduler.step()
+            self.ema.update_parameters(self.policy)
+            self.step += 1
+            t2 = time.perf_counter()
+            t_data, t_step, n = t_data + t1 - t0, t_step + t2 - t1, n + 1
+            bar.update(1)
+            if self.step % cfg.log_every == 0 or self.step == cfg.steps:
+                row = {f"train/{k}": v.item() for k, v in losses.items()}
+                row["train/lr"] = self.scheduler.get_last_lr()[0]
+                row["train/samples_per_s"] = n * len(batch["keypoints"]) / (t_data + t_step)
+                row["train/data_fraction"] = t_data / (t_data + t_step)
+                self.logger.log(self.step, row)
+                bar.set_postfix(loss=f"{row['train/total']:.4f}")
+                t_data = t_step = 0.0
+                n = 0
+            if cfg.val_every and self.step % cfg.val_every == 0 and self.step < cfg.steps:
+                self.run_validation()
+            if cfg.ckpt_every and self.step % cfg.ckpt_every == 0 and self.step < cfg.steps:
+                self.save()
+        bar.close()
+        metrics = self.run_validation()
+        self.save(finished=True)
+        return metrics

@@ -1,0 +1,54 @@
+"""Validation of a track policy on held-out windows, through the policy's own ``predict``.
+
+Metrics in pixels of the training images (``data.image_size``): mean point error over all H
+steps (``track_px``) and at the last step (``final_px``) over unmasked future points, the same
+errors of predicting no motion (``no_motion_px``, ``no_motion_final_px``) for reference, and
+grasp accuracy (prediction thresholded at 0.5). The sample subset and the policy's sampling noise
+are seeded and the global RNG is left untouched (training resumes identically).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from mtpi.policies.base import Observation
+
+
+def validate_tracks(
+    policy, dataset, max_samples: int = 256, batch_size: int = 64, seed: int = 0
+) -> dict[str, float]:
+    if len(dataset) == 0:
+        return {}
+    rng = np.random.default_rng(seed)
+    idx = np.sort(rng.choice(len(dataset), size=min(max_samples, len(dataset)), replace=False))
+    err, final, still, still_final, grasp_ok, n_final = [], [], [], [], [], 0
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(seed)
+        for i in range(0, len(idx), batch_size):
+            b = dataset.__getitems__(idx[i : i + batch_size].tolist())
+            obs = Observation(
+                images=b["image"].permute(0, 2, 3, 1).numpy(),
+                keypoints=b["keypoints"].numpy(),
+                cameras=[],
+                step=0,
+            )
+            pred = policy.predict(obs)
+            future, mask = b["future"].numpy(), b["future_mask"].numpy()
+            d = np.linalg.norm(pred.tracks - future, axis=-1)  # (B, H, K)
+            d0 = np.linalg.norm(b["keypoints"].numpy()[:, None] - future, axis=-1)
+            err.append(d[mask])
+            still.append(d0[mask])
+            final.append(d[:, -1][mask[:, -1]])
+            still_final.append(d0[:, -1][mask[:, -1]])
+            n_final += int(mask[:, -1].sum())
+            grasp_ok.append((pred.grasp > 0.5) == (b["grasp"].numpy() > 0.5))
+    cat = np.concatenate
+    return {
+        "track_px": float(cat(err).mean()),
+        "final_px": float(cat(final).mean()) if n_final else float("nan"),
+        "no_motion_px": float(cat(still).mean()),
+        "no_motion_final_px": float(cat(still_final).mean()) if n_final else float("nan"),
+        "grasp_acc": float(cat([g.ravel() for g in grasp_ok]).mean()),
+        "samples": len(idx),
+    }
