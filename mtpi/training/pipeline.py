@@ -46,7 +46,7 @@ RESUME_KEYS = ("task", "policy", "data", "retarget", "loss", "seed")
 
 def seed_everything(seed: int) -> None:
     random.seed(seed)
-    np.random.seed(seed)
+    np.random.seed(seed)  # noqa: NPY002 (libraries that draw from the global state)
     torch.manual_seed(seed)
 
 
