@@ -52,14 +52,13 @@ def format_summary(s: dict) -> str:
     )
 
 
-@hydra.main(config_path="../conf", config_name="collect", version_base="1.3")
-@one_line_errors
-def main(cfg: DictConfig) -> None:
+def run_collect(cfg) -> dict:
+    """Validate a collect config (``conf/collect.yaml``) and fill its store; returns the summary."""
     from mtpi.data.collection import collect
 
     validate(cfg)
     obj = OmegaConf.to_object(cfg)
-    summary = collect(
+    return collect(
         out=obj.out,
         task=obj.task,
         embodiment=obj.embodiment,
@@ -70,6 +69,12 @@ def main(cfg: DictConfig) -> None:
         max_retries=obj.max_retries,
         progress=obj.progress,
     )
+
+
+@hydra.main(config_path="../conf", config_name="collect", version_base="1.3")
+@one_line_errors
+def main(cfg: DictConfig) -> None:
+    summary = run_collect(cfg)
     print(format_summary(summary))
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     result = {

@@ -48,7 +48,7 @@ def test_losses_and_weights_applied_once():
     p.fit_normaliser((b["future"] - b["keypoints"][:, None]).numpy())
     torch.manual_seed(1)
     out = p.compute_loss(b, progress=0.3)
-    assert set(out) == {"diffusion", "kl", "da", "total"}
+    assert set(out) == {"diffusion", "kl", "da", "da_lambda", "total"}
     expected = out["diffusion"] + 0.5 * out["kl"] + 0.25 * out["da"]
     torch.testing.assert_close(out["total"], expected)
     assert p.da.last_lambda > 0

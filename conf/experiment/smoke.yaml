@@ -11,6 +11,7 @@ data:
 policy:
   feature_dim: 64
   num_inference_steps: 8
+  prediction_type: sample  # x0 prediction: learns in CPU-sized budgets (epsilon barely moves in 1500 steps)
   encoder:
     channels: [16, 32, 64]
     out_dim: 64

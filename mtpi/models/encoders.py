@@ -3,7 +3,10 @@
 ``resnet18`` / ``resnet34``: torchvision ResNets with every BatchNorm replaced by GroupNorm (as
 Diffusion Policy does, since batch statistics mix embodiments and views), global average pool.
 From scratch by default; ``weights_path`` loads ImageNet weights from a local file (nothing is
-downloaded at run time). ``small_cnn``: a few strided conv layers sized for CPU runs.
+downloaded at run time). ``small_cnn``: a few strided conv layers sized for CPU runs. ``pool`` picks how the feature map
+becomes a vector: ``avg`` (global average, the paper's) or ``spatial_softmax`` (robomimic /
+Diffusion Policy: expected image coordinates of learned keypoints, which keeps *where* things
+are; a small network learns object positions far faster with it).
 Images are scaled to [0, 1] and normalised with ImageNet statistics inside the encoder.
 """
 
@@ -42,8 +45,46 @@ def replace_batchnorm(module: nn.Module, channels_per_group: int = 16) -> nn.Mod
     return module
 
 
+class SpatialSoftmax(nn.Module):
+    """(B, C, H, W) -> (B, 2 * num_kp): softmax over the map of each learned keypoint channel,
+    then its expected (x, y) in [-1, 1]."""
+
+    def __init__(self, in_channels: int, num_kp: int = 32):
+        super().__init__()
+        self.proj = nn.Conv2d(in_channels, num_kp, 1)
+        self.out_dim = 2 * num_kp
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        b, _, h, w = x.shape
+        attn = self.proj(x).flatten(2).softmax(-1)  # (B, N, H*W)
+        ys, xs = torch.meshgrid(
+            torch.linspace(-1, 1, h, device=x.device),
+            torch.linspace(-1, 1, w, device=x.device),
+            indexing="ij",
+        )
+        grid = torch.stack([xs.flatten(), ys.flatten()], -1).to(attn.dtype)  # (H*W, 2)
+        return (attn @ grid).flatten(1)
+
+
+class GlobalAvgPool(nn.Module):
+    def __init__(self, in_channels: int):
+        super().__init__()
+        self.out_dim = in_channels
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return x.mean(dim=(2, 3))
+
+
+def make_pool(kind: str, in_channels: int, num_kp: int = 32) -> nn.Module:
+    if kind == "avg":
+        return GlobalAvgPool(in_channels)
+    if kind == "spatial_softmax":
+        return SpatialSoftmax(in_channels, num_kp)
+    raise ValueError(f"pool must be avg or spatial_softmax, got {kind!r}")
+
+
 class ResNetEncoder(nn.Module):
-    def __init__(self, arch: str = "resnet18", weights_path: str | None = None):
+    def __init__(self, arch: str = "resnet18", weights_path: str | None = None, pool: str = "avg"):
         super().__init__()
         net = getattr(torchvision.models, arch)(weights=None)
         if weights_path is not None:
@@ -53,19 +94,26 @@ class ResNetEncoder(nn.Module):
                     f"no encoder weights at {weights_path} (a local torchvision state_dict file)"
                 )
             net.load_state_dict(torch.load(path, map_location="cpu", weights_only=True))
-        self.out_dim = net.fc.in_features
-        net.fc = nn.Identity()
-        self.net = replace_batchnorm(net)
+        channels = net.fc.in_features
+        net = replace_batchnorm(net)
+        self.net = nn.Sequential(*list(net.children())[:-2])  # up to the last conv stage
+        self.pool = make_pool(pool, channels)
+        self.out_dim = self.pool.out_dim
         self.normalise = _Normalise()
 
     def forward(self, images: torch.Tensor) -> torch.Tensor:
-        return self.net(self.normalise(images))
+        return self.pool(self.net(self.normalise(images)))
 
 
 class SmallCNN(nn.Module):
-    """4 strided 3x3 conv blocks (GroupNorm, ReLU) + global average pool + linear."""
+    """Strided 3x3 conv blocks (GroupNorm, ReLU), a pool (see module doc), a linear layer."""
 
-    def __init__(self, channels: tuple[int, ...] = (32, 64, 128, 128), out_dim: int = 128):
+    def __init__(
+        self,
+        channels: tuple[int, ...] = (32, 64, 128, 128),
+        out_dim: int = 128,
+        pool: str = "spatial_softmax",
+    ):
         super().__init__()
         layers, c_in = [], 3
         for c in channels:
@@ -75,9 +123,8 @@ class SmallCNN(nn.Module):
                 nn.ReLU(inplace=True),
             ]
             c_in = c
-        self.net = nn.Sequential(
-            *layers, nn.AdaptiveAvgPool2d(1), nn.Flatten(), nn.Linear(c_in, out_dim)
-        )
+        pooling = make_pool(pool, c_in)
+        self.net = nn.Sequential(*layers, pooling, nn.Linear(pooling.out_dim, out_dim))
         self.normalise = _Normalise()
         self.out_dim = out_dim
 
@@ -85,13 +132,17 @@ class SmallCNN(nn.Module):
         return self.net(self.normalise(images))
 
 
-def resnet18(weights_path: str | None = None) -> ResNetEncoder:
-    return ResNetEncoder("resnet18", weights_path)
+def resnet18(weights_path: str | None = None, pool: str = "avg") -> ResNetEncoder:
+    return ResNetEncoder("resnet18", weights_path, pool)
 
 
-def resnet34(weights_path: str | None = None) -> ResNetEncoder:
-    return ResNetEncoder("resnet34", weights_path)
+def resnet34(weights_path: str | None = None, pool: str = "avg") -> ResNetEncoder:
+    return ResNetEncoder("resnet34", weights_path, pool)
 
 
-def small_cnn(channels: tuple[int, ...] = (32, 64, 128, 128), out_dim: int = 128) -> SmallCNN:
-    return SmallCNN(tuple(channels), out_dim)
+def small_cnn(
+    channels: tuple[int, ...] = (32, 64, 128, 128),
+    out_dim: int = 128,
+    pool: str = "spatial_softmax",
+) -> SmallCNN:
+    return SmallCNN(tuple(channels), out_dim, pool)

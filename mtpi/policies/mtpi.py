@@ -127,6 +127,7 @@ class MTPiPolicy(nn.Module):
         if self.da is not None:
             losses["da"] = self.da(feats, is_human, progress)
             total = total + self.da_weight * losses["da"]
+            losses["da_lambda"] = torch.tensor(self.da.last_lambda)  # logged: the schedule moves
         losses["total"] = total
         return losses
 

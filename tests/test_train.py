@@ -1,0 +1,197 @@
+"""The trainer on real simulated lift episodes: learning, checkpoints, resume, run-dir safety."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+
+from mtpi.cli import UserError
+from mtpi.config import register
+from mtpi.collect import run_collect
+from mtpi.data.windows import WindowDataset
+from mtpi.policies.base import load_policy
+from mtpi.training import pipeline
+from mtpi.training.loggers import read_metrics
+from mtpi.training.trainer import Trainer
+from mtpi.training.validation import validate_tracks
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+register()
+
+
+@pytest.fixture(scope="module")
+def stores(tmp_path_factory):
+    """3 robot and 4 human lift episodes at 64 x 64 pixels, collected in the simulator."""
+    root = tmp_path_factory.mktemp("lift")
+    for emb, n in (("robot", 3), ("human", 4)):
+        with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+            cfg = compose(
+                "collect",
+                overrides=[
+                    f"embodiment={emb}",
+                    f"num_episodes={n}",
+                    f"out={root / emb}",
+                    "record.camera.width=64",
+                    "record.camera.height=64",
+                    "progress=false",
+                ],
+            )
+        run_collect(cfg)
+    return root
+
+
+def config(stores, out, *overrides):
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        return compose(
+            "train",
+            overrides=[
+                "experiment=smoke",
+                f"data.robot_path={stores / 'robot'}",
+                f"data.human_path={stores / 'human'}",
+                f"out={out}",
+                "data.image_size=32",
+                "trainer.progress=false",
+                "retarget.epochs=20",
+                *overrides,
+            ],
+        )
+
+
+def digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def test_tiny_model_overfits_a_few_episodes(stores, tmp_path):
+    cfg = config(
+        stores,
+        tmp_path,
+        "trainer.steps=400",
+        "data.val_fraction=0",
+        "retarget=off",
+        "trainer.lr=2e-3",
+        "data.image_size=64",
+        "data.augment.enabled=false",
+    )
+    result = pipeline.train(cfg)
+    assert result["status"] == "ok" and result["steps"] == 400
+    policy = load_policy(result["checkpoint"])
+    for emb in ("robot", "human"):
+        m = validate_tracks(policy, WindowDataset(stores / emb, horizon=16, image_size=64), 128)
+        # the training windows are fitted far better than predicting no motion
+        assert m["track_px"] < 0.5 * m["no_motion_px"], (emb, m)
+    rows = read_metrics(tmp_path / "metrics.jsonl")
+    losses = [r["train/diffusion"] for r in rows if "train/diffusion" in r]
+    assert np.mean(losses[-3:]) < 0.3 * losses[0]
+
+
+def test_checkpoint_holds_ema_weights_and_reloads_identically(stores, tmp_path):
+    result = pipeline.train(config(stores, tmp_path, "trainer.steps=30"))
+    ckpt = torch.load(result["checkpoint"], weights_only=False)
+    online, ema = ckpt["train_state"]["model"], ckpt["state_dict"]
+    assert any(not torch.equal(online[k], ema[k]) for k in ema)  # EMA, not the online weights
+    policy = load_policy(result["checkpoint"])
+    val = WindowDataset(stores / "robot", ckpt["config"]["data"] and [0], horizon=16, image_size=32)
+    a, b = (
+        validate_tracks(policy, val, 32),
+        validate_tracks(load_policy(result["checkpoint"]), val, 32),
+    )
+    assert a == b
+    # the validation stored at the end of training was computed with exactly these weights
+    robot_val = WindowDataset(
+        stores / "robot", result["data"]["robot"]["val_episodes"], horizon=16, image_size=32
+    )
+    again = validate_tracks(policy, robot_val, ckpt["config"]["data"]["val_samples"], seed=0)
+    assert again["track_px"] == pytest.approx(ckpt["metrics"]["val/robot/track_px"], abs=1e-5)
+    assert torch.equal(policy.offset_half_range, ema["offset_half_range"])
+    assert policy.retargeter is not None and "retargeter.mlp.0.weight" in ema
+
+
+def test_resume_continues_where_the_run_stopped(stores, tmp_path, monkeypatch):
+    steps = ["trainer.steps=24", "trainer.ckpt_every=10", "trainer.log_every=2", "loss=da"]
+    straight = pipeline.train(config(stores, tmp_path / "a", *steps))
+
+    original = Trainer.save
+
+    def crash_after_first_save(self, finished=False):
+        original(self, finished)
+        if self.step == 10:
+            raise RuntimeError("simulated crash")
+
+    monkeypatch.setattr(Trainer, "save", crash_after_first_save)
+    with pytest.raises(RuntimeError, match="simulated crash"):
+        pipeline.train(config(stores, tmp_path / "b", *steps))
+    monkeypatch.setattr(Trainer, "save", original)
+    assert json.loads((tmp_path / "b" / "results.json").read_text())["status"] == "failed"
+    with pytest.raises(UserError, match="resume=true"):  # an unfinished run is not replaced
+        pipeline.train(config(stores, tmp_path / "b", *steps))
+    resumed = pipeline.train(config(stores, tmp_path / "b", *steps, "resume=true"))
+    a = torch.load(straight["checkpoint"], weights_only=False)
+    b = torch.load(resumed["checkpoint"], weights_only=False)
+    assert b["train_state"]["step"] == 24 and b["finished"]
+    for k, v in a["train_state"]["model"].items():
+        assert torch.equal(v, b["train_state"]["model"][k]), k
+    for k, v in a["state_dict"].items():
+        assert torch.equal(v, b["state_dict"][k]), k
+    # the log continues: every step logged once, the DA schedule moving up from 0
+    rows = [r for r in read_metrics(tmp_path / "b" / "metrics.jsonl") if "train/da" in r]
+    assert [r["step"] for r in rows] == list(range(2, 25, 2))
+    lam = [r["train/da_lambda"] for r in rows]
+    assert lam[0] > 0 and all(x < y for x, y in zip(lam, lam[1:], strict=False))
+    assert resumed["retargeter"] == straight["retargeter"]
+
+
+def test_finished_run_is_not_overwritten_unless_asked(stores, tmp_path):
+    pipeline.train(config(stores, tmp_path, "trainer.steps=4"))
+    ckpt = tmp_path / "checkpoints" / "last.pt"
+    before = digest(ckpt)
+    with pytest.raises(UserError, match="finished run"):
+        pipeline.train(config(stores, tmp_path, "trainer.steps=4"))
+    assert digest(ckpt) == before
+    # resume=true on a finished run is a no-op (sweeps can be relaunched safely)
+    assert (
+        pipeline.train(config(stores, tmp_path, "trainer.steps=4", "resume=true"))["status"] == "ok"
+    )
+    assert digest(ckpt) == before
+    result = pipeline.train(config(stores, tmp_path, "trainer.steps=6", "overwrite=true"))
+    assert result["steps"] == 6 and digest(ckpt) != before
+
+
+def test_resume_refuses_a_different_config(stores, tmp_path, monkeypatch):
+    def stop(self, finished=False):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(Trainer, "run_validation", stop)
+    with pytest.raises(KeyboardInterrupt):
+        pipeline.train(config(stores, tmp_path, "trainer.steps=4", "trainer.ckpt_every=2"))
+    assert json.loads((tmp_path / "results.json").read_text())["status"] == "interrupted"
+    with pytest.raises(UserError, match="differs .* in: data"):
+        pipeline.train(
+            config(stores, tmp_path, "trainer.steps=4", "data.image_size=48", "resume=true")
+        )
+
+
+def test_retargeter_report_and_data_selection(stores, tmp_path):
+    result = pipeline.train(
+        config(stores, tmp_path, "trainer.steps=2", "data.human_demos=3", "data.robot_demos=2")
+    )
+    r = result["retargeter"]
+    assert r["val_denoised_px"] < r["val_noisy_px"]
+    human = result["data"]["human"]
+    assert len(human["train_episodes"]) + len(human["val_episodes"]) == 3
+    with pytest.raises(UserError, match="robot_demos=9 but"):
+        pipeline.train(config(stores, tmp_path / "x", "data.robot_demos=9"))
+    with pytest.raises(UserError, match="retarget=on needs human demos"):
+        pipeline.train(config(stores, tmp_path / "y", "data.human_path=null"))
+
+
+def test_wandb_logger_runs_offline(stores, tmp_path):
+    result = pipeline.train(config(stores, tmp_path, "trainer.steps=2", "logger=wandb"))
+    assert result["status"] == "ok"
+    assert list((tmp_path / "wandb").glob("offline-run-*")), "wandb wrote no offline run"
+    assert (tmp_path / "metrics.jsonl").exists()  # the local log is always written
