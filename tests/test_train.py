@@ -12,8 +12,8 @@ import torch
 from hydra import compose, initialize_config_dir
 
 from mtpi.cli import UserError
-from mtpi.config import register
 from mtpi.collect import run_collect
+from mtpi.config import register
 from mtpi.data.windows import WindowDataset
 from mtpi.policies.base import load_policy
 from mtpi.training import pipeline
