@@ -170,7 +170,7 @@ def test_resume_refuses_a_different_config(stores, tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         pipeline.train(config(stores, tmp_path, "trainer.steps=4", "trainer.ckpt_every=2"))
     assert json.loads((tmp_path / "results.json").read_text())["status"] == "interrupted"
-    with pytest.raises(UserError, match="differs .* in: data"):
+    with pytest.raises(UserError, match="differs .* in: policy, data"):
         pipeline.train(
             config(stores, tmp_path, "trainer.steps=4", "data.image_size=48", "resume=true")
         )
