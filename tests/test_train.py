@@ -112,8 +112,10 @@ def test_checkpoint_holds_ema_weights_and_reloads_identically(stores, tmp_path):
     assert policy.retargeter is not None and "retargeter.mlp.0.weight" in ema
 
 
-def test_resume_continues_where_the_run_stopped(stores, tmp_path, monkeypatch):
+@pytest.mark.parametrize("prefetch", [0, 2])  # inline, and batches from the background thread
+def test_resume_continues_where_the_run_stopped(stores, tmp_path, monkeypatch, prefetch):
     steps = ["trainer.steps=24", "trainer.ckpt_every=10", "trainer.log_every=2", "loss=da"]
+    steps.append(f"trainer.prefetch={prefetch}")
     straight = pipeline.train(config(stores, tmp_path / "a", *steps))
 
     original = Trainer.save

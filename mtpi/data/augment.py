@@ -3,7 +3,8 @@
 Photometric: per-sample brightness and contrast factors and Gaussian pixel noise. Geometric
 (optional, ``shift_px > 0``): a random integer shift of each image, with its current and future
 keypoints moved by the same pixels, so offsets (the policy's targets) are unchanged. Randomness
-comes from torch's generator on the batch device, which the trainer checkpoints.
+comes from a generator the trainer seeds per batch, so batches can be prepared in a background
+thread and a resumed run sees the same augmentations.
 """
 
 from __future__ import annotations
@@ -23,37 +24,46 @@ class AugmentConfig:
     shift_px: int = 0  # max shift of image + keypoints together, pixels (0 = off)
 
 
-def augment(batch: dict[str, torch.Tensor], cfg: AugmentConfig) -> dict[str, torch.Tensor]:
-    """Return a copy of ``batch`` with ``image`` as float (B, 3, S, S) in [0, 1], augmented."""
+def augment(
+    batch: dict[str, torch.Tensor], cfg: AugmentConfig, generator: torch.Generator | None = None
+) -> dict[str, torch.Tensor]:
+    """Return a copy of ``batch`` with ``image`` as float (B, 3, S, S) in [0, 1], augmented.
+
+    ``generator`` (on the batch's device) makes the draw independent of the global RNG."""
     out = dict(batch)
-    img = batch["image"].float() / 255.0 if batch["image"].dtype == torch.uint8 else batch["image"]
+    img = batch["image"]
+    scale = 1 / 255.0 if img.dtype == torch.uint8 else 1.0
     if not cfg.enabled:
-        out["image"] = img
+        out["image"] = img.float() * scale
         return out
     b, dev = len(img), img.device
-    if cfg.brightness > 0:
-        img = img * (1 + (torch.rand(b, 1, 1, 1, device=dev) * 2 - 1) * cfg.brightness)
-    if cfg.contrast > 0:
-        mean = img.mean(dim=(1, 2, 3), keepdim=True)
-        img = mean + (img - mean) * (
-            1 + (torch.rand(b, 1, 1, 1, device=dev) * 2 - 1) * cfg.contrast
-        )
+
+    def uniform(width: float) -> torch.Tensor:  # (B, 1, 1, 1) factors in 1 +- width
+        return 1 + (torch.rand(b, 1, 1, 1, device=dev, generator=generator) * 2 - 1) * width
+
+    # brightness and contrast in one affine pass: ((x - m) * c + m) * br = x * c*br + m*(1-c)*br
+    br, con = uniform(cfg.brightness), uniform(cfg.contrast)
+    mean = img[:, :, ::4, ::4].float().mean(dim=(1, 2, 3), keepdim=True) * scale
+    img = torch.addcmul((mean * (1 - con) * br).expand(b, 1, 1, 1), img.float(), con * br * scale)
     if cfg.noise_std > 0:
-        img = img + torch.randn_like(img) * cfg.noise_std
+        noise = torch.randn(img.shape, device=dev, generator=generator)
+        img.add_(noise, alpha=cfg.noise_std)
     if cfg.shift_px > 0:
-        img, shift = _shift(img, cfg.shift_px)
+        img, shift = _shift(img, cfg.shift_px, generator)
         out["keypoints"] = batch["keypoints"] + shift[:, None]
         out["future"] = batch["future"] + shift[:, None, None]
-    out["image"] = img.clamp(0, 1)
+    out["image"] = img.clamp_(0, 1)
     return out
 
 
-def _shift(img: torch.Tensor, max_px: int) -> tuple[torch.Tensor, torch.Tensor]:
+def _shift(
+    img: torch.Tensor, max_px: int, generator: torch.Generator | None
+) -> tuple[torch.Tensor, torch.Tensor]:
     """Shift each image by an integer (du, dv) in [-max_px, max_px]; edges replicate.
 
     Returns the shifted images and the shifts (B, 2) pixels (u right, v down)."""
     b, _, h, w = img.shape
-    shift = torch.randint(-max_px, max_px + 1, (b, 2), device=img.device)
+    shift = torch.randint(-max_px, max_px + 1, (b, 2), device=img.device, generator=generator)
     padded = functional.pad(img, (max_px,) * 4, mode="replicate")
     out = torch.empty_like(img)
     for i, (du, dv) in enumerate(shift.tolist()):

@@ -24,6 +24,7 @@ class RunLogger:
     def __init__(self, out_dir: Path, cfg: LoggerConfig, run_config: dict, resume: bool):
         if cfg.name not in ("jsonl", "wandb"):
             raise ValueError(f"logger.name must be jsonl or wandb, got {cfg.name!r}")
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
         self.path = Path(out_dir) / "metrics.jsonl"
         self.file = self.path.open("a" if resume else "w")
         self.t0 = time.time()

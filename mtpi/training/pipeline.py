@@ -158,76 +158,80 @@ def build_policy(cfg: dict):
     return policy_cfg, instantiate(policy_cfg)
 
 
+def setup(c: dict, ckpt: dict | None, result: dict) -> Trainer:
+    """Datasets, retargeter, policy, normaliser and the trainer of a resolved config ``c``.
+
+    Fills ``result`` with the data split and retargeter metrics; loads ``ckpt`` when resuming."""
+    out = Path(c["out"])
+    seed_everything(c["seed"])
+    robot_train, robot_val, robot_info = load_windows(c, "robot")
+    human_train, human_val, human_info = load_windows(c, "human")
+    if robot_train is None and human_train is None:
+        raise UserError("no data: give data.robot_path=... and/or data.human_path=...")
+    result["data"] = {"robot": robot_info, "human": human_info}
+    policy_cfg, policy = build_policy(c)
+    if getattr(policy, "retargeter", None) is not None:
+        if ckpt is None:
+            policy.retargeter.requires_grad_(True)
+            result["retargeter"] = fit_retargeter(c, human_train, robot_train, policy.retargeter)
+            policy.retargeter.freeze()
+        else:  # the trained weights come with the checkpoint; so do their metrics
+            result["retargeter"] = ckpt.get("retargeter_metrics")
+    if hasattr(policy, "fit_normaliser") and ckpt is None:
+        train_sets = [d for d in (robot_train, human_train) if d is not None]
+        policy.fit_normaliser(np.concatenate([d.offsets() for d in train_sets]))
+    dataset = MixedWindows(robot_train, human_train)
+    tcfg = TrainerConfig(**c["trainer"])
+    sampler = MixedBatchSampler(
+        dataset.n_robot, dataset.n_human, tcfg.batch_size, c["data"]["human_fraction"], c["seed"]
+    )
+    vals = {"robot": robot_val, "human": human_val}
+
+    def validate(p) -> dict:
+        metrics = {}
+        for emb, ds in vals.items():
+            if ds is not None and len(ds):
+                m = validate_tracks(p, ds, c["data"]["val_samples"], seed=c["seed"])
+                metrics.update({f"val/{emb}/{k}": v for k, v in m.items()})
+        return metrics
+
+    logger = RunLogger(out, LoggerConfig(**c["logger"]), c, resume=ckpt is not None)
+    trainer = Trainer(
+        policy,
+        dataset,
+        sampler,
+        tcfg,
+        out,
+        logger,
+        checkpoint_info={
+            "policy_config": policy_cfg,
+            "task": c["task"]["name"],
+            "config": c,
+            "retargeter_metrics": result.get("retargeter"),
+        },
+        transform=partial(augment, cfg=AugmentConfig(**c["data"]["augment"])),
+        validate=validate,
+    )
+    if ckpt is not None:
+        trainer.load(ckpt)
+        print(f"{out}: resuming at step {trainer.step}/{tcfg.steps}")
+    return trainer
+
+
 def train(cfg: DictConfig, overrides: list[str] | None = None) -> dict:
     """Run (or resume) one training run; returns the dict written to ``results.json``."""
     c = OmegaConf.to_container(cfg, resolve=True)
     out = Path(c["out"])
     ckpt = prepare_run_dir(c)
-    out.mkdir(parents=True, exist_ok=True)
-    result = {"status": "failed", "overrides": overrides or [], "task": c["task"]["name"]}
     if ckpt is not None and ckpt["finished"]:
         print(f"{out}: run already finished; nothing to do (overwrite=true trains again)")
         return json.loads((out / "results.json").read_text())
-    logger = None
+    out.mkdir(parents=True, exist_ok=True)
+    result = {"status": "failed", "overrides": overrides or [], "task": c["task"]["name"]}
+    trainer = None
     t_start = time.time()
     try:
-        seed_everything(c["seed"])
-        robot_train, robot_val, robot_info = load_windows(c, "robot")
-        human_train, human_val, human_info = load_windows(c, "human")
-        if robot_train is None and human_train is None:
-            raise UserError("no data: give data.robot_path=... and/or data.human_path=...")
-        result["data"] = {"robot": robot_info, "human": human_info}
-        policy_cfg, policy = build_policy(c)
-        if getattr(policy, "retargeter", None) is not None and ckpt is None:
-            policy.retargeter.requires_grad_(True)
-            result["retargeter"] = fit_retargeter(c, human_train, robot_train, policy.retargeter)
-            policy.retargeter.freeze()
-        elif ckpt is not None:
-            result["retargeter"] = (
-                json.loads((out / "results.json").read_text()).get("retargeter")
-                if (out / "results.json").exists()
-                else None
-            )
-        if hasattr(policy, "fit_normaliser") and ckpt is None:
-            policy.fit_normaliser(
-                np.concatenate([d.offsets() for d in (robot_train, human_train) if d is not None])
-            )
-        dataset = MixedWindows(robot_train, human_train)
-        tcfg = TrainerConfig(**c["trainer"])
-        sampler = MixedBatchSampler(
-            dataset.n_robot,
-            dataset.n_human,
-            tcfg.batch_size,
-            c["data"]["human_fraction"],
-            c["seed"],
-        )
-        vals = {"robot": robot_val, "human": human_val}
-
-        def validate(p):
-            metrics = {}
-            for emb, ds in vals.items():
-                if ds is not None and len(ds):
-                    for k, v in validate_tracks(
-                        p, ds, c["data"]["val_samples"], seed=c["seed"]
-                    ).items():
-                        metrics[f"val/{emb}/{k}"] = v
-            return metrics
-
-        logger = RunLogger(out, LoggerConfig(**c["logger"]), c, resume=ckpt is not None)
-        trainer = Trainer(
-            policy,
-            dataset,
-            sampler,
-            tcfg,
-            out,
-            logger,
-            checkpoint_info={"policy_config": policy_cfg, "task": c["task"]["name"], "config": c},
-            transform=partial(augment, cfg=AugmentConfig(**c["data"]["augment"])),
-            validate=validate,
-        )
-        if ckpt is not None:
-            trainer.load(ckpt)
-            print(f"{out}: resuming at step {trainer.step}/{tcfg.steps}")
+        trainer = setup(c, ckpt, result)
         (out / "results.json").write_text(json.dumps({**result, "status": "running"}, indent=2))
         metrics = trainer.fit()
         result.update(
@@ -246,6 +250,6 @@ def train(cfg: DictConfig, overrides: list[str] | None = None) -> dict:
         result["error"] = traceback.format_exc(limit=3)
         raise
     finally:
-        if logger is not None:
-            logger.close()
+        if trainer is not None:
+            trainer.logger.close()
         (out / "results.json").write_text(json.dumps(result, indent=2))

@@ -10,11 +10,14 @@ metrics and a progress bar. CUDA is used when present (``device=auto``).
 
 from __future__ import annotations
 
+import queue
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import torch
 from diffusers.optimization import get_cosine_schedule_with_warmup
 from torch.utils.data import DataLoader
@@ -40,6 +43,9 @@ class TrainerConfig:
     val_every: int = 1000  # 0 = only at the end
     ckpt_every: int = 1000
     num_workers: int = 0  # DataLoader worker processes (windows are in memory: 0 is usually best)
+    # batches prepared ahead in a background thread; None = 2 on CUDA, 0 (inline) on the CPU,
+    # where the thread's kernels compete with the step's for the same cores (measured: slower)
+    prefetch: int | None = None
     device: str = "auto"  # auto (cuda when present) | cpu | cuda
     progress: bool = True
 
@@ -77,13 +83,16 @@ class Trainer:
         self.policy = policy.to(self.device)
         self.dataset, self.sampler = dataset, sampler
         self.transform, self.validate, self.info = transform, validate, checkpoint_info
-        params = [p for p in self.policy.parameters() if p.requires_grad]
-        self.optimizer = torch.optim.AdamW(params, lr=cfg.lr, weight_decay=cfg.weight_decay)
+        self.params = [p for p in self.policy.parameters() if p.requires_grad]
+        self.optimizer = torch.optim.AdamW(
+            self.params, lr=cfg.lr, weight_decay=cfg.weight_decay, foreach=True
+        )
         self.scheduler = get_cosine_schedule_with_warmup(
             self.optimizer, min(cfg.warmup_steps, cfg.steps), cfg.steps
         )
         self.ema = make_ema(self.policy, cfg.ema_power, cfg.ema_max_decay)
         self.step, self.epoch, self.batch_in_epoch = 0, 0, 0
+        self.seed = getattr(sampler, "seed", 0)
         self.last_val: dict = {}
 
     @property
@@ -124,10 +133,14 @@ class Trainer:
 
     # ---- loop --------------------------------------------------------------------------------
     def _batches(self):
-        """Batches from the current data position on, forever (epochs advance the sampler)."""
+        """(epoch, batches consumed in it, batch on device, transformed) from the current data
+        position on, forever. Each batch's augmentation uses a generator seeded by (seed,
+        epoch, batch), so the stream is the same whether it runs here or in the prefetch thread,
+        and after a resume."""
+        epoch, start = self.epoch, self.batch_in_epoch
         while True:
-            self.sampler.set_epoch(self.epoch)
-            order = list(iter(self.sampler))[self.batch_in_epoch :]
+            self.sampler.set_epoch(epoch)
+            order = list(iter(self.sampler))[start:]
             loader = DataLoader(
                 self.dataset,
                 batch_sampler=order,
@@ -136,10 +149,16 @@ class Trainer:
                 pin_memory=self.device.type == "cuda",
                 generator=torch.Generator(),  # never draws from the global RNG (exact resume)
             )
-            for batch in loader:
-                self.batch_in_epoch += 1
-                yield batch
-            self.epoch, self.batch_in_epoch = self.epoch + 1, 0
+            for i, batch in enumerate(loader, start=start + 1):
+                batch = {k: v.to(self.device, non_blocking=True) for k, v in batch.items()}
+                if self.transform is not None:
+                    g = torch.Generator(device=self.device)
+                    g.manual_seed(
+                        int(np.random.SeedSequence([self.seed, epoch, i]).generate_state(1)[0])
+                    )
+                    batch = self.transform(batch, generator=g)
+                yield epoch, i, batch
+            epoch, start = epoch + 1, 0
 
     def run_validation(self) -> dict:
         if self.validate is None:
@@ -160,20 +179,32 @@ class Trainer:
             total=cfg.steps, initial=self.step, disable=not cfg.progress, desc="train", ncols=100
         )
         batches = self._batches()
+        depth = cfg.prefetch if cfg.prefetch is not None else 2 * (self.device.type == "cuda")
+        if depth:
+            batches = Prefetcher(batches, depth=depth)
+        try:
+            self._loop(batches, bar)
+        finally:
+            if isinstance(batches, Prefetcher):
+                batches.close()
+            bar.close()
+        metrics = self.run_validation()
+        self.save(finished=True)
+        return metrics
+
+    def _loop(self, batches, bar) -> None:
+        cfg = self.cfg
         t_data = t_step = 0.0
         n = 0
         while self.step < cfg.steps:
             t0 = time.perf_counter()
-            batch = next(batches)
-            batch = {k: v.to(self.device, non_blocking=True) for k, v in batch.items()}
-            if self.transform is not None:
-                batch = self.transform(batch)
+            self.epoch, self.batch_in_epoch, batch = next(batches)
             t1 = time.perf_counter()
             losses = self.policy.compute_loss(batch, progress=self.step / cfg.steps)
             self.optimizer.zero_grad(set_to_none=True)
             losses["total"].backward()
             if cfg.grad_clip > 0:
-                torch.nn.utils.clip_grad_norm_(self.policy.parameters(), cfg.grad_clip)
+                torch.nn.utils.clip_grad_norm_(self.params, cfg.grad_clip, foreach=True)
             self.optimizer.step()
             self.scheduler.step()
             self.ema.update_parameters(self.policy)
@@ -194,7 +225,49 @@ class Trainer:
                 self.run_validation()
             if cfg.ckpt_every and self.step % cfg.ckpt_every == 0 and self.step < cfg.steps:
                 self.save()
-        bar.close()
-        metrics = self.run_validation()
-        self.save(finished=True)
-        return metrics
+
+
+class Prefetcher:
+    """Runs a batch iterator in a background thread, ``depth`` batches ahead (torch kernels
+    release the GIL, so gathering and augmenting overlap the training step)."""
+
+    _END = object()
+
+    def __init__(self, iterator, depth: int = 2):
+        self.queue: queue.Queue = queue.Queue(maxsize=depth)
+        self.stop = threading.Event()
+        self.error: BaseException | None = None
+        self.thread = threading.Thread(target=self._run, args=(iterator,), daemon=True)
+        self.thread.start()
+
+    def _run(self, iterator) -> None:
+        try:
+            for item in iterator:
+                while not self.stop.is_set():
+                    try:
+                        self.queue.put(item, timeout=0.1)
+                        break
+                    except queue.Full:
+                        continue
+                if self.stop.is_set():
+                    return
+        except BaseException as e:  # handed to the consumer
+            self.error = e
+        self.queue.put(self._END)
+
+    def __iter__(self):
+        return self
+
+    def __next__(self):
+        item = self.queue.get()
+        if item is self._END:
+            raise self.error if self.error is not None else StopIteration
+        return item
+
+    def close(self) -> None:
+        self.stop.set()
+        while self.thread.is_alive():
+            try:
+                self.queue.get(timeout=0.1)
+            except queue.Empty:
+                pass
