@@ -93,11 +93,45 @@ class TrainConfig:
     overwrite: bool = False  # replace a run already in `out`
 
 
+@dataclass
+class RunCollectConfig:
+    """What ``mtpi.run`` collects into ``data.robot_path`` / ``data.human_path`` when missing."""
+
+    robot: EmbodimentConfig = field(default_factory=EmbodimentConfig)  # embodiment@collect.robot
+    human: EmbodimentConfig = field(default_factory=EmbodimentConfig)  # embodiment@collect.human
+    robot_episodes: int = 25
+    human_episodes: int = 100
+    record: RecordConfig = field(default_factory=RecordConfig)
+    seed: int = 0
+    workers: int = 2
+    max_retries: int = 5
+
+
+@dataclass
+class RunEvalConfig:
+    num_episodes: int = 20
+    seed: int = 0
+    workers: int = 2
+    video: bool = False
+    max_steps: int | None = None
+    control: ControlConfig = field(default_factory=ControlConfig)
+
+
+@dataclass
+class RunConfig(TrainConfig):
+    """``mtpi.run``: collect (if missing) -> train -> evaluate -> report, in ``out``."""
+
+    collect: RunCollectConfig = field(default_factory=RunCollectConfig)
+    evaluate: RunEvalConfig = field(default_factory=RunEvalConfig)
+    progress: bool = True
+
+
 def register() -> None:
     cs = ConfigStore.instance()
     cs.store(name="collect_schema", node=CollectConfig)
     cs.store(name="eval_schema", node=EvalConfig)
     cs.store(name="train_schema", node=TrainConfig)
+    cs.store(name="run_schema", node=RunConfig)
 
 
-__all__ = ["CameraConfig", "CollectConfig", "EvalConfig", "TrainConfig", "register"]
+__all__ = ["CameraConfig", "CollectConfig", "EvalConfig", "RunConfig", "TrainConfig", "register"]

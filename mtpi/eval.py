@@ -45,12 +45,10 @@ def _policy_factory(cfg: DictConfig):
     return functools.partial(instantiate, OmegaConf.to_container(cfg.policy, resolve=True))
 
 
-@hydra.main(config_path="../conf", config_name="eval", version_base="1.3")
-@one_line_errors
-def main(cfg: DictConfig) -> None:
+def run_eval(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None) -> dict:
+    """Evaluate per an ``EvalConfig``; writes ``results.json`` (and videos) into ``run_dir``."""
     from mtpi.evaluation import EvalSettings, evaluate
 
-    run_dir = Path(HydraConfig.get().runtime.output_dir)
     factory = _policy_factory(cfg)
     if cfg.task.direction not in ("left", "right", "both"):
         raise UserError(f"task.direction must be left, right or both, got {cfg.task.direction!r}")
@@ -63,7 +61,8 @@ def main(cfg: DictConfig) -> None:
         control=OmegaConf.to_object(cfg.control),
         video_dir=str(run_dir / "videos") if cfg.video else None,
     )
-    result = {"status": "failed", "overrides": list(HydraConfig.get().overrides.task)}
+    run_dir.mkdir(parents=True, exist_ok=True)
+    result = {"status": "failed", "overrides": overrides or []}
     try:
         metrics = evaluate(settings, factory, cfg.num_episodes, cfg.seed, cfg.workers, cfg.progress)
         result.update(status="ok", metrics=metrics)
@@ -78,6 +77,15 @@ def main(cfg: DictConfig) -> None:
         f"({sum(e['success'] for e in metrics['episodes'])}/{cfg.num_episodes}); per cycle "
         f"render {t['render']:.1f} ms, policy {t['policy']:.1f} ms, geometry {t['geometry']:.2f} ms; "
         f"results in {run_dir / 'results.json'}"
+    )
+    return metrics
+
+
+@hydra.main(config_path="../conf", config_name="eval", version_base="1.3")
+@one_line_errors
+def main(cfg: DictConfig) -> None:
+    run_eval(
+        cfg, Path(HydraConfig.get().runtime.output_dir), list(HydraConfig.get().overrides.task)
     )
 
 

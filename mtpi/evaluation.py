@@ -64,7 +64,8 @@ class Evaluator:
             [project(kp, np.asarray(c.K), np.asarray(c.cam_to_world))[0] for c in self.cameras]
         ).astype(np.float32)
 
-    def run_episode(self, index: int, seed: int) -> dict:
+    def run_episode(self, index: int, seed: int, on_plan=None) -> dict:
+        """One seeded episode; ``on_plan(images, keypoints, prediction)`` is called at each plan."""
         env, ctrl, clock = self.env, self.controller, {k: 0.0 for k in STAGES}
         env.reset(seed=seed)
         self.policy.reset(EpisodeContext(self.s.task, seed, dict(self.s.task_options)))
@@ -85,6 +86,8 @@ class Evaluator:
             clock["geometry"] += t3 - t2
             if writer is not None:
                 writer.add(images, kp, pred.tracks)
+            if on_plan is not None:
+                on_plan(images, kp, pred)
             cycles += 1
             while not ctrl.done and step < self.s.max_steps:
                 t4 = time.perf_counter()
@@ -113,6 +116,22 @@ class Evaluator:
         }
 
 
+def tracks_frame(images: np.ndarray, keypoints: np.ndarray, tracks: np.ndarray) -> np.ndarray:
+    """Views side by side (upscaled RGB) with current keypoints and predicted tracks drawn.
+
+    images (V, H, W, 3) uint8, keypoints (V, K, 2) px, tracks (V, H, K, 2) px."""
+    from mtpi.data.preview import draw_keypoints, draw_tracks, upscale_factor
+
+    scale = upscale_factor(*images.shape[1:3])
+    tiles = []
+    for img, kp, tr in zip(images, keypoints, tracks, strict=True):
+        tile = np.ascontiguousarray(np.repeat(np.repeat(img, scale, 0), scale, 1))
+        draw_tracks(tile, tr, scale)
+        draw_keypoints(tile, kp, scale)
+        tiles.append(tile)
+    return np.concatenate(tiles, axis=1)
+
+
 class _VideoWriter:
     """An mp4 of both views side by side, a frame per track step (10 fps), with the current
     keypoints and the tracks of the plan being executed (rendering it is not in the timings)."""
@@ -125,16 +144,7 @@ class _VideoWriter:
     def add(self, images, keypoints, tracks) -> None:
         import cv2
 
-        from mtpi.data.preview import draw_keypoints, draw_tracks, upscale_factor
-
-        scale = upscale_factor(*images.shape[1:3])
-        tiles = []
-        for img, kp, tr in zip(images, keypoints, tracks, strict=True):
-            tile = np.ascontiguousarray(np.repeat(np.repeat(img, scale, 0), scale, 1))
-            draw_tracks(tile, tr, scale)
-            draw_keypoints(tile, kp, scale)
-            tiles.append(tile)
-        frame = cv2.cvtColor(np.concatenate(tiles, axis=1), cv2.COLOR_RGB2BGR)
+        frame = cv2.cvtColor(tracks_frame(images, keypoints, tracks), cv2.COLOR_RGB2BGR)
         if self._w is None:
             h, w = frame.shape[:2]
             self._w = cv2.VideoWriter(

@@ -9,14 +9,20 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import sys
 from collections.abc import Callable, Sequence
 
 _STATE: dict = {}
 
 
-def _init(make_worker: Callable, args: tuple, mujoco_gl: str) -> None:
+def _init(make_worker: Callable, args: tuple, mujoco_gl: str, threads: int) -> None:
     os.environ.setdefault("MUJOCO_GL", mujoco_gl)
+    # each worker gets its share of the cores: torch's default (all cores per process) makes
+    # N workers oversubscribe the machine (measured: a policy call 44 ms alone, 1.8 s with 2)
+    os.environ.setdefault("OMP_NUM_THREADS", str(threads))
     _STATE["worker"] = make_worker(*args)
+    if "torch" in sys.modules:  # imported before the variable could act (e.g. by unpickling)
+        sys.modules["torch"].set_num_threads(threads)
 
 
 def _call(job):
@@ -46,7 +52,9 @@ def run_jobs(
                 worker.close()
         else:
             gl = os.environ.get("MUJOCO_GL", "egl")
-            with mp.get_context("spawn").Pool(workers, _init, (make_worker, args, gl)) as pool:
+            threads = max(1, (os.cpu_count() or 1) // workers)
+            init_args = (make_worker, args, gl, threads)
+            with mp.get_context("spawn").Pool(workers, _init, init_args) as pool:
                 for r in pool.imap_unordered(_call, jobs):
                     results.append(r)
                     bar.update()

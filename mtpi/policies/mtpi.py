@@ -73,6 +73,7 @@ class MTPiPolicy(nn.Module):
         self.train_scheduler = DDPMScheduler(**sched)
         self.infer_scheduler = DDIMScheduler(**sched)
         self.num_inference_steps = num_inference_steps
+        self._generator: torch.Generator | None = None  # seeded per episode by reset()
         # offset normaliser: x_norm = (x - centre) / half_range, per offset coordinate (2K,)
         self.register_buffer("offset_centre", torch.zeros(2 * num_keypoints))
         self.register_buffer("offset_half_range", torch.ones(2 * num_keypoints))
@@ -151,8 +152,9 @@ class MTPiPolicy(nn.Module):
             x = self.infer_scheduler.step(out, t, x, generator=generator).prev_sample
         return self._decode_actions(x, keypoints)
 
-    def reset(self, context) -> None:  # the Policy interface; MT-π keeps no episode state
-        pass
+    def reset(self, context) -> None:
+        """Start of an episode: the sampling noise is seeded by the scene seed (reproducible)."""
+        self._generator = torch.Generator(self.offset_centre.device).manual_seed(int(context.seed))
 
     def predict(self, obs: Observation) -> Prediction:
         """Each view is predicted independently (one batch of V samples)."""
@@ -166,5 +168,5 @@ class MTPiPolicy(nn.Module):
             )
         scale = self.image_size / obs.images.shape[2]
         kp = torch.as_tensor(obs.keypoints, device=device) * scale
-        tracks, grasp = self.sample(images, kp)
+        tracks, grasp = self.sample(images, kp, self._generator)
         return Prediction(tracks=tracks.cpu().numpy() / scale, grasp=grasp.cpu().numpy())

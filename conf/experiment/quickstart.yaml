@@ -1,0 +1,38 @@
+# @package _global_
+# The README's first command: collect a small lift dataset (if missing), train a CPU-sized MT-π,
+# evaluate it in closed loop, write a report. ~15 minutes on 2 CPU cores.
+#   python -m mtpi.run experiment=quickstart
+defaults:
+  - override /encoder: small_cnn
+data:
+  robot_path: data/quickstart/lift_robot
+  human_path: data/quickstart/lift_human
+  image_size: 64
+  val_samples: 128
+collect:
+  robot_episodes: 25
+  human_episodes: 100
+  workers: 2
+evaluate:
+  num_episodes: 20
+  workers: 2
+policy:
+  feature_dim: 64
+  num_inference_steps: 8
+  prediction_type: sample  # x0 prediction: learns in CPU-sized budgets (epsilon barely moves)
+  encoder:
+    channels: [16, 32, 64]
+    out_dim: 64
+  backbone:
+    down_dims: [64, 128]
+    diffusion_step_embed_dim: 64
+retarget:
+  epochs: 100
+trainer:
+  steps: 4000
+  batch_size: 32
+  lr: 1e-3
+  warmup_steps: 100
+  val_every: 1000
+  ckpt_every: 500
+  log_every: 50
