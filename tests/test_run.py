@@ -1,0 +1,94 @@
+"""``mtpi.run`` end to end on a tiny budget, and the train CLI's one-line errors."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import cv2
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def cli(module: str, cwd: Path, *overrides: str) -> subprocess.CompletedProcess:
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    return subprocess.run(
+        [sys.executable, "-m", module, *overrides],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+def test_run_collects_trains_evaluates_and_reports(tmp_path):
+    out = tmp_path / "run"
+    proc = cli(
+        "mtpi.run",
+        tmp_path,
+        "experiment=quickstart",
+        f"out={out}",
+        f"data.robot_path={tmp_path / 'robot'}",
+        f"data.human_path={tmp_path / 'human'}",
+        "collect.robot_episodes=3",
+        "collect.human_episodes=3",
+        "collect.record.camera.width=64",
+        "collect.record.camera.height=64",
+        "trainer.steps=20",
+        "trainer.val_every=0",
+        "retarget.epochs=5",
+        "evaluate.num_episodes=1",
+        "evaluate.workers=1",
+        "evaluate.max_steps=40",
+        "progress=false",
+        "trainer.progress=false",
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    result = json.loads((out / "results.json").read_text())
+    assert result["status"] == "ok" and 0.0 <= result["metrics"]["success_rate"] <= 1.0
+    assert result["collect"]["robot"]["in_store"] == 3 and result["train"]["steps"] == 20
+    assert json.loads((out / "eval" / "results.json").read_text())["metrics"]["num_episodes"] == 1
+    picture = cv2.imread(str(out / "report.png"))
+    assert picture is not None and picture.shape[1] > picture.shape[0] / 4  # two views side by side
+    assert "Closed-loop success" in (out / "report.md").read_text()
+    # a second run finds the data and collects nothing more
+    proc = cli(
+        "mtpi.run",
+        tmp_path,
+        "experiment=quickstart",
+        f"out={tmp_path / 'run2'}",
+        f"data.robot_path={tmp_path / 'robot'}",
+        f"data.human_path={tmp_path / 'human'}",
+        "collect.robot_episodes=3",
+        "collect.human_episodes=3",
+        "trainer.steps=2",
+        "evaluate.num_episodes=1",
+        "evaluate.max_steps=20",
+        "retarget.epochs=1",
+        "progress=false",
+        "trainer.progress=false",
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    again = json.loads((tmp_path / "run2" / "results.json").read_text())
+    assert (
+        again["collect"]["robot"]["collected"] == 0 and again["collect"]["human"]["collected"] == 0
+    )
+
+
+def test_train_cli_bad_input_is_one_line(tmp_path):
+    proc = cli(
+        "mtpi.train",
+        tmp_path,
+        "experiment=smoke",
+        f"data.robot_path={tmp_path / 'missing'}",
+        f"out={tmp_path / 'out'}",
+    )
+    assert proc.returncode == 2
+    lines = [ln for ln in proc.stderr.splitlines() if ln.startswith("error:")]
+    assert len(lines) == 1 and "missing" in lines[0], proc.stderr[-2000:]
+    proc = cli("mtpi.train", tmp_path, "experiment=smoke", "trainer.stepz=3", f"out={tmp_path}")
+    assert proc.returncode != 0 and "stepz" in proc.stderr  # a typo'd key fails loudly
