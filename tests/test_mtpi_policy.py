@@ -82,3 +82,26 @@ def test_reloaded_state_predicts_identically(tmp_path):
     c = q.predict(obs)
     np.testing.assert_array_equal(a.tracks, c.tracks)
     assert a.tracks.shape == (2, 8, 5, 2) and a.grasp.shape == (2, 8)
+
+
+def test_sampling_noise_is_seeded_per_episode():
+    from mtpi.policies.base import EpisodeContext
+
+    b = batch()
+    p = tiny_policy().eval()
+    p.fit_normaliser((b["future"] - b["keypoints"][:, None]).numpy())
+    obs = Observation(
+        images=b["image"][:2].permute(0, 2, 3, 1).numpy(),
+        keypoints=b["keypoints"][:2].numpy(),
+        cameras=[],
+        step=0,
+    )
+    runs = {}
+    for key, seed in (("a", 7), ("b", 7), ("c", 8)):
+        torch.manual_seed(hash(key) % 1000)  # the global RNG does not matter
+        p.reset(EpisodeContext("lift", seed))
+        runs[key] = [p.predict(obs).tracks for _ in range(2)]
+    np.testing.assert_array_equal(runs["a"][0], runs["b"][0])
+    np.testing.assert_array_equal(runs["a"][1], runs["b"][1])
+    assert not np.array_equal(runs["a"][0], runs["a"][1])  # fresh noise at each call
+    assert not np.array_equal(runs["a"][0], runs["c"][0])

@@ -2,6 +2,9 @@
 # The README's first command: collect a small lift dataset (if missing), train a CPU-sized MT-π,
 # evaluate it in closed loop, write a report. ~15 minutes on 2 CPU cores.
 #   python -m mtpi.run experiment=quickstart
+#   python -m mtpi.train experiment=quickstart     (the same training alone, on existing data)
+# What mtpi.run collects and evaluates (25 robot + 100 human demos, 20 test scenes, 2 workers) are
+# the defaults of collect.* and evaluate.* in conf/run.yaml.
 defaults:
   - override /encoder: small_cnn
 data:
@@ -9,13 +12,6 @@ data:
   human_path: data/quickstart/lift_human
   image_size: 64
   val_samples: 128
-collect:
-  robot_episodes: 25
-  human_episodes: 100
-  workers: 2
-evaluate:
-  num_episodes: 20
-  workers: 2
 policy:
   feature_dim: 64
   num_inference_steps: 8
