@@ -42,6 +42,10 @@ def validate(cfg) -> None:
 
 
 def format_summary(s: dict) -> str:
+    if s["attempts"] == 0:
+        return (
+            f"{s['task']}/{s['embodiment']}: {s['in_store']} episodes in store, nothing to collect"
+        )
     agree = s["grasp_label_agreement"]
     return (
         f"{s['task']}/{s['embodiment']}: {s['collected']} collected now, {s['in_store']} in store "

@@ -66,3 +66,12 @@ def test_robot_like_spacing_moves_towards_human_spacing():
     gap_before = np.abs(spacing(robot) - spacing(human)).mean()
     gap_after = np.abs(spacing(moved) - spacing(human)).mean()
     assert gap_after < gap_before
+
+
+def test_untrained_retargeter_is_the_identity():
+    import torch
+
+    from mtpi.models.retargeter import KeypointRetargeter
+
+    kp = torch.rand(6, 5, 2) * 100
+    torch.testing.assert_close(KeypointRetargeter()(kp), kp)

@@ -26,12 +26,14 @@ class KeypointRetargeter(nn.Module):
         self.num_keypoints, self.scale_px = num_keypoints, scale_px
         d = 2 * (num_keypoints - 1)
         self.mlp = nn.Sequential(nn.Linear(d, hidden), nn.Tanh(), nn.Linear(hidden, d))
+        nn.init.zeros_(self.mlp[-1].weight)  # with the residual below, untrained = identity
+        nn.init.zeros_(self.mlp[-1].bias)
 
     def forward(self, kp: torch.Tensor) -> torch.Tensor:
         anchor = kp[..., :1, :]
         rel = (kp[..., 1:, :] - anchor) / self.scale_px
         flat = rel.flatten(-2)
-        out = flat + self.mlp(flat)  # residual: an untrained net is the identity
+        out = flat + self.mlp(flat)  # residual
         return torch.cat(
             [anchor, anchor + out.unflatten(-1, rel.shape[-2:]) * self.scale_px], dim=-2
         )

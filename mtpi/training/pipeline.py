@@ -105,6 +105,8 @@ def load_windows(
             f"data.{embodiment}_demos={want} but {path} holds {len(available)} episodes; "
             f"collect more (python -m mtpi.collect ... num_episodes={want}) or ask for fewer"
         )
+    if want == 0:  # e.g. the robot-only column of a data-scaling sweep
+        return None, None, {"train_episodes": [], "val_episodes": [], "train_windows": 0}
     kept = select_episodes(available, want, cfg["seed"])
     train_eps, val_eps = split_episodes(kept, data["val_fraction"], cfg["seed"])
     kw = dict(horizon=data["horizon"], image_size=data["image_size"])
@@ -117,8 +119,6 @@ def load_windows(
 
 def fit_retargeter(cfg: dict, human: WindowDataset | None, robot: WindowDataset | None, model):
     """Train ``model`` (a KeypointRetargeter) on the human training keypoints; report metrics."""
-    if human is None:
-        raise UserError("retarget=on needs human demos (data.human_path=...); or use retarget=off")
     r = cfg["retarget"]
     train_cfg = RetargeterTraining(
         noise_px=r["noise_px"],
@@ -170,7 +170,14 @@ def setup(c: dict, ckpt: dict | None, result: dict) -> Trainer:
         raise UserError("no data: give data.robot_path=... and/or data.human_path=...")
     result["data"] = {"robot": robot_info, "human": human_info}
     policy_cfg, policy = build_policy(c)
-    if getattr(policy, "retargeter", None) is not None:
+    if getattr(policy, "retargeter", None) is not None and human_train is None:
+        if c["data"]["human_path"] is None:
+            raise UserError(
+                "retarget=on needs human demos (data.human_path=...); or use retarget=off"
+            )
+        print("no human demos kept (data.human_demos=0): the retargeter stays the identity")
+        result["retargeter"] = {"skipped": "no human training data"}
+    elif getattr(policy, "retargeter", None) is not None:
         if ckpt is None:
             policy.retargeter.requires_grad_(True)
             result["retargeter"] = fit_retargeter(c, human_train, robot_train, policy.retargeter)

@@ -1,0 +1,22 @@
+# MT-π ablations at the quickstart scale (lift, 25 robot + 100 human demos, CPU-sized model):
+# alignment losses x retargeting. Each job collects nothing once data/quickstart exists.
+#   python -m mtpi.run --config-dir sweeps --config-name quickstart_ablations
+#   python -m mtpi.analysis.results multirun/quickstart_ablations/DATE --rows loss --cols retarget
+# Slurm: add hydra/launcher=submitit_slurm (see conf/hydra/launcher when present).
+defaults:
+  - run
+  - _self_
+
+progress: false
+trainer:
+  progress: false
+
+hydra:
+  mode: MULTIRUN
+  sweep:
+    dir: multirun/quickstart_ablations/${now:%Y-%m-%d_%H-%M-%S}
+  sweeper:
+    params:
+      experiment: quickstart
+      loss: diffusion,kl,da
+      retarget: "on,off"
