@@ -45,22 +45,29 @@ def _policy_factory(cfg: DictConfig):
     return functools.partial(instantiate, OmegaConf.to_container(cfg.policy, resolve=True))
 
 
-def run_eval(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None) -> dict:
-    """Evaluate per an ``EvalConfig``; writes ``results.json`` (and videos) into ``run_dir``."""
-    from mtpi.evaluation import EvalSettings, evaluate
+def eval_settings(cfg: DictConfig, video_dir: str | None = None):
+    """The evaluator's settings from an ``EvalConfig``."""
+    from mtpi.evaluation import EvalSettings
 
-    factory = _policy_factory(cfg)
     if cfg.task.direction not in ("left", "right", "both"):
         raise UserError(f"task.direction must be left, right or both, got {cfg.task.direction!r}")
-    settings = EvalSettings(
+    return EvalSettings(
         task=cfg.task.name,
         task_options={"direction": cfg.task.direction} if cfg.task.name == "drawer" else {},
         width=cfg.camera.width,
         height=cfg.camera.height,
         max_steps=cfg.max_steps or int(1.5 * cfg.task.max_steps),
         control=OmegaConf.to_object(cfg.control),
-        video_dir=str(run_dir / "videos") if cfg.video else None,
+        video_dir=video_dir,
     )
+
+
+def run_eval(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None) -> dict:
+    """Evaluate per an ``EvalConfig``; writes ``results.json`` (and videos) into ``run_dir``."""
+    from mtpi.evaluation import evaluate
+
+    factory = _policy_factory(cfg)
+    settings = eval_settings(cfg, str(run_dir / "videos") if cfg.video else None)
     run_dir.mkdir(parents=True, exist_ok=True)
     result = {"status": "failed", "overrides": overrides or []}
     try:

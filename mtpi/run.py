@@ -84,17 +84,11 @@ def report_picture(ecfg: DictConfig, path: Path, cycles: int = 4) -> bool:
     import cv2
 
     from mtpi.data.collection import episode_seed
-    from mtpi.evaluation import EvalSettings, Evaluator, tracks_frame
+    from mtpi.eval import eval_settings
+    from mtpi.evaluation import Evaluator, tracks_frame
     from mtpi.policies.base import load_policy
 
-    settings = EvalSettings(
-        task=ecfg.task.name,
-        task_options={"direction": ecfg.task.direction} if ecfg.task.name == "drawer" else {},
-        width=ecfg.camera.width,
-        height=ecfg.camera.height,
-        max_steps=ecfg.max_steps or int(1.5 * ecfg.task.max_steps),
-        control=OmegaConf.to_object(ecfg.control),
-    )
+    settings = eval_settings(ecfg)
     ev = Evaluator(settings, load_policy(ecfg.checkpoint))
     frames = []
     try:
@@ -110,6 +104,21 @@ def report_picture(ecfg: DictConfig, path: Path, cycles: int = 4) -> bool:
     ]
     cv2.imwrite(str(path), cv2.cvtColor(np.concatenate(picked, axis=0), cv2.COLOR_RGB2BGR))
     return result["success"]
+
+
+def retargeter_line(r: dict | None, noise_px: float) -> str:
+    if not r or "val_noisy_px" not in r:
+        return f"Retargeter: off ({(r or {}).get('skipped', 'retarget=off')})."
+    line = (
+        f"Retargeter: held-out human keypoints with U(±{noise_px:g} px) noise {r['val_noisy_px']:.2f}"
+        f" px -> {r['val_denoised_px']:.2f} px after it (clean ones moved {r['val_clean_px']:.2f} px)"
+    )
+    if "robot_spacing_gap_px" in r:
+        line += (
+            f"; robot keypoint spacing vs human: {r['robot_spacing_gap_px']:.2f} px apart -> "
+            f"{r['retargeted_spacing_gap_px']:.2f} px after retargeting"
+        )
+    return line + "."
 
 
 def write_report(out: Path, cfg: DictConfig, train: dict, evaluation: dict, wall: dict) -> str:
@@ -140,6 +149,8 @@ def write_report(out: Path, cfg: DictConfig, train: dict, evaluation: dict, wall
             if d.get(emb)
         )
         + f"; {train['steps']} steps on {train['device']}.",
+        "",
+        retargeter_line(train.get("retargeter"), cfg.retarget.noise_px),
         "",
         "Wall time: " + ", ".join(f"{k} {v:.0f} s" for k, v in wall.items()) + ".",
         "",
