@@ -10,7 +10,7 @@ defaults:
 data:
   robot_path: data/quickstart/lift_robot
   human_path: data/quickstart/lift_human
-  image_size: 64
+  image_size: 96  # 64 px: 78% (39/50) closed loop, 96 px: 96% (48/50), same training time on 2 cores
   val_samples: 128
 policy:
   feature_dim: 64
