@@ -1,6 +1,7 @@
 """Training-time augmentation of window batches, applied on the training device.
 
-Photometric: per-sample brightness and contrast factors and Gaussian pixel noise. Geometric
+Photometric: per-sample brightness and contrast factors and Gaussian pixel noise (a random slice
+of a fixed bank of noise images with a random sign per sample, far cheaper than fresh noise). Geometric
 (optional, ``shift_px > 0``): a random integer shift of each image, with its current and future
 keypoints moved by the same pixels, so offsets (the policy's targets) are unchanged. Randomness
 comes from a generator the trainer seeds per batch, so batches can be prepared in a background
@@ -45,15 +46,31 @@ def augment(
     br, con = uniform(cfg.brightness), uniform(cfg.contrast)
     mean = img[:, :, ::4, ::4].float().mean(dim=(1, 2, 3), keepdim=True) * scale
     img = torch.addcmul((mean * (1 - con) * br).expand(b, 1, 1, 1), img.float(), con * br * scale)
-    if cfg.noise_std > 0:
-        noise = torch.randn(img.shape, device=dev, generator=generator)
-        img.add_(noise, alpha=cfg.noise_std)
+    if cfg.noise_std > 0:  # a random slice of a fixed noise bank, with a random sign per sample
+        bank = _noise_bank(img.shape, dev)
+        start = int(torch.randint(0, len(bank) - b + 1, (1,), device=dev, generator=generator))
+        sign = torch.randint(0, 2, (b, 1, 1, 1), device=dev, generator=generator) * 2 - 1
+        img.addcmul_(bank[start : start + b], sign.to(img.dtype), value=cfg.noise_std)
     if cfg.shift_px > 0:
         img, shift = _shift(img, cfg.shift_px, generator)
         out["keypoints"] = batch["keypoints"] + shift[:, None]
         out["future"] = batch["future"] + shift[:, None, None]
     out["image"] = img.clamp_(0, 1)
     return out
+
+
+_BANKS: dict = {}
+
+
+def _noise_bank(shape: torch.Size, device: torch.device) -> torch.Tensor:
+    """(4 B, C, H, W) standard Gaussian images, made once per shape and device (fixed seed).
+
+    Drawing fresh noise for every batch cost as much as 7% of a CPU training step."""
+    key = (tuple(shape), str(device))
+    if key not in _BANKS:
+        g = torch.Generator().manual_seed(0)
+        _BANKS[key] = torch.randn((4 * shape[0], *shape[1:]), generator=g).to(device)
+    return _BANKS[key]
 
 
 def _shift(

@@ -25,7 +25,7 @@ from tqdm import tqdm
 
 from mtpi.data.windows import keep_batch
 from mtpi.training.checkpoint import rng_state, save_checkpoint, set_rng_state
-from mtpi.training.ema import make_ema
+from mtpi.training.ema import EMA
 from mtpi.training.loggers import RunLogger
 
 
@@ -90,7 +90,7 @@ class Trainer:
         self.scheduler = get_cosine_schedule_with_warmup(
             self.optimizer, min(cfg.warmup_steps, cfg.steps), cfg.steps
         )
-        self.ema = make_ema(self.policy, cfg.ema_power, cfg.ema_max_decay)
+        self.ema = EMA(self.policy, cfg.ema_power, cfg.ema_max_decay)
         self.step, self.epoch, self.batch_in_epoch = 0, 0, 0
         self.seed = getattr(sampler, "seed", 0)
         self.last_val: dict = {}
@@ -207,7 +207,7 @@ class Trainer:
                 torch.nn.utils.clip_grad_norm_(self.params, cfg.grad_clip, foreach=True)
             self.optimizer.step()
             self.scheduler.step()
-            self.ema.update_parameters(self.policy)
+            self.ema.update()
             self.step += 1
             t2 = time.perf_counter()
             t_data, t_step, n = t_data + t1 - t0, t_step + t2 - t1, n + 1
