@@ -144,6 +144,24 @@ def fit_retargeter(cfg: dict, human: WindowDataset | None, robot: WindowDataset 
     return metrics
 
 
+def prepare_retargeter(c: dict, model, human, robot, ckpt: dict | None) -> dict:
+    """Train the policy's retargeter on the human training keypoints (fresh runs; a resumed run
+    has its weights from the checkpoint) and freeze it; returns its metrics."""
+    if ckpt is not None:
+        return ckpt.get("retargeter_metrics")
+    if human is None:
+        if c["data"]["human_path"] is None:
+            raise UserError(
+                "retarget=on needs human demos (data.human_path=...); or use retarget=off"
+            )
+        print("no human demos kept (data.human_demos=0): the retargeter stays the identity")
+        return {"skipped": "no human training data"}
+    model.requires_grad_(True)
+    metrics = fit_retargeter(c, human, robot, model)
+    model.freeze()
+    return metrics
+
+
 def build_policy(cfg: dict):
     """The policy config (with the retargeter's architecture when on) and the policy itself."""
     policy_cfg = dict(cfg["policy"])
@@ -170,20 +188,10 @@ def setup(c: dict, ckpt: dict | None, result: dict) -> Trainer:
         raise UserError("no data: give data.robot_path=... and/or data.human_path=...")
     result["data"] = {"robot": robot_info, "human": human_info}
     policy_cfg, policy = build_policy(c)
-    if getattr(policy, "retargeter", None) is not None and human_train is None:
-        if c["data"]["human_path"] is None:
-            raise UserError(
-                "retarget=on needs human demos (data.human_path=...); or use retarget=off"
-            )
-        print("no human demos kept (data.human_demos=0): the retargeter stays the identity")
-        result["retargeter"] = {"skipped": "no human training data"}
-    elif getattr(policy, "retargeter", None) is not None:
-        if ckpt is None:
-            policy.retargeter.requires_grad_(True)
-            result["retargeter"] = fit_retargeter(c, human_train, robot_train, policy.retargeter)
-            policy.retargeter.freeze()
-        else:  # the trained weights come with the checkpoint; so do their metrics
-            result["retargeter"] = ckpt.get("retargeter_metrics")
+    if getattr(policy, "retargeter", None) is not None:
+        result["retargeter"] = prepare_retargeter(
+            c, policy.retargeter, human_train, robot_train, ckpt
+        )
     if hasattr(policy, "fit_normaliser") and ckpt is None:
         train_sets = [d for d in (robot_train, human_train) if d is not None]
         policy.fit_normaliser(np.concatenate([d.offsets() for d in train_sets]))
