@@ -172,6 +172,10 @@ def main(cfg: DictConfig) -> None:
 
     out = Path(cfg.out)
     overrides = list(HydraConfig.get().overrides.task)
+    done = out / "results.json"
+    if cfg.resume and done.exists() and json.loads(done.read_text()).get("status") == "ok":
+        print(f"{out}: this run already finished (see {out / 'report.md'}); nothing to do")
+        return
     wall, t0 = {}, time.time()
     collected = collect_missing(cfg)
     wall["collect"] = time.time() - t0

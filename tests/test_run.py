@@ -55,6 +55,11 @@ def test_run_collects_trains_evaluates_and_reports(tmp_path):
     picture = cv2.imread(str(out / "report.png"))
     assert picture is not None and picture.shape[1] > picture.shape[0] / 4  # two views side by side
     assert "Closed-loop success" in (out / "report.md").read_text()
+    # relaunching a finished run with resume=true (as a resumed sweep does) changes nothing
+    before = (out / "results.json").read_bytes()
+    proc = cli("mtpi.run", tmp_path, "experiment=quickstart", f"out={out}", "resume=true")
+    assert proc.returncode == 0 and "already finished" in proc.stdout, proc.stderr[-2000:]
+    assert (out / "results.json").read_bytes() == before
     # a second run finds the data and collects nothing more
     proc = cli(
         "mtpi.run",
