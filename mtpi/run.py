@@ -198,7 +198,9 @@ def main(cfg: DictConfig) -> None:
             **trained["metrics"],
         },
         "collect": collected,
-        "train": {k: trained[k] for k in ("steps", "checkpoint", "device", "data", "retargeter")},
+        "train": {
+            k: trained.get(k) for k in ("steps", "checkpoint", "device", "data", "retargeter")
+        },
         "eval_results": str(out / "eval" / "results.json"),
         "wall_s": wall,
     }

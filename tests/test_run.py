@@ -71,13 +71,14 @@ def test_run_collects_trains_evaluates_and_reports(tmp_path):
         "collect.robot_episodes=3",
         "collect.human_episodes=3",
         "trainer.steps=2",
+        "retarget=off",  # the report without a retargeter
         "evaluate.num_episodes=1",
         "evaluate.max_steps=20",
-        "retarget.epochs=1",
         "progress=false",
         "trainer.progress=false",
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "Retargeter: off" in (tmp_path / "run2" / "report.md").read_text()
     again = json.loads((tmp_path / "run2" / "results.json").read_text())
     assert (
         again["collect"]["robot"]["collected"] == 0 and again["collect"]["human"]["collected"] == 0

@@ -187,6 +187,7 @@ def setup(c: dict, ckpt: dict | None, result: dict) -> Trainer:
     if robot_train is None and human_train is None:
         raise UserError("no data: give data.robot_path=... and/or data.human_path=...")
     result["data"] = {"robot": robot_info, "human": human_info}
+    result["retargeter"] = None  # retarget=off
     policy_cfg, policy = build_policy(c)
     if getattr(policy, "retargeter", None) is not None:
         result["retargeter"] = prepare_retargeter(
