@@ -47,7 +47,18 @@ def split_episodes(
     return sorted(set(indices) - set(val)), val
 
 
-class WindowDataset(Dataset):
+class _BatchedDataset(Dataset):
+    """A dataset whose natural access is a whole batch (``__getitems__``); one sample is a
+    batch of one."""
+
+    def __getitems__(self, indices: list[int]) -> dict[str, torch.Tensor]:
+        raise NotImplementedError
+
+    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+        return {k: v[0] for k, v in self.__getitems__([i]).items()}
+
+
+class WindowDataset(_BatchedDataset):
     """All ``(episode, view, t)`` windows of some episodes of one store, held in memory.
 
     Frames of all sequences (one per episode and view) are stored back to back, so a batch is
@@ -113,9 +124,6 @@ class WindowDataset(Dataset):
             "embodiment": torch.full((len(now),), self.embodiment_id, dtype=torch.int64),
         }
 
-    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
-        return {k: v[0] for k, v in self.__getitems__([i]).items()}
-
     def offsets(self) -> np.ndarray:
         """(N, H, K, 2) pixels: future minus current keypoints of every window (NaN where masked)."""
         now, fut = self._frames(np.arange(len(self)))
@@ -127,7 +135,7 @@ def keep_batch(batch):
     return batch
 
 
-class MixedWindows(Dataset):
+class MixedWindows(_BatchedDataset):
     """Robot windows then human windows under one index, as ``MixedBatchSampler`` expects."""
 
     def __init__(self, robot: WindowDataset | None, human: WindowDataset | None):
@@ -137,14 +145,6 @@ class MixedWindows(Dataset):
 
     def __len__(self) -> int:
         return self.n_robot + self.n_human
-
-    def _locate(self, i: int) -> tuple[WindowDataset, int]:
-        first = self.parts[0]
-        return (first, i) if i < len(first) else (self.parts[1], i - len(first))
-
-    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
-        part, j = self._locate(i)
-        return part[j]
 
     def __getitems__(self, indices: list[int]) -> dict[str, torch.Tensor]:
         """Robot part then human part of the batch, each gathered at once."""

@@ -16,6 +16,11 @@ import numpy as np
 import torch
 
 
+def checkpoint_path(run_dir: str | Path) -> Path:
+    """Where a training run in ``run_dir`` keeps its checkpoint."""
+    return Path(run_dir) / "checkpoints" / "last.pt"
+
+
 def save_checkpoint(path: str | Path, payload: dict) -> None:
     """Write ``payload`` to ``path`` via a temporary file and a rename (never half-written)."""
     path = Path(path)

@@ -35,7 +35,7 @@ from mtpi.data.windows import (
     split_episodes,
 )
 from mtpi.models.retargeter import RetargeterTraining, spacing, train_retargeter
-from mtpi.training.checkpoint import load_checkpoint
+from mtpi.training.checkpoint import checkpoint_path, load_checkpoint
 from mtpi.training.loggers import LoggerConfig, RunLogger
 from mtpi.training.trainer import Trainer, TrainerConfig
 from mtpi.training.validation import validate_tracks
@@ -55,11 +55,11 @@ def prepare_run_dir(cfg: dict) -> dict | None:
     out = Path(cfg["out"])
     if out.exists() and not out.is_dir():
         raise UserError(f"out={out} is a file; give a directory for the run")
-    ckpt_path = out / "checkpoints" / "last.pt"
+    ckpt_path = checkpoint_path(out)
     if not ckpt_path.exists():
         return None
     if cfg["overwrite"]:
-        shutil.rmtree(out / "checkpoints")
+        shutil.rmtree(ckpt_path.parent)
         for name in ("metrics.jsonl", "results.json", "wandb_id"):
             (out / name).unlink(missing_ok=True)
         return None

@@ -24,7 +24,7 @@ from torch.utils.data import DataLoader
 from tqdm import tqdm
 
 from mtpi.data.windows import keep_batch
-from mtpi.training.checkpoint import rng_state, save_checkpoint, set_rng_state
+from mtpi.training.checkpoint import checkpoint_path, rng_state, save_checkpoint, set_rng_state
 from mtpi.training.ema import EMA
 from mtpi.training.loggers import RunLogger
 
@@ -97,7 +97,7 @@ class Trainer:
 
     @property
     def ckpt_path(self) -> Path:
-        return self.out_dir / "checkpoints" / "last.pt"
+        return checkpoint_path(self.out_dir)
 
     # ---- state -------------------------------------------------------------------------------
     def save(self, finished: bool = False) -> None:
