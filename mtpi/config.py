@@ -74,8 +74,11 @@ class RetargetConfig:
 
 @dataclass
 class LossConfig:
-    kl_weight: float = 0.0  # loss=kl
+    kl_weight: float = 0.0  # loss=kl (the paper's lambda_KL = 1)
     da_weight: float = 0.0  # loss=da
+    kl_statistic: str = "pooled"  # pooled (per-dimension batch statistics) | per_sample (authors')
+    kl_noise_floor: bool = True  # align only beyond the KL two random halves of a batch reach
+    kl_warmup: float = 0.0  # fraction of training over which the KL weight ramps up from 0
 
 
 @dataclass

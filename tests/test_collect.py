@@ -100,7 +100,20 @@ def test_collect_creates_store(base):
     m = result["metrics"]
     assert (m["requested"], m["collected"], m["in_store"], m["already_present"]) == (2, 2, 2, 0)
     assert m["failed_episodes"] == [] and m["mean_length_frames"] > 10
-    assert 0.0 <= m["grasp_label_agreement"] <= 1.0
+    # the summary's agreement is the stored labels' agreement with the simulator's contact truth
+    agree = [
+        np.mean(
+            [
+                np.mean(
+                    store.read_array(i, f"views/{v}/grasp")[...]
+                    == store.read_array(i, "truth/contact")[...]
+                )
+                for v in store.read_attrs(i).views
+            ]
+        )
+        for i in (0, 1)
+    ]
+    assert m["grasp_label_agreement"] == pytest.approx(float(np.mean(agree)), abs=1e-12)
     assert "out=" + str(root / "store") in result["overrides"]
     assert "2 collected now, 2 in store" in proc.stdout
 

@@ -48,7 +48,16 @@ def test_losses_and_weights_applied_once():
     p.fit_normaliser((b["future"] - b["keypoints"][:, None]).numpy())
     torch.manual_seed(1)
     out = p.compute_loss(b, progress=0.3)
-    assert set(out) == {"diffusion", "kl", "da", "da_lambda", "total"}
+    assert set(out) == {
+        "diffusion",
+        "kl",
+        "kl_chance",
+        "da",
+        "da_lambda",
+        "da_acc",
+        "feature_std",
+        "total",
+    }
     expected = out["diffusion"] + 0.5 * out["kl"] + 0.25 * out["da"]
     torch.testing.assert_close(out["total"], expected)
     assert p.da.last_lambda > 0
@@ -60,6 +69,17 @@ def test_losses_and_weights_applied_once():
     b2["future"][0, 3, 2] += 1e4
     torch.manual_seed(1)
     torch.testing.assert_close(p.compute_loss(b2, 0.3)["diffusion"], ref)
+
+
+def test_kl_warmup_ramps_the_weight_once():
+    b = batch(8)
+    p = tiny_policy(kl_weight=2.0, kl_warmup=0.5)
+    torch.manual_seed(1)
+    out = p.compute_loss(b, progress=0.1)
+    terms = p.loss_terms(out, progress=0.1)
+    torch.testing.assert_close(terms["kl"], 2.0 * 0.2 * out["kl"])
+    torch.testing.assert_close(p.loss_terms(out, progress=0.9)["kl"], 2.0 * out["kl"])
+    torch.testing.assert_close(out["total"], terms["diffusion"] + terms["kl"])
 
 
 def test_reloaded_state_predicts_identically(tmp_path):

@@ -29,23 +29,32 @@ def hand_keypoints(n: int, seed: int = 0) -> np.ndarray:
     )
 
 
-def test_untrained_retargeter_is_identity_and_keeps_the_anchor():
-    kp = torch.from_numpy(hand_keypoints(8))
-    model = KeypointRetargeter()
-    torch.nn.init.zeros_(model.mlp[-1].weight)
-    torch.nn.init.zeros_(model.mlp[-1].bias)
-    assert torch.allclose(model(kp), kp, atol=1e-5)
-    trained = KeypointRetargeter()
-    assert torch.equal(trained(kp)[:, 0], kp[:, 0])  # anchor never moves
+def episodes_of(n: int, per_episode: int = 50) -> np.ndarray:
+    return np.arange(n) // per_episode
+
+
+def test_trained_retargeter_keeps_the_anchor_and_moves_with_the_hand():
+    """Anchor-relative by design: the anchor passes unchanged and translating every keypoint
+    translates the output by the same pixels (a trained model, not the zero-initialised one)."""
+    model, _ = train_retargeter(
+        hand_keypoints(500), episodes_of(500), RetargeterTraining(noise_px=8.0, epochs=5)
+    )
+    kp = torch.from_numpy(hand_keypoints(16, seed=2))
+    out = model(kp)
+    assert torch.equal(out[:, 0], kp[:, 0])
+    assert float((out - kp).abs().max()) > 0.05  # it learned something: not the identity
+    shift = torch.tensor([13.0, -7.0])
+    torch.testing.assert_close(model(kp + shift), out + shift, rtol=0, atol=1e-4)
 
 
 def test_retargeter_reduces_the_noise_it_was_trained_on():
     cfg = RetargeterTraining(noise_px=6.0, epochs=60, seed=0)
-    model, m = train_retargeter(hand_keypoints(2000), cfg)
+    model, m = train_retargeter(hand_keypoints(2000), episodes_of(2000), cfg)
     # measured: noisy 4.6 px -> denoised 2.4 px, clean moved 1.0 px (8 noisy dims, ~4 dof hand)
     assert m["val_denoised_px"] < 0.6 * m["val_noisy_px"]
     assert m["val_clean_px"] < 0.5 * m["val_noisy_px"]  # close to identity on human keypoints
     assert not any(p.requires_grad for p in model.parameters())
+    assert m["val_episodes"] == 4  # 10% of 40 episodes held out whole, not 10% of the frames
 
 
 def test_noise_is_symmetric_and_spares_the_anchor():
@@ -57,7 +66,9 @@ def test_noise_is_symmetric_and_spares_the_anchor():
 
 
 def test_robot_like_spacing_moves_towards_human_spacing():
-    model, _ = train_retargeter(hand_keypoints(2000), RetargeterTraining(noise_px=8.0, epochs=60))
+    model, _ = train_retargeter(
+        hand_keypoints(2000), episodes_of(2000), RetargeterTraining(noise_px=8.0, epochs=60)
+    )
     human = hand_keypoints(200, seed=1)
     robot = human.copy()
     robot[:, 1:] = robot[:, :1] + (robot[:, 1:] - robot[:, :1]) * 0.75  # a smaller "gripper"
@@ -69,9 +80,5 @@ def test_robot_like_spacing_moves_towards_human_spacing():
 
 
 def test_untrained_retargeter_is_the_identity():
-    import torch
-
-    from mtpi.models.retargeter import KeypointRetargeter
-
     kp = torch.rand(6, 5, 2) * 100
     torch.testing.assert_close(KeypointRetargeter()(kp), kp)

@@ -49,9 +49,16 @@ def test_run_collects_trains_evaluates_and_reports(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     result = json.loads((out / "results.json").read_text())
-    assert result["status"] == "ok" and 0.0 <= result["metrics"]["success_rate"] <= 1.0
+    assert result["status"] == "ok"
     assert result["collect"]["robot"]["in_store"] == 3 and result["train"]["steps"] == 20
-    assert json.loads((out / "eval" / "results.json").read_text())["metrics"]["num_episodes"] == 1
+    episodes = json.loads((out / "eval" / "results.json").read_text())["metrics"]["episodes"]
+    # 20 training steps cannot lift the cube in 40 control steps: the one test scene fails by
+    # timeout, and the run's figure is that episode's, not a number from elsewhere
+    assert [(e["success"], e["length_steps"]) for e in episodes] == [(False, 40)]
+    assert result["metrics"]["success_rate"] == 0.0
+    assert "**0%** (0/1 test scenes" in (out / "report.md").read_text()
+    diag = json.loads((out / "train" / "results.json").read_text())["diagnostics"]
+    assert diag["last_train_row"]["grad/diffusion"] > 0 and diag["alarms"] == []
     picture = cv2.imread(str(out / "report.png"))
     assert picture is not None and picture.shape[1] > picture.shape[0] / 4  # two views side by side
     assert "Closed-loop success" in (out / "report.md").read_text()

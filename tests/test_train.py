@@ -197,3 +197,45 @@ def test_wandb_logger_runs_offline(stores, tmp_path):
     assert result["status"] == "ok"
     assert list((tmp_path / "wandb").glob("offline-run-*")), "wandb wrote no offline run"
     assert (tmp_path / "metrics.jsonl").exists()  # the local log is always written
+
+
+def test_predict_feeds_the_encoder_what_training_fed_it(stores):
+    """Closed loop gives ``predict`` the camera's 64 px frames; training saw the dataset's 32 px
+    uint8 windows of the same frames. Both paths must give the policy the same tensor (the old
+    ``predict`` resized with torch into 0-255 floats, 255x the training inputs)."""
+    from functools import partial
+
+    from mtpi.data.store import EpisodeStore
+    from mtpi.models.backbones import ConditionalUnet1D
+    from mtpi.models.encoders import small_cnn
+    from mtpi.policies.base import Observation
+    from mtpi.policies.mtpi import MTPiPolicy
+
+    torch.manual_seed(0)
+    policy = MTPiPolicy(
+        encoder=small_cnn(channels=(8, 16), out_dim=16),
+        backbone=partial(ConditionalUnet1D, down_dims=(32, 64), diffusion_step_embed_dim=32),
+        horizon=16,
+        image_size=32,
+        feature_dim=32,
+        num_inference_steps=4,
+    ).eval()
+    ds = WindowDataset(stores / "robot", [0], horizon=16, image_size=32)
+    store = EpisodeStore.open(stores / "robot")
+    views = store.read_attrs(0).views
+    t = 5
+    frames = np.stack([store.read_array(0, f"views/{v}/rgb")[t] for v in views])
+    kp = np.stack([store.read_array(0, f"views/{v}/keypoints")[t] for v in views])
+    assert frames.shape[1:3] == (64, 64)
+    obs = Observation(images=frames, keypoints=kp.astype(np.float32), cameras=[], step=0)
+    policy._generator = torch.Generator().manual_seed(11)
+    got = policy.predict(obs)
+    # the dataset's windows of the same frame, one per view (sequence v of episode 0)
+    rows = [int(np.flatnonzero((ds.index[:, 0] == s) & (ds.index[:, 1] == t))[0]) for s in (0, 1)]
+    b = ds.__getitems__(rows)
+    assert b["image"].dtype == torch.uint8
+    tracks, grasp = policy.sample(b["image"], b["keypoints"], torch.Generator().manual_seed(11))
+    np.testing.assert_allclose(got.tracks * 0.5, tracks.numpy(), rtol=0, atol=1e-4)
+    np.testing.assert_array_equal(got.grasp, grasp.numpy())
+    with pytest.raises(ValueError, match=r"\[0, 1\]"):  # 0-255 floats are refused, not scaled
+        policy.sample(b["image"].float(), b["keypoints"])

@@ -10,3 +10,6 @@ num_inference_steps: 16
 prediction_type: epsilon
 kl_weight: ${loss.kl_weight}
 da_weight: ${loss.da_weight}
+kl_statistic: ${loss.kl_statistic}
+kl_noise_floor: ${loss.kl_noise_floor}
+kl_warmup: ${loss.kl_warmup}

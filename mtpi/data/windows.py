@@ -4,7 +4,8 @@ A sample is ``(episode, view, t)``: the image at t, the keypoints at t and the k
 grasps at t+1..t+H (the last frame repeated past the end of the episode, as Diffusion Policy
 pads). Each view is its own sample (the model is viewpoint-agnostic). Frames whose current
 keypoints contain NaN are never anchors; NaN future points are masked out of the loss. Only
-``views/*/{rgb,keypoints,grasp}`` are read: camera calibration is never used (human video has none).
+``views/*/{rgb,keypoints,grasp}`` are read (images resized by ``data/images.py``, the resize
+``predict`` uses too): camera calibration is never used (human video has none).
 
 Shapes of one sample: ``image (3, S, S) uint8``, ``keypoints (K, 2)`` px, ``future (H, K, 2)`` px
 (NaN replaced by 0), ``future_mask (H, K) bool``, ``grasp (H,) float``, ``embodiment ()`` 0 robot /
@@ -13,11 +14,11 @@ Shapes of one sample: ``image (3, S, S) uint8``, ``keypoints (K, 2)`` px, ``futu
 
 from __future__ import annotations
 
-import cv2
 import numpy as np
 import torch
 from torch.utils.data import Dataset, Sampler
 
+from mtpi.data.images import keypoint_scale, resize_frames
 from mtpi.data.store import EpisodeStore
 
 EMBODIMENT_ID = {"robot": 0, "human": 1}
@@ -73,18 +74,16 @@ class WindowDataset(_BatchedDataset):
         self.embodiment = store.embodiment
         self.horizon, self.image_size = horizon, image_size
         episodes = store.episode_indices() if episodes is None else episodes
-        rgbs, kps, grasps, index = [], [], [], []
+        rgbs, kps, grasps, index, seq_episode = [], [], [], [], []
         for ep in episodes:
             for v in store.read_attrs(ep).views:
                 rgb = np.asarray(store.read_array(ep, f"views/{v}/rgb"))
                 kp = np.asarray(store.read_array(ep, f"views/{v}/keypoints"), dtype=np.float32)
-                h, w = rgb.shape[1:3]
-                if (h, w) != (image_size, image_size):  # resize, keypoints scaled with the image
-                    size = (image_size, image_size)
-                    rgb = np.stack([cv2.resize(f, size, interpolation=cv2.INTER_AREA) for f in rgb])
-                    kp = kp * np.array([image_size / w, image_size / h], dtype=np.float32)
+                kp = kp * keypoint_scale(*rgb.shape[1:3], image_size)
+                rgb = resize_frames(rgb, image_size)
                 anchors = np.flatnonzero(np.isfinite(kp).all(axis=(1, 2)))
                 index.extend((len(rgbs), int(t)) for t in anchors)
+                seq_episode.append(ep)
                 rgbs.append(rgb.transpose(0, 3, 1, 2))  # channels first, as the models take it
                 kps.append(kp)
                 grasps.append(np.asarray(store.read_array(ep, f"views/{v}/grasp"), np.float32))
@@ -92,6 +91,7 @@ class WindowDataset(_BatchedDataset):
         lengths = np.array([len(k) for k in kps], dtype=np.int64)
         self.seq_start = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
         self.seq_len = lengths
+        self.seq_episode = np.asarray(seq_episode, dtype=np.int64)  # store episode of each sequence
         s = image_size
         self._rgb = np.concatenate(rgbs) if rgbs else np.zeros((0, 3, s, s), np.uint8)
         self._kp = np.concatenate(kps) if kps else np.zeros((0, 5, 2), np.float32)

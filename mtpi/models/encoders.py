@@ -7,7 +7,7 @@ downloaded at run time). ``small_cnn``: a few strided conv layers sized for CPU 
 becomes a vector: ``avg`` (global average, the paper's) or ``spatial_softmax`` (robomimic /
 Diffusion Policy: expected image coordinates of learned keypoints, which keeps *where* things
 are; a small network learns object positions far faster with it).
-Images are scaled to [0, 1] and normalised with ImageNet statistics inside the encoder.
+uint8 images are scaled to [0, 1] (float images must already be; others are refused) and normalised with ImageNet statistics inside the encoder.
 """
 
 from __future__ import annotations
@@ -31,6 +31,8 @@ class _Normalise(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         if x.dtype == torch.uint8:
             x = x.float() / 255.0
+        elif float(x.detach().amax()) > 1.0 + 1e-3:  # 0-255 floats: the closed-loop bug once
+            raise ValueError("float images must be in [0, 1]; pass uint8 frames or divide by 255")
         return (x - self.mean) / self.std
 
 

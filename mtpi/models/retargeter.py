@@ -63,23 +63,32 @@ def add_noise(kp: torch.Tensor, noise_px: float, generator: torch.Generator) -> 
 
 
 def train_retargeter(
-    human_kp: np.ndarray, cfg: RetargeterTraining, model: KeypointRetargeter | None = None
+    human_kp: np.ndarray,
+    episodes: np.ndarray,
+    cfg: RetargeterTraining,
+    model: KeypointRetargeter | None = None,
 ):
-    """Train on human keypoints (N, K, 2) pixels (frames with NaN are skipped).
+    """Train on human keypoints (N, K, 2) pixels of frames from ``episodes`` (N,) (frames with
+    NaN are skipped); a seeded ``val_fraction`` of the episodes (at least one) is held out whole,
+    since frames of one episode are near-duplicates.
 
-    Returns the frozen model and metrics in pixels on held-out frames: ``val_noisy_px`` (mean
-    error of the noisy input), ``val_denoised_px`` (after the network), ``val_clean_px`` (how
-    far it moves clean keypoints: ~0 means identity on human data).
+    Returns the frozen model and metrics in pixels on the held-out episodes: ``val_noisy_px``
+    (mean error of the noisy input), ``val_denoised_px`` (after the network), ``val_clean_px``
+    (how far it moves clean keypoints: ~0 means identity on human data), ``val_episodes``.
     """
     kp = np.asarray(human_kp, dtype=np.float32)
-    kp = kp[np.isfinite(kp).all(axis=(1, 2))]
-    if len(kp) < 10:
-        raise ValueError(f"need at least 10 fully tracked human frames, got {len(kp)}")
+    ok = np.isfinite(kp).all(axis=(1, 2))
+    kp, episodes = kp[ok], np.asarray(episodes)[ok]
+    ids = np.unique(episodes)
+    if len(kp) < 10 or len(ids) < 2:
+        raise ValueError(
+            f"need >= 10 fully tracked human frames from >= 2 episodes, got {len(kp)} from {len(ids)}"
+        )
     g = torch.Generator().manual_seed(cfg.seed)
-    perm = torch.randperm(len(kp), generator=g)
-    n_val = max(1, int(cfg.val_fraction * len(kp)))
-    data = torch.from_numpy(kp)
-    val, train = data[perm[:n_val]], data[perm[n_val:]]
+    n_val = min(len(ids) - 1, max(1, round(cfg.val_fraction * len(ids))))
+    val_ids = ids[torch.randperm(len(ids), generator=g)[:n_val].numpy()]
+    held = np.isin(episodes, val_ids)
+    val, train = torch.from_numpy(kp[held]), torch.from_numpy(kp[~held])
     torch.manual_seed(cfg.seed)
     model = model or KeypointRetargeter(num_keypoints=kp.shape[1])
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
@@ -98,6 +107,7 @@ def train_retargeter(
             "val_noisy_px": _mean_px(noisy, val),
             "val_denoised_px": _mean_px(model(noisy), val),
             "val_clean_px": _mean_px(model(val), val),
+            "val_episodes": len(val_ids),
         }
     return model, metrics
 

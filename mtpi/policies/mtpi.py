@@ -9,8 +9,13 @@ A composition of parts (``mtpi.models``), each chosen by ``_target_`` in the con
 The action of step h is the K offsets from the current keypoints, scaled to [-1, 1] by a
 normaliser fitted on the training data (``fit_normaliser``) and stored in the policy's state,
 plus the grasp in [-1, 1]. Training uses diffusers' DDPM noise schedule; ``predict`` runs DDIM
-with ``num_inference_steps``. Alignment losses (``kl``, ``da``) act on f with their weights
-applied once; the DA reversal strength follows training progress passed by the trainer.
+with ``num_inference_steps``. Alignment losses (``kl``, ``da``) act on f (never on the keypoints) with their weights applied
+once (the KL weight optionally ramped up over the first ``kl_warmup`` of training); the DA
+reversal strength follows training progress passed by the trainer. ``compute_loss`` also reports
+``feature_std`` (mean per-dimension std of f over the batch) and the domain classifier's
+accuracy ``da_acc``; ``loss_terms`` / ``probe_parameters`` let the trainer measure each term's
+gradient norm on the encoder. ``predict`` resizes camera frames with the training windows' own
+resize (``data/images.py``), so closed loop feeds the encoder what training fed it.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ import torch
 from diffusers import DDIMScheduler, DDPMScheduler
 from torch import nn
 
+from mtpi.data.images import keypoint_scale, resize_frames
 from mtpi.models.alignment import DomainAdversarial, KLAlignment
 from mtpi.models.retargeter import KeypointRetargeter
 from mtpi.policies.base import Observation, Prediction
@@ -32,6 +38,10 @@ class MTPiPolicy(nn.Module):
     horizon: H predicted steps; num_keypoints: K; image_size: S (pixels of the input images).
     retargeter: a trained ``KeypointRetargeter`` (frozen) or None (``retarget=off``).
     kl_weight, da_weight: weights of the alignment losses (0 = off).
+    kl_statistic: ``pooled`` (per-dimension batch statistics) or ``per_sample`` (the authors').
+    kl_noise_floor: align only beyond the KL that chance gives at this batch size (see
+    ``models/alignment.py``).
+    kl_warmup: fraction of training over which the KL weight ramps linearly from 0 (0 = none).
     prediction_type: what the backbone predicts, ``epsilon`` (the paper's) or ``sample`` (x0).
     """
 
@@ -48,6 +58,9 @@ class MTPiPolicy(nn.Module):
         retargeter: KeypointRetargeter | None = None,
         kl_weight: float = 0.0,
         da_weight: float = 0.0,
+        kl_statistic: str = "pooled",
+        kl_noise_floor: bool = True,
+        kl_warmup: float = 0.0,
         prediction_type: str = "epsilon",
     ):
         super().__init__()
@@ -61,8 +74,8 @@ class MTPiPolicy(nn.Module):
             input_dim=self.action_dim, cond_dim=feature_dim + 2 * num_keypoints
         )
         self.retargeter = retargeter.freeze() if retargeter is not None else None
-        self.kl_weight, self.da_weight = kl_weight, da_weight
-        self.kl = KLAlignment()
+        self.kl_weight, self.da_weight, self.kl_warmup = kl_weight, da_weight, kl_warmup
+        self.kl = KLAlignment(kl_statistic, noise_floor=kl_noise_floor)
         self.da = DomainAdversarial(feature_dim) if da_weight > 0 else None
         sched = dict(
             num_train_timesteps=num_train_timesteps,
@@ -86,8 +99,12 @@ class MTPiPolicy(nn.Module):
         self.offset_centre.copy_(torch.as_tensor((lo + hi) / 2))
         self.offset_half_range.copy_(torch.as_tensor(np.maximum((hi - lo) / 2, 1e-3)))
 
+    def embed(self, images: torch.Tensor) -> torch.Tensor:
+        """(B, 3, S, S) uint8 or [0, 1] float -> image features f (B, F), what alignment acts on."""
+        return self.compress(self.encoder(images))
+
     def _condition(self, images: torch.Tensor, keypoints: torch.Tensor):
-        feats = self.compress(self.encoder(images))
+        feats = self.embed(images)
         kp = keypoints if self.retargeter is None else self.retargeter(keypoints)
         kp_n = kp.flatten(1) / self.image_size * 2 - 1
         return feats, torch.cat([feats, kp_n], dim=-1)
@@ -121,16 +138,30 @@ class MTPiPolicy(nn.Module):
         err = (pred - target) ** 2 * w
         losses = {"diffusion": err.sum() / w.sum().clamp(min=1.0)}
         is_human = batch["embodiment"] == 1
-        total = losses["diffusion"]
         if self.kl_weight > 0:
             losses["kl"] = self.kl(feats, is_human)
-            total = total + self.kl_weight * losses["kl"]
+            losses["kl_chance"] = torch.tensor(self.kl.last_chance)  # the KL's noise floor
         if self.da is not None:
             losses["da"] = self.da(feats, is_human, progress)
-            total = total + self.da_weight * losses["da"]
             losses["da_lambda"] = torch.tensor(self.da.last_lambda)  # logged: the schedule moves
-        losses["total"] = total
+            losses["da_acc"] = torch.tensor(self.da.last_accuracy)  # ~0.5 when aligned
+        losses["feature_std"] = feats.detach().std(0).mean()
+        losses["total"] = sum(self.loss_terms(losses, progress).values())
         return losses
+
+    def loss_terms(self, losses: dict, progress: float) -> dict[str, torch.Tensor]:
+        """The weighted terms whose sum is the total loss (the trainer probes each's gradient)."""
+        terms = {"diffusion": losses["diffusion"]}
+        if "kl" in losses:
+            ramp = min(1.0, progress / self.kl_warmup) if self.kl_warmup > 0 else 1.0
+            terms["kl"] = self.kl_weight * ramp * losses["kl"]
+        if "da" in losses:
+            terms["da"] = self.da_weight * losses["da"]
+        return terms
+
+    def probe_parameters(self) -> list[nn.Parameter]:
+        """The image encoder's parameters: where the alignment terms compete with diffusion."""
+        return [p for p in self.encoder.parameters() if p.requires_grad]
 
     # ---- inference -------------------------------------------------------------------------
     @torch.no_grad()
@@ -157,16 +188,12 @@ class MTPiPolicy(nn.Module):
         self._generator = torch.Generator(self.offset_centre.device).manual_seed(int(context.seed))
 
     def predict(self, obs: Observation) -> Prediction:
-        """Each view is predicted independently (one batch of V samples)."""
+        """Each view is predicted independently (one batch of V samples). Frames are resized to
+        S x S uint8 exactly as the training windows are, keypoints scaled with them."""
         device = self.offset_centre.device
-        images = torch.as_tensor(
-            np.ascontiguousarray(obs.images.transpose(0, 3, 1, 2)), device=device
-        )
-        if images.shape[-1] != self.image_size:
-            images = nn.functional.interpolate(
-                images.float(), size=(self.image_size,) * 2, mode="area"
-            )
-        scale = self.image_size / obs.images.shape[2]
-        kp = torch.as_tensor(obs.keypoints, device=device) * scale
+        scale = keypoint_scale(*obs.images.shape[1:3], self.image_size)
+        frames = resize_frames(obs.images, self.image_size)
+        images = torch.as_tensor(np.ascontiguousarray(frames.transpose(0, 3, 1, 2)), device=device)
+        kp = torch.as_tensor(obs.keypoints * scale, device=device)
         tracks, grasp = self.sample(images, kp, self._generator)
         return Prediction(tracks=tracks.cpu().numpy() / scale, grasp=grasp.cpu().numpy())

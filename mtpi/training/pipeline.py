@@ -36,6 +36,7 @@ from mtpi.data.windows import (
 )
 from mtpi.models.retargeter import RetargeterTraining, spacing, train_retargeter
 from mtpi.training.checkpoint import checkpoint_path, load_checkpoint
+from mtpi.training.domain_probe import domain_probe
 from mtpi.training.loggers import LoggerConfig, RunLogger
 from mtpi.training.trainer import Trainer, TrainerConfig
 from mtpi.training.validation import validate_tracks
@@ -128,7 +129,8 @@ def fit_retargeter(cfg: dict, human: WindowDataset | None, robot: WindowDataset 
         seed=cfg["seed"],
     )
     human_kp = np.concatenate(human.keypoints)
-    model, metrics = train_retargeter(human_kp, train_cfg, model)
+    episodes = np.repeat(human.seq_episode, human.seq_len)
+    model, metrics = train_retargeter(human_kp, episodes, train_cfg, model)
     if robot is not None:  # how far robot keypoint spacing moves towards the human spacing
         kp = np.concatenate(robot.keypoints)
         kp = kp[np.isfinite(kp).all(axis=(1, 2))]
@@ -202,14 +204,27 @@ def setup(c: dict, ckpt: dict | None, result: dict) -> Trainer:
         dataset.n_robot, dataset.n_human, tcfg.batch_size, c["data"]["human_fraction"], c["seed"]
     )
     vals = {"robot": robot_val, "human": human_val}
+    n_val = c["data"]["val_samples"]
+
+    def probe(p) -> dict:
+        """Balanced accuracy of a linear probe telling human from robot features (0.5 = chance)."""
+        if not hasattr(p, "embed"):
+            return {}
+        m = domain_probe(p, robot_val, human_val, n_val, seed=c["seed"])
+        return {"val/domain_probe_acc": m["balanced_acc"]} if "balanced_acc" in m else {}
 
     def validate(p) -> dict:
         metrics = {}
         for emb, ds in vals.items():
             if ds is not None and len(ds):
-                m = validate_tracks(p, ds, c["data"]["val_samples"], seed=c["seed"])
+                m = validate_tracks(p, ds, n_val, seed=c["seed"])
                 metrics.update({f"val/{emb}/{k}": v for k, v in m.items()})
-        return metrics
+        return {**metrics, **probe(p)}
+
+    if ckpt is None:  # the domain gap of the initialised features, for "before vs after"
+        result["domain_probe_init"] = probe(policy).get("val/domain_probe_acc")
+    else:
+        result["domain_probe_init"] = ckpt.get("domain_probe_init")
 
     logger = RunLogger(out, LoggerConfig(**c["logger"]), c, resume=ckpt is not None)
     trainer = Trainer(
@@ -224,6 +239,7 @@ def setup(c: dict, ckpt: dict | None, result: dict) -> Trainer:
             "task": c["task"]["name"],
             "config": c,
             "retargeter_metrics": result.get("retargeter"),
+            "domain_probe_init": result.get("domain_probe_init"),
         },
         transform=partial(augment, cfg=AugmentConfig(**c["data"]["augment"])),
         validate=validate,
@@ -232,6 +248,20 @@ def setup(c: dict, ckpt: dict | None, result: dict) -> Trainer:
         trainer.load(ckpt)
         print(f"{out}: resuming at step {trainer.step}/{tcfg.steps}")
     return trainer
+
+
+def diagnostics(trainer: Trainer, probe_init: float | None) -> dict:
+    """What a sweep reader needs to trust an alignment result: the last logged training row's
+    losses, per-term encoder gradient norms and feature std, the collapse alarms, and the domain
+    probe before training vs at the end."""
+    row = {k.removeprefix("train/"): v for k, v in trainer.last_row.items()}
+    return {
+        "last_train_row": row,
+        "feature_std_first": trainer.alarm.first,
+        "alarms": trainer.alarm.messages,
+        "domain_probe_init": probe_init,
+        "domain_probe_final": trainer.last_val.get("val/domain_probe_acc"),
+    }
 
 
 def train(cfg: DictConfig, overrides: list[str] | None = None) -> dict:
@@ -257,6 +287,7 @@ def train(cfg: DictConfig, overrides: list[str] | None = None) -> dict:
             checkpoint=str(trainer.ckpt_path),
             device=str(trainer.device),
             wall_s=round(time.time() - t_start, 1),
+            diagnostics=diagnostics(trainer, result.get("domain_probe_init")),
         )
         return result
     except KeyboardInterrupt:

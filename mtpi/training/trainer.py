@@ -5,7 +5,8 @@ A policy only needs ``compute_loss(batch, progress) -> {"total": loss, ...}`` (p
 AdamW, cosine LR with linear warm-up (diffusers' schedule), gradient clipping, an EMA copy of the
 weights, checkpoints every ``ckpt_every`` steps and at the end (EMA weights as ``state_dict``,
 plus everything needed to resume bit-for-bit), validation with the EMA weights, JSONL/wandb
-metrics and a progress bar. CUDA is used when present (``device=auto``).
+metrics (with per-term gradient norms and a feature collapse alarm, ``diagnostics.py``) and a
+progress bar. CUDA is used when present (``device=auto``).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from tqdm import tqdm
 
 from mtpi.data.windows import keep_batch
 from mtpi.training.checkpoint import checkpoint_path, rng_state, save_checkpoint, set_rng_state
+from mtpi.training.diagnostics import FeatureAlarm, term_grad_norms
 from mtpi.training.ema import EMA
 from mtpi.training.loggers import RunLogger
 
@@ -48,6 +50,9 @@ class TrainerConfig:
     prefetch: int | None = None
     device: str = "auto"  # auto (cuda when present) | cpu | cuda
     progress: bool = True
+    probe_grads: bool = True  # per-term gradient norms on the encoder at each log step
+    alarm_low: float = 0.05  # feature std below this x its first value: collapse warning
+    alarm_high: float = 20.0  # ... above this x: inflation warning
 
 
 def pick_device(name: str) -> torch.device:
@@ -94,6 +99,8 @@ class Trainer:
         self.step, self.epoch, self.batch_in_epoch = 0, 0, 0
         self.seed = getattr(sampler, "seed", 0)
         self.last_val: dict = {}
+        self.last_row: dict = {}  # the last logged training row (losses, gradient norms, ...)
+        self.alarm = FeatureAlarm(cfg.alarm_low, cfg.alarm_high)
 
     @property
     def ckpt_path(self) -> Path:
@@ -116,6 +123,8 @@ class Trainer:
                     "optimizer": self.optimizer.state_dict(),
                     "scheduler": self.scheduler.state_dict(),
                     "ema": self.ema.state_dict(),
+                    "alarm": self.alarm.state_dict(),
+                    "last_row": self.last_row,
                     "rng": rng_state(),
                 },
             },
@@ -129,6 +138,8 @@ class Trainer:
         self.ema.load_state_dict(st["ema"])
         self.step, self.epoch, self.batch_in_epoch = st["step"], st["epoch"], st["batch_in_epoch"]
         self.last_val = ckpt.get("metrics", {})
+        self.alarm.load_state_dict(st["alarm"])
+        self.last_row = st["last_row"]
         set_rng_state(st["rng"])
 
     # ---- loop --------------------------------------------------------------------------------
@@ -200,7 +211,14 @@ class Trainer:
             t0 = time.perf_counter()
             self.epoch, self.batch_in_epoch, batch = next(batches)
             t1 = time.perf_counter()
-            losses = self.policy.compute_loss(batch, progress=self.step / cfg.steps)
+            progress = self.step / cfg.steps
+            losses = self.policy.compute_loss(batch, progress=progress)
+            log_now = (self.step + 1) % cfg.log_every == 0 or self.step + 1 == cfg.steps
+            probe = (
+                term_grad_norms(self.policy, losses, progress)
+                if log_now and cfg.probe_grads
+                else {}
+            )
             self.optimizer.zero_grad(set_to_none=True)
             losses["total"].backward()
             if cfg.grad_clip > 0:
@@ -212,12 +230,15 @@ class Trainer:
             t2 = time.perf_counter()
             t_data, t_step, n = t_data + t1 - t0, t_step + t2 - t1, n + 1
             bar.update(1)
-            if self.step % cfg.log_every == 0 or self.step == cfg.steps:
+            if log_now:
                 row = {f"train/{k}": v.item() for k, v in losses.items()}
+                row.update({f"train/{k}": v for k, v in probe.items()})
                 row["train/lr"] = self.scheduler.get_last_lr()[0]
                 row["train/samples_per_s"] = n * len(batch["keypoints"]) / (t_data + t_step)
                 row["train/data_fraction"] = t_data / (t_data + t_step)
                 self.logger.log(self.step, row)
+                self.alarm.check(self.step, row)
+                self.last_row = row
                 bar.set_postfix(loss=f"{row['train/total']:.4f}")
                 t_data = t_step = 0.0
                 n = 0
