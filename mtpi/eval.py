@@ -62,14 +62,26 @@ def eval_settings(cfg: DictConfig, video_dir: str | None = None):
     )
 
 
-def run_eval(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None) -> dict:
+def config_choices() -> dict[str, str]:
+    """The option picked in every config group of this Hydra run (``loss: kl``, ``retarget: on``),
+    written into ``results.json`` so tables can group by a default nobody overrode."""
+    choices = HydraConfig.get().runtime.choices
+    return {k: str(v) for k, v in choices.items() if v is not None and not k.startswith("hydra")}
+
+
+def run_eval(
+    cfg: DictConfig,
+    run_dir: Path,
+    overrides: list[str] | None = None,
+    choices: dict[str, str] | None = None,
+) -> dict:
     """Evaluate per an ``EvalConfig``; writes ``results.json`` (and videos) into ``run_dir``."""
     from mtpi.evaluation import evaluate
 
     factory = _policy_factory(cfg)
     settings = eval_settings(cfg, str(run_dir / "videos") if cfg.video else None)
     run_dir.mkdir(parents=True, exist_ok=True)
-    result = {"status": "failed", "overrides": overrides or []}
+    result = {"status": "failed", "overrides": overrides or [], "choices": choices or {}}
     try:
         metrics = evaluate(settings, factory, cfg.num_episodes, cfg.seed, cfg.workers, cfg.progress)
         result.update(status="ok", metrics=metrics)
@@ -92,7 +104,10 @@ def run_eval(cfg: DictConfig, run_dir: Path, overrides: list[str] | None = None)
 @one_line_errors
 def main(cfg: DictConfig) -> None:
     run_eval(
-        cfg, Path(HydraConfig.get().runtime.output_dir), list(HydraConfig.get().overrides.task)
+        cfg,
+        Path(HydraConfig.get().runtime.output_dir),
+        list(HydraConfig.get().overrides.task),
+        config_choices(),
     )
 
 

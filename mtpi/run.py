@@ -167,7 +167,7 @@ def write_report(out: Path, cfg: DictConfig, train: dict, evaluation: dict, wall
 @hydra.main(config_path="../conf", config_name="run", version_base="1.3")
 @one_line_errors
 def main(cfg: DictConfig) -> None:
-    from mtpi.eval import run_eval
+    from mtpi.eval import config_choices, run_eval
     from mtpi.training.pipeline import train
 
     out = Path(cfg.out)
@@ -185,13 +185,14 @@ def main(cfg: DictConfig) -> None:
     wall["train"] = time.time() - t0
     ecfg = eval_config(cfg, trained["checkpoint"])
     t0 = time.time()
-    evaluation = run_eval(ecfg, out / "eval", overrides)
+    evaluation = run_eval(ecfg, out / "eval", overrides, config_choices())
     report_picture(ecfg, out / "report.png")
     wall["eval"] = time.time() - t0
     wall["total"] = sum(wall.values())
     result = {
         "status": "ok",
         "overrides": overrides,
+        "choices": config_choices(),
         "task": cfg.task.name,
         "metrics": {
             "success_rate": evaluation["success_rate"],

@@ -18,5 +18,5 @@ hydra:
   sweeper:
     params:
       experiment: quickstart
-      loss: diffusion,kl,da
+      loss: diffusion,kl,da,kl_da
       retarget: "on,off"

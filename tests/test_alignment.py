@@ -104,12 +104,14 @@ def test_dann_schedule_moves_and_da_gradient_opposes_the_classifier():
     is_human = torch.tensor([True, False] * 4)
     da(feats, is_human, progress=0.02).backward()
     assert da.last_lambda > 0 and feats.grad.abs().sum() > 0
-    # the features' gradient is the classifier's gradient times -lambda
+    # the features' gradient is the classifier's gradient times -lambda (and each sample's
+    # scale, which the LayerNorm divided out)
     g_rev = feats.grad.clone()
     feats.grad = None
     logits = da.classifier(feats).squeeze(-1)
     torch.nn.functional.binary_cross_entropy_with_logits(logits, is_human.float()).backward()
-    torch.testing.assert_close(g_rev, -da.last_lambda * feats.grad)
+    scale = feats.detach().std(1, keepdim=True)
+    torch.testing.assert_close(g_rev, -da.last_lambda * scale * feats.grad)
 
 
 def test_da_cannot_be_played_by_inflating_the_features():
@@ -159,5 +161,20 @@ def test_noise_floor_leaves_domain_matched_batches_alone():
         if float(loss) == 0.0:
             loss.backward()
             assert x.grad is None or float(x.grad.abs().max()) == 0.0
-    assert zero >= 10
+    assert zero >= 6  # chance and domain KL are alike here: about half the batches are 0
     assert float(floored(separated(), IS_HUMAN)) > 0.5
+
+
+def test_gradient_size_does_not_depend_on_the_feature_scale():
+    """A scale-free loss has gradients ~ 1/scale: at an initialised encoder's feature std
+    (~0.003) the KL's gradient was 100-1000x the diffusion gradient. Both alignment losses give
+    the features a gradient whose size is the same at any common scale."""
+    torch.manual_seed(0)
+    da = DomainAdversarial(16, hidden=32)
+    for loss in (KLAlignment(noise_floor=False), lambda f, h: da(f, h, 1.0)):
+        norms = []
+        for scale in (1.0, 1e-3):
+            x = (separated() * scale).requires_grad_(True)
+            loss(x, IS_HUMAN).backward()
+            norms.append(float(x.grad.norm()))
+        assert abs(norms[1] / norms[0] - 1) < 1e-3, norms

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
 
 from mtpi.cli import UserError
 from mtpi.collect import run_collect
@@ -17,6 +18,7 @@ from mtpi.config import register
 from mtpi.data.windows import WindowDataset
 from mtpi.policies.base import load_policy
 from mtpi.training import pipeline
+from mtpi.training.diagnostics import term_grad_norms
 from mtpi.training.loggers import read_metrics
 from mtpi.training.trainer import Trainer
 from mtpi.training.validation import validate_tracks
@@ -239,3 +241,21 @@ def test_predict_feeds_the_encoder_what_training_fed_it(stores):
     np.testing.assert_array_equal(got.grasp, grasp.numpy())
     with pytest.raises(ValueError, match=r"\[0, 1\]"):  # 0-255 floats are refused, not scaled
         policy.sample(b["image"].float(), b["keypoints"])
+
+
+def test_alignment_gradients_stay_comparable_to_the_task_on_a_real_batch(stores, tmp_path):
+    """On a batch of simulated lift windows at initialisation (the feature std of a fresh
+    encoder is ~0.003), neither alignment term's gradient on the encoder dwarfs the diffusion
+    term's. The former KL started at 70-1260x (quickstart, measured) and starved the task; the
+    DA ratio is the weight times the DANN lambda, ~1 here."""
+    c = OmegaConf.to_container(config(stores, tmp_path, "loss=kl_da", "retarget=off"), resolve=True)
+    trainer = pipeline.setup(c, None, {})
+    _, _, batch = next(trainer._batches())
+    ratios = []
+    for seed in range(3):
+        torch.manual_seed(seed)
+        losses = trainer.policy.compute_loss(batch, progress=1.0)
+        g = term_grad_norms(trainer.policy, losses, 1.0)
+        ratios.append((g["grad/kl_over_diffusion"], g["grad/da_over_diffusion"]))
+    assert all(kl < 20 and da < 20 for kl, da in ratios), ratios
+    assert all(kl > 0 for kl, _ in ratios)  # the KL does act (the domains differ at init)

@@ -3,7 +3,8 @@
     python -m mtpi.analysis.results multirun/oracle_noise/DATE --rows task,direction --cols policy.noise_px
 
 Every run writes ``results.json`` (DESIGN.md); analysis reads only those. ``load_episodes`` gives
-one row per evaluated episode with the run's overrides as columns (``task``, ``policy.noise_px``,
+one row per evaluated episode with the run's config-group choices (``loss``, ``retarget``, ...)
+and overrides as columns (``task``, ``policy.noise_px``,
 ...) and the episode's ``task_info`` (e.g. the drawer ``direction``).
 """
 
@@ -33,6 +34,7 @@ def load_episodes(root: str | Path) -> pd.DataFrame:
         base = {
             "run": str(path.parent),
             "status": res.get("status"),
+            **res.get("choices", {}),  # every config group's option, overridden or default
             **_overrides(res.get("overrides", [])),
         }
         base.setdefault("task", metrics.get("task"))

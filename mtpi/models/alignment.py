@@ -17,6 +17,13 @@ A sample KL of 16 vs 16 samples cannot be driven below that floor without making
 blind to what varies between samples; without the floor a heavily weighted KL did exactly that
 (lift, quickstart, weight 1: domain probe at chance but held-out track error 6.7 px vs 1.7 px).
 
+Both also make the *size* of their gradient on the features independent of the feature scale
+(``scale_gradient``): a scale-free loss has gradients ~ 1/scale, and with the small feature
+scale of an initialised encoder (std ~0.003 on the quickstart) the KL's gradient on the encoder
+was 100-1000x the diffusion gradient, which fills AdamW's second moments and starves the task's
+updates (measured: lift at weight 1 reached 4%, probe at chance, track error 6.7 px). The loss
+values are unchanged; the gradient reaching the features is multiplied by their (detached) scale.
+
 ``DomainAdversarial``: a human/robot classifier behind a gradient-reversal layer (Ganin &
 Lempitsky) on LayerNorm'ed features, so the encoder cannot win the adversarial game by inflating
 the feature scale; the reversal strength follows the DANN schedule ``2 / (1 + exp(-10 p)) - 1``
@@ -52,6 +59,14 @@ class _GradReverse(torch.autograd.Function):
 def grad_reverse(x: torch.Tensor, lam: float = 1.0) -> torch.Tensor:
     """Identity forward; multiplies the gradient by ``-lam`` backward."""
     return _GradReverse.apply(x, lam)
+
+
+def scale_gradient(x: torch.Tensor, scale: torch.Tensor | float) -> torch.Tensor:
+    """Identity forward; the gradient reaching ``x`` is multiplied by ``scale`` (detached; a
+    scalar or a tensor broadcasting against ``x``)."""
+    if isinstance(scale, torch.Tensor):
+        scale = scale.detach()
+    return x.detach() + scale * (x - x.detach())
 
 
 def standardise(features: torch.Tensor, rel_eps: float = 1e-3) -> torch.Tensor:
@@ -115,7 +130,8 @@ class KLAlignment(nn.Module):
     ) -> torch.Tensor:
         if int(is_human.sum()) < 4 or int((~is_human).sum()) < 4:
             return features.sum() * 0.0
-        z = standardise(features)
+        scale = features.detach().std(0).mean()  # the gradient then does not grow as 1/scale
+        z = standardise(scale_gradient(features, scale))
         h, r = z[is_human], z[~is_human]
         kl = self._kl(h, r)
         if not self.noise_floor:
@@ -134,7 +150,7 @@ class DomainAdversarial(nn.Module):
         super().__init__()
         self.gamma = gamma
         self.classifier = nn.Sequential(
-            nn.LayerNorm(feature_dim, elementwise_affine=False),
+            nn.LayerNorm(feature_dim, eps=1e-12, elementwise_affine=False),  # ~no absolute scale
             nn.Linear(feature_dim, hidden),
             nn.ReLU(),
             nn.Linear(hidden, 1),
@@ -146,6 +162,10 @@ class DomainAdversarial(nn.Module):
         self, features: torch.Tensor, is_human: torch.Tensor, progress: float
     ) -> torch.Tensor:
         self.last_lambda = dann_lambda(progress, self.gamma)
-        logits = self.classifier(grad_reverse(features, self.last_lambda)).squeeze(-1)
+        # LayerNorm divides by each sample's std over its coordinates; give that back to the
+        # gradient, so its size does not depend on the feature scale
+        scale = features.detach().std(1, keepdim=True)
+        reversed_ = grad_reverse(scale_gradient(features, scale), self.last_lambda)
+        logits = self.classifier(reversed_).squeeze(-1)
         self.last_accuracy = float(((logits > 0) == is_human).float().mean())
         return nn.functional.binary_cross_entropy_with_logits(logits, is_human.float())
