@@ -4,8 +4,11 @@
 parameters (MT-π: the image encoder), measured separately with ``autograd.grad`` on the batch of
 a log step, and each alignment term's ratio to the diffusion term: a term whose gradient dwarfs
 the task's steers the encoder alone. ``FeatureAlarm``: warns once when the logged
-``feature_std`` falls below ``low`` or rises above ``high`` times its first logged value (the
-features collapse, or inflate), and keeps the message for ``results.json``.
+``feature_std`` falls below ``low`` times the largest value seen (the features collapse) or
+rises above ``high`` times its reference, the first value logged after the LR warm-up (they
+inflate), and keeps the messages for ``results.json``. The reference is taken after the
+warm-up because a fresh encoder's features are tiny and grow ~30x as they become informative
+(quickstart: std 0.0026 at step 50, 0.08 at step 150).
 """
 
 from __future__ import annotations
@@ -38,30 +41,39 @@ def term_grad_norms(policy, losses: dict, progress: float) -> dict[str, float]:
 class FeatureAlarm:
     """Collapse / inflation alarm on the logged ``train/feature_std``."""
 
-    def __init__(self, low: float = 0.05, high: float = 20.0):
-        self.low, self.high = low, high
-        self.first: float | None = None
+    def __init__(self, low: float = 0.05, high: float = 20.0, start_step: int = 0):
+        self.low, self.high, self.start_step = low, high, start_step
+        self.reference: float | None = None
+        self.peak = 0.0
         self.messages: list[str] = []
 
     def check(self, step: int, row: dict) -> None:
         std = row.get("train/feature_std")
-        if std is None:
+        if std is None or step <= self.start_step:
             return
-        if self.first is None:
-            self.first = std
-            return
-        ratio = std / max(self.first, 1e-12)
-        kind = "collapsed" if ratio < self.low else "inflated" if ratio > self.high else None
-        if kind and not any(kind in m for m in self.messages):
-            msg = (
-                f"warning: image features {kind} at step {step}: feature std {std:.3g} is "
-                f"{ratio:.3g}x its first logged value {self.first:.3g}"
+        if self.reference is None:
+            self.reference = std
+        self.peak = max(self.peak, std)
+        if std < self.low * self.peak:
+            self._warn(
+                "collapsed", step, f"{std / self.peak:.3g}x its largest value {self.peak:.3g}"
             )
-            self.messages.append(msg)
-            print(msg, file=sys.stderr)
+        elif std > self.high * self.reference:
+            ratio = std / max(self.reference, 1e-12)
+            self._warn(
+                "inflated", step, f"{ratio:.3g}x its value after warm-up {self.reference:.3g}"
+            )
+
+    def _warn(self, kind: str, step: int, how: str) -> None:
+        if any(kind in m for m in self.messages):
+            return
+        msg = f"warning: image features {kind} at step {step}: feature std is {how}"
+        self.messages.append(msg)
+        print(msg, file=sys.stderr)
 
     def state_dict(self) -> dict:
-        return {"first": self.first, "messages": list(self.messages)}
+        return {"reference": self.reference, "peak": self.peak, "messages": list(self.messages)}
 
     def load_state_dict(self, state: dict) -> None:
-        self.first, self.messages = state["first"], list(state["messages"])
+        self.reference, self.peak = state["reference"], state["peak"]
+        self.messages = list(state["messages"])

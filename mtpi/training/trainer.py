@@ -51,8 +51,8 @@ class TrainerConfig:
     device: str = "auto"  # auto (cuda when present) | cpu | cuda
     progress: bool = True
     probe_grads: bool = True  # per-term gradient norms on the encoder at each log step
-    alarm_low: float = 0.05  # feature std below this x its first value: collapse warning
-    alarm_high: float = 20.0  # ... above this x: inflation warning
+    alarm_low: float = 0.05  # feature std below this x its largest value: collapse warning
+    alarm_high: float = 20.0  # ... above this x its value after warm-up: inflation warning
 
 
 def pick_device(name: str) -> torch.device:
@@ -100,7 +100,7 @@ class Trainer:
         self.seed = getattr(sampler, "seed", 0)
         self.last_val: dict = {}
         self.last_row: dict = {}  # the last logged training row (losses, gradient norms, ...)
-        self.alarm = FeatureAlarm(cfg.alarm_low, cfg.alarm_high)
+        self.alarm = FeatureAlarm(cfg.alarm_low, cfg.alarm_high, start_step=cfg.warmup_steps)
 
     @property
     def ckpt_path(self) -> Path:
