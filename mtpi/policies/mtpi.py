@@ -41,6 +41,10 @@ class MTPiPolicy(nn.Module):
     kl_statistic: ``pooled`` (per-dimension batch statistics) or ``per_sample`` (the authors').
     kl_noise_floor: align only beyond the KL that chance gives at this batch size (see
     ``models/alignment.py``).
+    feature_norm: end the feature head with a LayerNorm (no affine), so f has unit scale per
+    sample whatever the alignment terms do upstream (the domain-adversarial gradient, orthogonal
+    to each sample's feature vector, grew the raw features 0.003 -> 9 and broke the diffusion
+    conditioning). False only for checkpoints made before it existed.
     kl_warmup: fraction of training over which the KL weight ramps linearly from 0 (0 = none).
     prediction_type: what the backbone predicts, ``epsilon`` (the paper's) or ``sample`` (x0).
     """
@@ -61,6 +65,7 @@ class MTPiPolicy(nn.Module):
         kl_statistic: str = "pooled",
         kl_noise_floor: bool = True,
         kl_warmup: float = 0.0,
+        feature_norm: bool = False,
         prediction_type: str = "epsilon",
     ):
         super().__init__()
@@ -68,7 +73,10 @@ class MTPiPolicy(nn.Module):
         self.action_dim = 2 * num_keypoints + 1
         self.encoder = encoder
         self.compress = nn.Sequential(
-            nn.Linear(encoder.out_dim, feature_dim), nn.Mish(), nn.Linear(feature_dim, feature_dim)
+            nn.Linear(encoder.out_dim, feature_dim),
+            nn.Mish(),
+            nn.Linear(feature_dim, feature_dim),
+            *([nn.LayerNorm(feature_dim, elementwise_affine=False)] if feature_norm else []),
         )
         self.backbone = backbone(
             input_dim=self.action_dim, cond_dim=feature_dim + 2 * num_keypoints
