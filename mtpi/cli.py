@@ -32,3 +32,12 @@ def one_line_errors(fn):
             sys.exit(2)
 
     return wrapper
+
+
+def config_choices() -> dict[str, str]:
+    """The option picked in every config group of this Hydra run (``loss: kl``, ``retarget: on``),
+    written into ``results.json`` so tables can group by a default nobody overrode."""
+    from hydra.core.hydra_config import HydraConfig
+
+    choices = HydraConfig.get().runtime.choices
+    return {k: str(v) for k, v in choices.items() if v is not None and not k.startswith("hydra")}

@@ -14,7 +14,7 @@ import json
 import traceback
 from pathlib import Path
 
-from mtpi.cli import UserError, one_line_errors, setup_rendering
+from mtpi.cli import UserError, config_choices, one_line_errors, setup_rendering
 
 setup_rendering()
 
@@ -60,13 +60,6 @@ def eval_settings(cfg: DictConfig, video_dir: str | None = None):
         control=OmegaConf.to_object(cfg.control),
         video_dir=video_dir,
     )
-
-
-def config_choices() -> dict[str, str]:
-    """The option picked in every config group of this Hydra run (``loss: kl``, ``retarget: on``),
-    written into ``results.json`` so tables can group by a default nobody overrode."""
-    choices = HydraConfig.get().runtime.choices
-    return {k: str(v) for k, v in choices.items() if v is not None and not k.startswith("hydra")}
 
 
 def run_eval(

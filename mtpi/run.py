@@ -16,7 +16,7 @@ import json
 import time
 from pathlib import Path
 
-from mtpi.cli import UserError, one_line_errors, setup_rendering
+from mtpi.cli import UserError, config_choices, one_line_errors, setup_rendering
 
 setup_rendering()
 
@@ -167,7 +167,7 @@ def write_report(out: Path, cfg: DictConfig, train: dict, evaluation: dict, wall
 @hydra.main(config_path="../conf", config_name="run", version_base="1.3")
 @one_line_errors
 def main(cfg: DictConfig) -> None:
-    from mtpi.eval import config_choices, run_eval
+    from mtpi.eval import run_eval
     from mtpi.training.pipeline import train
 
     out = Path(cfg.out)
@@ -181,7 +181,7 @@ def main(cfg: DictConfig) -> None:
     wall["collect"] = time.time() - t0
     train_cfg = OmegaConf.merge(cfg, {"out": str(out / "train")})
     t0 = time.time()
-    trained = train(train_cfg, overrides)
+    trained = train(train_cfg, overrides, config_choices())
     wall["train"] = time.time() - t0
     ecfg = eval_config(cfg, trained["checkpoint"])
     t0 = time.time()
@@ -200,7 +200,8 @@ def main(cfg: DictConfig) -> None:
         },
         "collect": collected,
         "train": {
-            k: trained.get(k) for k in ("steps", "checkpoint", "device", "data", "retargeter")
+            k: trained.get(k)
+            for k in ("steps", "checkpoint", "device", "data", "retargeter", "diagnostics")
         },
         "eval_results": str(out / "eval" / "results.json"),
         "wall_s": wall,

@@ -14,7 +14,7 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from mtpi.cli import one_line_errors
+from mtpi.cli import config_choices, one_line_errors
 from mtpi.config import register
 
 register()
@@ -25,7 +25,7 @@ register()
 def main(cfg: DictConfig) -> None:
     from mtpi.training.pipeline import train
 
-    result = train(cfg, overrides=list(HydraConfig.get().overrides.task))
+    result = train(cfg, list(HydraConfig.get().overrides.task), config_choices())
     m = result.get("metrics", {})
     parts = [
         f"{emb}: track {m[f'val/{emb}/track_px']:.2f} px (no motion {m[f'val/{emb}/no_motion_px']:.2f}), "

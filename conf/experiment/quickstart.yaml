@@ -1,6 +1,6 @@
 # @package _global_
 # The README's first command: collect a small lift dataset (if missing), train a CPU-sized MT-π,
-# evaluate it in closed loop, write a report. ~15 minutes on 2 CPU cores.
+# evaluate it in closed loop, write a report. ~6 minutes on 2 CPU cores (training ~4 of them).
 #   python -m mtpi.run experiment=quickstart
 #   python -m mtpi.train experiment=quickstart     (the same training alone, on existing data)
 # What mtpi.run collects and evaluates (25 robot + 100 human demos, 20 test scenes, 2 workers) are
@@ -10,7 +10,7 @@ defaults:
 data:
   robot_path: data/quickstart/lift_robot
   human_path: data/quickstart/lift_human
-  image_size: 96  # 64 px: 78% (39/50) closed loop, 96 px: 96% (48/50), same training time on 2 cores
+  image_size: 96  # lift, 50 test scenes: 92% (46/50); 64 px gave 78% (39/50) in an earlier version
   val_samples: 128
 policy:
   feature_dim: 64

@@ -1,6 +1,8 @@
 """Load run results (``results.json`` files) into pandas DataFrames for tables and plots.
 
     python -m mtpi.analysis.results multirun/oracle_noise/DATE --rows task,direction --cols policy.noise_px
+    python -m mtpi.analysis.results multirun/quickstart_ablations/DATE --rows loss --cols retarget \
+        --metrics val/robot/track_px,val/domain_probe_acc
 
 Every run writes ``results.json`` (DESIGN.md); analysis reads only those. ``load_episodes`` gives
 one row per evaluated episode with the run's config-group choices (``loss``, ``retarget``, ...)
@@ -15,6 +17,7 @@ import json
 from pathlib import Path
 
 import pandas as pd
+from scipy.stats import binomtest
 
 
 def _overrides(items: list[str]) -> dict:
@@ -51,11 +54,58 @@ def load_episodes(root: str | Path) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def wilson_interval(successes: int, n: int) -> tuple[float, float]:
+    """95% Wilson score interval of a success rate, as fractions."""
+    ci = binomtest(int(successes), int(n)).proportion_ci(0.95, method="wilson")
+    return float(ci.low), float(ci.high)
+
+
+def _cell(s: pd.Series) -> str:
+    k, n = int(s.sum()), len(s)
+    lo, hi = wilson_interval(k, n)
+    return f"{100 * k / n:.0f}% [{100 * lo:.0f}, {100 * hi:.0f}] ({k}/{n})"
+
+
 def success_table(df: pd.DataFrame, rows: list[str], cols: list[str]) -> pd.DataFrame:
-    """Success rate (%) and episode count per cell, e.g. rows=[task, direction], cols=[noise]."""
-    g = df.groupby(rows + cols)["success"]
-    table = (100 * g.mean()).round(0).astype(int).astype(str) + "% (" + g.size().astype(str) + ")"
-    return table.unstack(cols)
+    """Success rate, its 95% Wilson interval and the episode count per cell, e.g.
+    rows=[task, direction], cols=[noise]: ``94% [84, 98] (47/50)``."""
+    return df.groupby(rows + cols)["success"].apply(_cell).unstack(cols)
+
+
+def load_runs(root: str | Path) -> pd.DataFrame:
+    """One row per training run below ``root`` (each ``results.json`` written by the training
+    pipeline, also inside ``mtpi.run``'s ``train/``): its choices and overrides as columns, then
+    every metric (``val/robot/track_px``, ``val/domain_probe_acc``, ...), ``domain_probe_init``
+    and the number of alarms."""
+    rows = []
+    for path in sorted(Path(root).rglob("results.json")):
+        res = json.loads(path.read_text())
+        if "diagnostics" not in res:  # not a training run's (or from before diagnostics existed)
+            continue
+        metrics, diag = res.get("metrics") or {}, res["diagnostics"]
+        outer = path.parent.parent / "results.json"  # the mtpi.run around a train/ dir
+        choices = res.get("choices") or (
+            json.loads(outer.read_text()).get("choices", {}) if outer.exists() else {}
+        )
+        rows.append(
+            {
+                "run": str(path.parent),
+                **choices,
+                **_overrides(res.get("overrides", [])),
+                **{k: v for k, v in metrics.items() if isinstance(v, int | float)},
+                "domain_probe_init": diag.get("domain_probe_init"),
+                "alarms": len(diag.get("alarms", [])),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def metrics_table(df: pd.DataFrame, rows: list[str], cols: list[str], metrics: list[str]):
+    """Mean of each metric per cell (over seeds / repeated runs), one column block per metric."""
+    missing = [m for m in metrics if m not in df.columns]
+    if missing:
+        raise KeyError(f"no runs report {', '.join(missing)}; known: {', '.join(df.columns)}")
+    return df.groupby(rows + cols)[metrics].mean().unstack(cols).round(3)
 
 
 def main(argv=None) -> None:
@@ -63,11 +113,19 @@ def main(argv=None) -> None:
     p.add_argument("root")
     p.add_argument("--rows", default="task")
     p.add_argument("--cols", default="policy.noise_px")
+    p.add_argument(
+        "--metrics", default="", help="training metrics to tabulate too, comma-separated"
+    )
     a = p.parse_args(argv)
     df = load_episodes(a.root)
     rows = [r for r in a.rows.split(",") if r in df.columns]
     df = df.fillna({r: "-" for r in rows})
+    print("closed-loop success [95% Wilson interval] (successes/episodes)")
     print(success_table(df, rows, a.cols.split(",")).to_string())
+    if a.metrics:
+        runs = load_runs(a.root).fillna({r: "-" for r in rows})
+        print()
+        print(metrics_table(runs, rows, a.cols.split(","), a.metrics.split(",")).to_string())
 
 
 if __name__ == "__main__":

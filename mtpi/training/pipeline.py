@@ -264,7 +264,9 @@ def diagnostics(trainer: Trainer, probe_init: float | None) -> dict:
     }
 
 
-def train(cfg: DictConfig, overrides: list[str] | None = None) -> dict:
+def train(
+    cfg: DictConfig, overrides: list[str] | None = None, choices: dict[str, str] | None = None
+) -> dict:
     """Run (or resume) one training run; returns the dict written to ``results.json``."""
     c = OmegaConf.to_container(cfg, resolve=True)
     out = Path(c["out"])
@@ -273,7 +275,12 @@ def train(cfg: DictConfig, overrides: list[str] | None = None) -> dict:
         print(f"{out}: run already finished; nothing to do (overwrite=true trains again)")
         return json.loads((out / "results.json").read_text())
     out.mkdir(parents=True, exist_ok=True)
-    result = {"status": "failed", "overrides": overrides or [], "task": c["task"]["name"]}
+    result = {
+        "status": "failed",
+        "overrides": overrides or [],
+        "choices": choices or {},
+        "task": c["task"]["name"],
+    }
     trainer = None
     t_start = time.time()
     try:

@@ -1,0 +1,66 @@
+"""Sweep tables: episodes grouped by config-group choices (also defaults nobody overrode), the
+95% Wilson interval against its textbook values, training metrics per cell."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from mtpi.analysis.results import load_episodes, load_runs, main, wilson_interval
+
+
+def test_wilson_interval_matches_the_formula():
+    lo, hi = wilson_interval(47, 50)  # p = 0.94, z = 1.96: (0.8378, 0.9794)
+    assert lo == pytest.approx(0.8378, abs=5e-4) and hi == pytest.approx(0.9794, abs=5e-4)
+    assert wilson_interval(0, 20)[0] == 0.0 and wilson_interval(0, 20)[1] == pytest.approx(
+        0.1611, abs=5e-4
+    )
+
+
+def write_run(
+    root: Path, name: str, loss: str, overrides: list[str], successes: list[bool], px: float
+):
+    run = root / name
+    (run / "eval").mkdir(parents=True)
+    (run / "train").mkdir()
+    choices = {"loss": loss, "retarget": "on"}
+    episodes = [
+        {"index": i, "seed": i, "success": s, "length_steps": 10} for i, s in enumerate(successes)
+    ]
+    eval_res = {
+        "status": "ok",
+        "overrides": overrides,
+        "choices": choices,
+        "metrics": {"episodes": episodes},
+    }
+    (run / "eval" / "results.json").write_text(json.dumps(eval_res))
+    train_res = {
+        "status": "ok",
+        "overrides": overrides,
+        "choices": choices,
+        "metrics": {"val/robot/track_px": px},
+        "diagnostics": {"domain_probe_init": 1.0, "alarms": []},
+    }
+    (run / "train" / "results.json").write_text(json.dumps(train_res))
+    outer = {
+        "status": "ok",
+        "overrides": overrides,
+        "choices": choices,
+        "metrics": {"success_rate": 0.5, "val/robot/track_px": px},
+    }
+    (run / "results.json").write_text(json.dumps(outer))
+
+
+def test_tables_group_by_choices_and_count_each_run_once(tmp_path, capsys):
+    write_run(tmp_path, "0", "diffusion", [], [True] * 9 + [False], 1.5)  # the default loss
+    write_run(tmp_path, "1", "kl", ["loss=kl"], [True] * 5 + [False] * 5, 2.5)
+    eps = load_episodes(tmp_path)
+    assert sorted(eps.groupby("loss").size().items()) == [("diffusion", 10), ("kl", 10)]
+    runs = load_runs(tmp_path)
+    assert len(runs) == 2  # the training results, not also the mtpi.run summary around them
+    main([str(tmp_path), "--rows", "loss", "--cols", "retarget", "--metrics", "val/robot/track_px"])
+    out = capsys.readouterr().out
+    assert "90% [60, 98] (9/10)" in out and "50% [24, 76] (5/10)" in out
+    assert "1.5" in out and "2.5" in out
