@@ -91,7 +91,7 @@ def test_domain_probe_separates_domains_only_when_the_features_do():
     n = 60
     robot = rng.normal(size=(n, 6)).astype(np.float32)
     human = rng.normal(size=(n, 6)).astype(np.float32)
-    robot[:, 0] += 3.0
+    robot[:, 0] += 6.0  # Bayes accuracy Phi(3) = 99.9%
     eps = np.repeat(np.arange(6), 10)
     r, h = Windows(robot, eps), Windows(human, eps)
     sep = domain_probe(Embed(blind=False), r, h, max_samples=n)

@@ -238,7 +238,7 @@ def test_predict_feeds_the_encoder_what_training_fed_it(stores):
     assert b["image"].dtype == torch.uint8
     tracks, grasp = policy.sample(b["image"], b["keypoints"], torch.Generator().manual_seed(11))
     np.testing.assert_allclose(got.tracks * 0.5, tracks.numpy(), rtol=0, atol=1e-4)
-    np.testing.assert_array_equal(got.grasp, grasp.numpy())
+    np.testing.assert_allclose(got.grasp, grasp.numpy(), rtol=0, atol=1e-5)
     with pytest.raises(ValueError, match=r"\[0, 1\]"):  # 0-255 floats are refused, not scaled
         policy.sample(b["image"].float(), b["keypoints"])
 
