@@ -8,7 +8,7 @@ import torch
 from torch import nn
 
 from mtpi.training.diagnostics import FeatureAlarm, term_grad_norms
-from mtpi.training.domain_probe import domain_probe
+from mtpi.training.domain_probe import domain_probe, keypoint_probe
 
 
 class TwoTermPolicy(nn.Module):
@@ -64,7 +64,8 @@ def test_feature_alarm_fires_once_on_collapse_and_on_inflation():
 class Windows:
     """The slice of ``WindowDataset`` the probe reads: images, episode of each window."""
 
-    def __init__(self, images: np.ndarray, episodes: np.ndarray):
+    def __init__(self, images: np.ndarray, episodes: np.ndarray, keypoints=None):
+        self.keypoints = keypoints
         self.images, self.index = images, np.c_[np.arange(len(images)), np.zeros(len(images))]
         self.index = self.index.astype(np.int64)
         self.seq_episode = episodes
@@ -73,7 +74,10 @@ class Windows:
         return len(self.images)
 
     def __getitems__(self, idx):
-        return {"image": torch.from_numpy(self.images[idx])}
+        out = {"image": torch.from_numpy(self.images[idx])}
+        if self.keypoints is not None:
+            out["keypoints"] = torch.from_numpy(self.keypoints[idx])
+        return out
 
 
 class Embed(nn.Module):
@@ -99,3 +103,24 @@ def test_domain_probe_separates_domains_only_when_the_features_do():
     assert sep["balanced_acc"] > 0.95 and sep["folds"] == 5
     assert 0.3 < blind["balanced_acc"] < 0.7
     assert "skipped" in domain_probe(Embed(False), r, None)
+
+
+def test_keypoint_probe_sees_an_embodiment_in_the_keypoint_spacing():
+    """Robot keypoints 25% closer to the anchor than human ones (a smaller "hand") are told
+    apart; the same spacing is not. The anchor position itself carries nothing."""
+    rng = np.random.default_rng(0)
+    n = 60
+    eps = np.repeat(np.arange(6), 10)
+    shape = np.array([[0, 0], [10, -8], [18, -14], [22, 2], [34, 4]], np.float32)
+
+    def hands(scale):
+        kp = shape[None] * scale + rng.normal(0, 1.0, (n, 5, 2)) + rng.uniform(20, 70, (n, 1, 2))
+        return kp.astype(np.float32)
+
+    images = np.zeros((n, 1), np.float32)
+    human = Windows(images, eps, hands(1.0))
+    small = Windows(images, eps, hands(0.75))
+    same = Windows(images, eps, hands(1.0))
+    policy = Embed(blind=False)
+    assert keypoint_probe(policy, small, human, max_samples=n)["balanced_acc"] > 0.95
+    assert 0.3 < keypoint_probe(policy, same, human, max_samples=n)["balanced_acc"] < 0.7

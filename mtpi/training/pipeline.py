@@ -36,7 +36,7 @@ from mtpi.data.windows import (
 )
 from mtpi.models.retargeter import RetargeterTraining, spacing, train_retargeter
 from mtpi.training.checkpoint import checkpoint_path, load_checkpoint
-from mtpi.training.domain_probe import domain_probe
+from mtpi.training.domain_probe import domain_probe, keypoint_probe
 from mtpi.training.loggers import LoggerConfig, RunLogger
 from mtpi.training.trainer import Trainer, TrainerConfig
 from mtpi.training.validation import validate_tracks
@@ -225,6 +225,8 @@ def setup(c: dict, ckpt: dict | None, result: dict) -> Trainer:
         result["domain_probe_init"] = probe(policy).get("val/domain_probe_acc")
     else:
         result["domain_probe_init"] = ckpt.get("domain_probe_init")
+    if hasattr(policy, "embed"):  # does the keypoint condition give the embodiment away?
+        result["keypoint_probe"] = keypoint_probe(policy, robot_val, human_val, n_val, c["seed"])
 
     logger = RunLogger(out, LoggerConfig(**c["logger"]), c, resume=ckpt is not None)
     trainer = Trainer(
@@ -294,7 +296,10 @@ def train(
             checkpoint=str(trainer.ckpt_path),
             device=str(trainer.device),
             wall_s=round(time.time() - t_start, 1),
-            diagnostics=diagnostics(trainer, result.get("domain_probe_init")),
+            diagnostics={
+                **diagnostics(trainer, result.get("domain_probe_init")),
+                "keypoint_probe": result.get("keypoint_probe", {}).get("balanced_acc"),
+            },
         )
         return result
     except KeyboardInterrupt:
