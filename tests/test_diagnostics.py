@@ -45,19 +45,21 @@ def test_term_gradient_norms_are_each_terms_own_gradient_on_the_probed_parameter
 
 
 def test_feature_alarm_fires_once_on_collapse_and_on_inflation():
-    alarm = FeatureAlarm(low=0.05, high=20.0, start_step=100)
-    # a fresh encoder's features grow ~30x during the warm-up: no alarm for that
-    for step, std in ((50, 0.0026), (150, 0.08), (200, 0.12), (250, 0.1), (300, 0.01)):
-        alarm.check(step, {"train/feature_std": std})
-    assert alarm.messages == [] and alarm.reference == 0.08
-    alarm.check(350, {"train/feature_std": 0.0002})  # 0.0017x the peak 0.12
-    alarm.check(400, {"train/feature_std": 0.0001})
-    assert len(alarm.messages) == 1 and "collapsed at step 350" in alarm.messages[0]
-    alarm.check(450, {"train/feature_std": 26.0})  # 325x the value after warm-up
-    assert len(alarm.messages) == 2 and "inflated at step 450" in alarm.messages[1]
+    alarm = FeatureAlarm(low=0.05, high=20.0, start_step=10)
+    # a fresh encoder's features grow ~30x while they become informative: no alarm for that
+    # (the smoke preset's steady growth from 0.0034 tripped a fixed early reference)
+    growth = np.geomspace(0.0034, 0.1, 12)
+    for step, std in enumerate([0.001, *growth, 0.12, 0.1, 0.09], start=10):
+        alarm.check(step, {"train/feature_std": float(std)})
+    assert alarm.messages == []
+    alarm.check(100, {"train/feature_std": 0.0002})  # collapse: far below the running median
+    alarm.check(101, {"train/feature_std": 0.0001})
+    assert len(alarm.messages) == 1 and "collapsed at step 100" in alarm.messages[0]
+    alarm.check(102, {"train/feature_std": 26.0})
+    assert len(alarm.messages) == 2 and "inflated at step 102" in alarm.messages[1]
     again = FeatureAlarm()
     again.load_state_dict(alarm.state_dict())
-    again.check(500, {"train/feature_std": 0.0001})
+    again.check(103, {"train/feature_std": 0.0001})
     assert again.messages == alarm.messages  # no repeat after a resume
 
 

@@ -4,17 +4,18 @@
 parameters (MT-π: the image encoder), measured separately with ``autograd.grad`` on the batch of
 a log step, and each alignment term's ratio to the diffusion term: a term whose gradient dwarfs
 the task's steers the encoder alone. ``FeatureAlarm``: warns once when the logged
-``feature_std`` falls below ``low`` times the largest value seen (the features collapse) or
-rises above ``high`` times its reference, the first value logged after the LR warm-up (they
-inflate), and keeps the messages for ``results.json``. The reference is taken after the
-warm-up because a fresh encoder's features are tiny and grow ~30x as they become informative
-(quickstart: std 0.0026 at step 50, 0.08 at step 150).
+``feature_std`` falls below ``low`` (collapse) or rises above ``high`` (inflation) times the
+median of the values logged so far after the LR warm-up, and keeps the messages for
+``results.json``. Against a running median because a fresh encoder's features are tiny and grow
+~30x as they become informative (quickstart: std 0.0026 at step 50, 0.08 at step 150): a fixed
+early reference fired on healthy runs.
 """
 
 from __future__ import annotations
 
 import sys
 
+import numpy as np
 import torch
 
 
@@ -39,41 +40,41 @@ def term_grad_norms(policy, losses: dict, progress: float) -> dict[str, float]:
 
 
 class FeatureAlarm:
-    """Collapse / inflation alarm on the logged ``train/feature_std``."""
+    """Collapse / inflation alarm on the logged ``train/feature_std``, against the median of the
+    values logged so far after the warm-up."""
 
     def __init__(self, low: float = 0.05, high: float = 20.0, start_step: int = 0):
         self.low, self.high, self.start_step = low, high, start_step
-        self.reference: float | None = None
-        self.peak = 0.0
+        self.history: list[float] = []
         self.messages: list[str] = []
+
+    @property
+    def median(self) -> float | None:
+        return float(np.median(self.history)) if self.history else None
 
     def check(self, step: int, row: dict) -> None:
         std = row.get("train/feature_std")
         if std is None or step <= self.start_step:
             return
-        if self.reference is None:
-            self.reference = std
-        self.peak = max(self.peak, std)
-        if std < self.low * self.peak:
-            self._warn(
-                "collapsed", step, f"{std / self.peak:.3g}x its largest value {self.peak:.3g}"
-            )
-        elif std > self.high * self.reference:
-            ratio = std / max(self.reference, 1e-12)
-            self._warn(
-                "inflated", step, f"{ratio:.3g}x its value after warm-up {self.reference:.3g}"
-            )
+        self.history.append(float(std))
+        ratio = std / max(self.median, 1e-12)
+        if ratio < self.low:
+            self._warn("collapsed", step, std, ratio)
+        elif ratio > self.high:
+            self._warn("inflated", step, std, ratio)
 
-    def _warn(self, kind: str, step: int, how: str) -> None:
+    def _warn(self, kind: str, step: int, std: float, ratio: float) -> None:
         if any(kind in m for m in self.messages):
             return
-        msg = f"warning: image features {kind} at step {step}: feature std is {how}"
+        msg = (
+            f"warning: image features {kind} at step {step}: feature std {std:.3g} is "
+            f"{ratio:.3g}x the median {self.median:.3g} of the values logged so far"
+        )
         self.messages.append(msg)
         print(msg, file=sys.stderr)
 
     def state_dict(self) -> dict:
-        return {"reference": self.reference, "peak": self.peak, "messages": list(self.messages)}
+        return {"history": list(self.history), "messages": list(self.messages)}
 
     def load_state_dict(self, state: dict) -> None:
-        self.reference, self.peak = state["reference"], state["peak"]
-        self.messages = list(state["messages"])
+        self.history, self.messages = list(state["history"]), list(state["messages"])

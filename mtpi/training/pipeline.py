@@ -259,7 +259,7 @@ def diagnostics(trainer: Trainer, probe_init: float | None) -> dict:
     row = {k.removeprefix("train/"): v for k, v in trainer.last_row.items()}
     return {
         "last_train_row": row,
-        "feature_std_after_warmup": trainer.alarm.reference,
+        "feature_std_median": trainer.alarm.median,
         "alarms": trainer.alarm.messages,
         "domain_probe_init": probe_init,
         "domain_probe_final": trainer.last_val.get("val/domain_probe_acc"),

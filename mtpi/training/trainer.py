@@ -51,8 +51,8 @@ class TrainerConfig:
     device: str = "auto"  # auto (cuda when present) | cpu | cuda
     progress: bool = True
     probe_grads: bool = True  # per-term gradient norms on the encoder at each log step
-    alarm_low: float = 0.05  # feature std below this x its largest value: collapse warning
-    alarm_high: float = 20.0  # ... above this x its value after warm-up: inflation warning
+    alarm_low: float = 0.05  # feature std below this x its running median: collapse warning
+    alarm_high: float = 20.0  # ... above this x: inflation warning
 
 
 def pick_device(name: str) -> torch.device:
