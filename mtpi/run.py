@@ -181,18 +181,19 @@ def main(cfg: DictConfig) -> None:
     wall["collect"] = time.time() - t0
     train_cfg = OmegaConf.merge(cfg, {"out": str(out / "train")})
     t0 = time.time()
-    trained = train(train_cfg, overrides, config_choices())
+    choices = config_choices()
+    trained = train(train_cfg, overrides, choices)
     wall["train"] = time.time() - t0
     ecfg = eval_config(cfg, trained["checkpoint"])
     t0 = time.time()
-    evaluation = run_eval(ecfg, out / "eval", overrides, config_choices())
+    evaluation = run_eval(ecfg, out / "eval", overrides, choices)
     report_picture(ecfg, out / "report.png")
     wall["eval"] = time.time() - t0
     wall["total"] = sum(wall.values())
     result = {
         "status": "ok",
         "overrides": overrides,
-        "choices": config_choices(),
+        "choices": choices,
         "task": cfg.task.name,
         "metrics": {
             "success_rate": evaluation["success_rate"],

@@ -83,14 +83,10 @@ def load_runs(root: str | Path) -> pd.DataFrame:
         if "diagnostics" not in res:  # not a training run's (or from before diagnostics existed)
             continue
         metrics, diag = res.get("metrics") or {}, res["diagnostics"]
-        outer = path.parent.parent / "results.json"  # the mtpi.run around a train/ dir
-        choices = res.get("choices") or (
-            json.loads(outer.read_text()).get("choices", {}) if outer.exists() else {}
-        )
         rows.append(
             {
                 "run": str(path.parent),
-                **choices,
+                **res.get("choices", {}),
                 **_overrides(res.get("overrides", [])),
                 **{k: v for k, v in metrics.items() if isinstance(v, int | float)},
                 "domain_probe_init": diag.get("domain_probe_init"),

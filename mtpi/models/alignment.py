@@ -61,12 +61,10 @@ def grad_reverse(x: torch.Tensor, lam: float = 1.0) -> torch.Tensor:
     return _GradReverse.apply(x, lam)
 
 
-def scale_gradient(x: torch.Tensor, scale: torch.Tensor | float) -> torch.Tensor:
+def scale_gradient(x: torch.Tensor, scale: torch.Tensor) -> torch.Tensor:
     """Identity forward; the gradient reaching ``x`` is multiplied by ``scale`` (detached; a
-    scalar or a tensor broadcasting against ``x``)."""
-    if isinstance(scale, torch.Tensor):
-        scale = scale.detach()
-    return x.detach() + scale * (x - x.detach())
+    tensor broadcasting against ``x``)."""
+    return x.detach() + scale.detach() * (x - x.detach())
 
 
 def standardise(features: torch.Tensor, rel_eps: float = 1e-3) -> torch.Tensor:
@@ -81,36 +79,35 @@ def standardise(features: torch.Tensor, rel_eps: float = 1e-3) -> torch.Tensor:
     return (features - mu) / torch.sqrt(var + floor)
 
 
-def gaussian_kl(
-    a: torch.Tensor, b: torch.Tensor, var_floor: float = 0.1, eps: float = 0.0
-) -> torch.Tensor:
+def _diagonal_kl(mu_a, var_a, mu_b, var_b) -> torch.Tensor:
+    """KL(N(mu_a, var_a) || N(mu_b, var_b)) elementwise, averaged."""
+    kl = 0.5 * (torch.log(var_b / var_a) + (var_a + (mu_a - mu_b) ** 2) / var_b - 1.0)
+    return kl.mean()
+
+
+def gaussian_kl(a: torch.Tensor, b: torch.Tensor, var_floor: float = 0.1) -> torch.Tensor:
     """KL(N_a || N_b) of diagonal Gaussians fitted to (N, F) and (M, F) features, mean over F.
 
     ``var_floor`` is added to both variances (on standardised features it is relative to the
-    pooled variance). The former version used only an absolute ``eps`` on raw features: its value
+    pooled variance). The former version used only an absolute eps on raw features: its value
     then depended on the feature scale and its gradients grew like 1/var, so shrinking the
     features to a constant was the easy way to reduce it."""
-    mu_a, mu_b = a.mean(0), b.mean(0)
-    var_a = a.var(0, unbiased=False) + var_floor + eps
-    var_b = b.var(0, unbiased=False) + var_floor + eps
-    kl = 0.5 * (torch.log(var_b / var_a) + (var_a + (mu_a - mu_b) ** 2) / var_b - 1.0)
-    return kl.mean()
+    var_a, var_b = a.var(0, unbiased=False) + var_floor, b.var(0, unbiased=False) + var_floor
+    return _diagonal_kl(a.mean(0), var_a, b.mean(0), var_b)
 
 
 def per_sample_kl(a: torch.Tensor, b: torch.Tensor, var_floor: float = 0.1) -> torch.Tensor:
     """The authors' statistic: each sample's mean / variance across its F coordinates, the KL of
     human sample i against robot sample i (the first min(N, M) of each), mean over pairs."""
     n = min(len(a), len(b))
-    mu_a, mu_b = a[:n].mean(1), b[:n].mean(1)
-    var_a = a[:n].var(1, unbiased=False) + var_floor
-    var_b = b[:n].var(1, unbiased=False) + var_floor
-    kl = 0.5 * (torch.log(var_b / var_a) + (var_a + (mu_a - mu_b) ** 2) / var_b - 1.0)
-    return kl.mean()
+    a, b = a[:n], b[:n]
+    var_a, var_b = a.var(1, unbiased=False) + var_floor, b.var(1, unbiased=False) + var_floor
+    return _diagonal_kl(a.mean(1), var_a, b.mean(1), var_b)
 
 
 class KLAlignment(nn.Module):
     """KL between the human and robot feature distributions of a batch (0 if one side has
-    fewer than 2 samples). ``statistic``: ``pooled`` (per dimension over the batch, default)
+    fewer than 4 samples: the chance halves need 2 of each). ``statistic``: ``pooled`` (per dimension over the batch, default)
     or ``per_sample`` (the authors'); both on features standardised with pooled statistics."""
 
     def __init__(self, statistic: str = "pooled", var_floor: float = 0.1, noise_floor: bool = True):

@@ -252,17 +252,18 @@ def setup(c: dict, ckpt: dict | None, result: dict) -> Trainer:
     return trainer
 
 
-def diagnostics(trainer: Trainer, probe_init: float | None) -> dict:
+def diagnostics(trainer: Trainer, result: dict) -> dict:
     """What a sweep reader needs to trust an alignment result: the last logged training row's
-    losses, per-term encoder gradient norms and feature std, the collapse alarms, and the domain
-    probe before training vs at the end."""
+    losses, per-term encoder gradient norms and feature std, the collapse alarms, the domain
+    probe before training vs at the end, and the keypoint probe (from ``setup``'s ``result``)."""
     row = {k.removeprefix("train/"): v for k, v in trainer.last_row.items()}
     return {
         "last_train_row": row,
         "feature_std_median": trainer.alarm.median,
         "alarms": trainer.alarm.messages,
-        "domain_probe_init": probe_init,
+        "domain_probe_init": result.get("domain_probe_init"),
         "domain_probe_final": trainer.last_val.get("val/domain_probe_acc"),
+        "keypoint_probe": result.get("keypoint_probe", {}).get("balanced_acc"),
     }
 
 
@@ -296,10 +297,7 @@ def train(
             checkpoint=str(trainer.ckpt_path),
             device=str(trainer.device),
             wall_s=round(time.time() - t_start, 1),
-            diagnostics={
-                **diagnostics(trainer, result.get("domain_probe_init")),
-                "keypoint_probe": result.get("keypoint_probe", {}).get("balanced_acc"),
-            },
+            diagnostics=diagnostics(trainer, result),
         )
         return result
     except KeyboardInterrupt:
