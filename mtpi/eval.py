@@ -83,14 +83,24 @@ def run_eval(
         raise
     finally:
         (run_dir / "results.json").write_text(json.dumps(result, indent=2))
-    t = metrics["timing_ms_per_cycle"]
-    print(
-        f"{cfg.task.name}: success {100 * metrics['success_rate']:.0f}% "
-        f"({sum(e['success'] for e in metrics['episodes'])}/{cfg.num_episodes}); per cycle "
-        f"render {t['render']:.1f} ms, policy {t['policy']:.1f} ms, geometry {t['geometry']:.2f} ms; "
-        f"results in {run_dir / 'results.json'}"
-    )
+    print(summary(cfg.task.name, metrics) + f"; results in {run_dir / 'results.json'}")
     return metrics
+
+
+def summary(task: str, metrics: dict) -> str:
+    """Success with its 95% interval, the failures by outcome, the time per control cycle."""
+    from mtpi.analysis.results import wilson_interval
+
+    n = metrics["num_episodes"]
+    k = sum(e["success"] for e in metrics["episodes"])
+    lo, hi = wilson_interval(k, n)
+    failures = ", ".join(f"{o} {c}" for o, c in metrics["outcomes"].items() if c and o != "success")
+    t = metrics["timing_ms_per_cycle"]
+    return (
+        f"{task}: success {100 * k / n:.0f}% ({k}/{n}, 95% CI {100 * lo:.0f}-{100 * hi:.0f}%); "
+        f"failures: {failures or 'none'} ({metrics['stuck_at_end']} stuck at the end); per cycle "
+        f"render {t['render']:.1f} ms, policy {t['policy']:.1f} ms, geometry {t['geometry']:.2f} ms"
+    )
 
 
 @hydra.main(config_path="../conf", config_name="eval", version_base="1.3")

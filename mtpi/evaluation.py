@@ -19,6 +19,7 @@ from mtpi.data.collection import episode_seed
 from mtpi.geometry.camera import project
 from mtpi.parallel import run_jobs
 from mtpi.policies.base import EpisodeContext, Observation
+from mtpi.sim.outcomes import outcome_counts, outcome_tracker
 
 STAGES = ("render", "policy", "geometry", "control", "sim")
 
@@ -70,6 +71,7 @@ class Evaluator:
         env.reset(seed=seed)
         self.policy.reset(EpisodeContext(self.s.task, seed, dict(self.s.task_options)))
         ctrl.reset()
+        outcome = outcome_tracker(self.s.task)
         writer = _VideoWriter(self.s.video_dir, index) if self.s.video_dir else None
         step, cycles, success = 0, 0, False
         while step < self.s.max_steps and not success:
@@ -96,6 +98,7 @@ class Evaluator:
                 env.step(action)
                 clock["control"] += t5 - t4
                 clock["sim"] += time.perf_counter() - t5
+                outcome.update(env)
                 step += 1
                 if writer is not None and ctrl.step % self.s.control.steps_per_track_step == 0:
                     frames = np.stack([self.renderer.rgb(env.mj_data, v) for v in self.views])
@@ -109,6 +112,7 @@ class Evaluator:
             "index": index,
             "seed": int(seed),
             "success": bool(success),
+            **outcome.result(env, success),
             "length_steps": step,
             "cycles": cycles,
             "task_info": dict(env.episode_info),
@@ -192,6 +196,8 @@ def evaluate(
         "task_options": settings.task_options,
         "num_episodes": num_episodes,
         "success_rate": float(np.mean([r["success"] for r in results])) if results else 0.0,
+        "outcomes": outcome_counts(settings.task, results),
+        "stuck_at_end": sum(r["stuck"] for r in results),
         "episodes": results,
         "seeds": [r["seed"] for r in results],
         "timing_ms_per_cycle": {

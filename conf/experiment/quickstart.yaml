@@ -8,8 +8,8 @@
 defaults:
   - override /encoder: small_cnn
 data:
-  robot_path: data/quickstart/lift_robot
-  human_path: data/quickstart/lift_human
+  robot_path: data/quickstart/${task.name}_robot
+  human_path: data/quickstart/${task.name}_human
   image_size: 96  # lift, 50 test scenes: 92% (46/50); 64 px gave 78% (39/50) in an earlier version
   val_samples: 128
 policy:

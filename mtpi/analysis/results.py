@@ -47,6 +47,7 @@ def load_episodes(root: str | Path) -> pd.DataFrame:
                     **base,
                     **ep.get("task_info", {}),
                     **{k: ep[k] for k in ("index", "seed", "success", "length_steps")},
+                    **{k: ep[k] for k in ("outcome", "stuck") if k in ep},
                 }
             )
     if not rows:
@@ -96,6 +97,13 @@ def load_runs(root: str | Path) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def outcome_table(df: pd.DataFrame, rows: list[str]) -> pd.DataFrame:
+    """Episodes per outcome (columns, the failure stages and ``success``) for each row group."""
+    if "outcome" not in df.columns:
+        raise KeyError("these results have no per-episode outcome (evaluated before outcomes)")
+    return df.groupby(rows)["outcome"].value_counts().unstack(fill_value=0)
+
+
 def metrics_table(df: pd.DataFrame, rows: list[str], cols: list[str], metrics: list[str]):
     """Mean of each metric per cell (over seeds / repeated runs), one column block per metric."""
     missing = [m for m in metrics if m not in df.columns]
@@ -118,6 +126,10 @@ def main(argv=None) -> None:
     df = df.fillna({r: "-" for r in rows})
     print("closed-loop success [95% Wilson interval] (successes/episodes)")
     print(success_table(df, rows, a.cols.split(",")).to_string())
+    if "outcome" in df.columns:
+        print()
+        print("episodes per outcome")
+        print(outcome_table(df, rows + a.cols.split(",")).to_string())
     if a.metrics:
         runs = load_runs(a.root).fillna({r: "-" for r in rows})
         print()

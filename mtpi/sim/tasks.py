@@ -272,6 +272,14 @@ class MtpiEnv(ManipulationEnv):
             return False
         return bool(self._check_grasp(self.robots[0].gripper, self._object_geom_names))
 
+    def touching_task_object(self) -> bool:
+        """Simulator ground truth: any contact between the manipulator (any robot geom, or the
+        hand) and the task object."""
+        mine = self.hand.ids.geoms if self.hand is not None else self.robot_geoms
+        pairs = self.mj_data.contact.geom[: self.mj_data.ncon]
+        a, b = np.isin(pairs, mine).T, np.isin(pairs, self.object_geoms).T
+        return bool(np.any((a[0] & b[1]) | (a[1] & b[0])))
+
     def eef_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Robot grip site position (3,) and orientation matrix (3, 3), world frame."""
         sid = self.robots[0].eef_site_id["right"]

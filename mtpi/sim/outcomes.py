@@ -1,0 +1,179 @@
+"""Why a closed-loop episode ended where it did: the stage it reached, from the simulator's state.
+
+One tracker per task. The evaluator calls ``update(env)`` after every control step and
+``result(env, success)`` once at the end; the result names one ``outcome`` from the tracker's
+``OUTCOMES`` (ordered roughly by how far the episode got, ``success`` last) plus the facts the
+outcome was decided from (centimetres), so a sweep's table can say *why* success is low.
+
+Grasp facts are the simulator's ground truth (``env.in_contact``: both finger pads on the item,
+or the hand's weld); heights are of the item's centre above where it rests on the table.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+
+LIFTED_M = 0.03  # an item held this far above its resting height counts as carried
+STUCK_WINDOW_STEPS = 60  # 3 s at 20 Hz
+STUCK_M = 0.01  # the grip site moved less than this over the window: stuck
+
+
+class OutcomeTracker:
+    """Base: records whether the episode ended stuck (the arm still over its last 3 s)."""
+
+    OUTCOMES: tuple[str, ...] = ("success",)
+
+    def __init__(self) -> None:
+        self._eef = deque(maxlen=STUCK_WINDOW_STEPS)
+
+    def update(self, env) -> None:
+        self._eef.append(env.eef_pose()[0])
+
+    def result(self, env, success: bool) -> dict:
+        stuck = (
+            not success
+            and len(self._eef) == self._eef.maxlen
+            and float(np.ptp(np.asarray(self._eef), axis=0).max()) < STUCK_M
+        )
+        return {"outcome": "success" if success else self.failure(env), "stuck": bool(stuck)}
+
+    def failure(self, env) -> str:
+        raise NotImplementedError
+
+
+class _CarryTracker(OutcomeTracker):
+    """Shared by lift and serve: grasp history of one item, heights above its table rest."""
+
+    item = "item"
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.ever_grasped = False
+        self.max_carried_m = 0.0  # highest item height while grasped
+        self.held = False
+        self.release_pos: np.ndarray | None = None  # item position when the grasp was last lost
+
+    def height(self, env, pos: np.ndarray) -> float:
+        return float(pos[2] - (env.table_offset[2] + env.half))
+
+    def update(self, env) -> None:
+        super().update(env)
+        held = env.in_contact()
+        pos = env.body_pos(self.item)
+        if held:
+            self.ever_grasped = True
+            self.max_carried_m = max(self.max_carried_m, self.height(env, pos))
+        elif self.held:
+            self.release_pos = pos
+        self.held = held
+
+    def result(self, env, success: bool) -> dict:
+        r = super().result(env, success)
+        r["max_carried_cm"] = round(100 * self.max_carried_m, 2)
+        return r
+
+
+class LiftOutcome(_CarryTracker):
+    OUTCOMES = ("never_grasped", "grasped_not_lifted", "held_below_height", "dropped", "success")
+    item = "cube"
+
+    def failure(self, env) -> str:
+        if not self.ever_grasped:
+            return "never_grasped"
+        if self.held:
+            return "held_below_height" if self.max_carried_m >= LIFTED_M else "grasped_not_lifted"
+        return "dropped" if self.max_carried_m >= LIFTED_M else "grasped_not_lifted"
+
+
+class ServeOutcome(_CarryTracker):
+    """never grasped / grasped, not lifted / carried, not placed (held at the end, not over the
+    plate) / on the plate, not released (held over it) / dropped (lost while carried, not over
+    the plate) / placed off the plate (let go low, off it) / released above the plate (let go over
+    it but the item does not rest on it) / on the plate, gripper not open (resting on it, the
+    gripper not opened wide enough to count as released)."""
+
+    OUTCOMES = (
+        "never_grasped",
+        "grasped_not_lifted",
+        "carried_not_placed",
+        "on_plate_not_released",
+        "dropped",
+        "placed_off_plate",
+        "released_above_plate",
+        "on_plate_gripper_closed",
+        "success",
+    )
+
+    def _over_plate(self, env, pos: np.ndarray, margin: float = 0.0) -> bool:
+        return bool(np.linalg.norm(pos[:2] - env.body_pos("plate")[:2]) < env.plate_radius - margin)
+
+    def failure(self, env) -> str:
+        if not self.ever_grasped:
+            return "never_grasped"
+        if self.max_carried_m < LIFTED_M:
+            return "grasped_not_lifted"
+        item = env.body_pos(self.item)
+        if self.held:
+            return "on_plate_not_released" if self._over_plate(env, item) else "carried_not_placed"
+        rel = self.release_pos
+        if not self._over_plate(env, rel):
+            return "dropped" if self.height(env, rel) >= LIFTED_M else "placed_off_plate"
+        resting = self._over_plate(env, item, 0.01) and self.height(env, item) < 0.02
+        return "on_plate_gripper_closed" if resting else "released_above_plate"
+
+    def result(self, env, success: bool) -> dict:
+        r = super().result(env, success)
+        item, plate = env.body_pos(self.item), env.body_pos("plate")
+        r["item_to_plate_cm"] = round(100 * float(np.linalg.norm(item[:2] - plate[:2])), 2)
+        return r
+
+
+class DrawerOutcome(OutcomeTracker):
+    """never touched the door / pushed it the wrong way (opened it further) / pushed it short of
+    closed / pushed it past closed (overshot)."""
+
+    OUTCOMES = ("never_touched", "wrong_way", "pushed_short", "overshot", "success")
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.touched = False
+        self.start_y: float | None = None
+        self.max_open_m = 0.0
+
+    def update(self, env) -> None:
+        super().update(env)
+        y = env.door_y()
+        if self.start_y is None:
+            self.start_y = y
+        self.max_open_m = max(self.max_open_m, abs(y))
+        self.touched = self.touched or env.touching_task_object()
+
+    def failure(self, env) -> str:
+        y = env.door_y()
+        if not self.touched:
+            return "never_touched"
+        if self.max_open_m > abs(self.start_y) + 0.01:
+            return "wrong_way"
+        return "overshot" if np.sign(y) == -np.sign(self.start_y) else "pushed_short"
+
+    def result(self, env, success: bool) -> dict:
+        r = super().result(env, success)
+        r["door_open_cm"] = round(100 * abs(env.door_y()), 2)
+        return r
+
+
+TRACKERS = {"lift": LiftOutcome, "serve": ServeOutcome, "drawer": DrawerOutcome}
+
+
+def outcome_tracker(task: str) -> OutcomeTracker:
+    return TRACKERS[task]()
+
+
+def outcome_counts(task: str, episodes: list[dict]) -> dict[str, int]:
+    """{outcome: episodes}, in the tracker's order, zero counts included."""
+    counts = {o: 0 for o in TRACKERS[task].OUTCOMES}
+    for e in episodes:
+        counts[e["outcome"]] += 1
+    return counts
