@@ -40,6 +40,8 @@ class EvalConfig:
     control: ControlConfig = field(default_factory=ControlConfig)
     camera: CameraConfig = field(default_factory=CameraConfig)
     num_episodes: int = 50
+    episodes: list[int] | None = None  # only these test scenes (indices < num_episodes), e.g.
+    # the failures of an earlier evaluation, again with video=true
     seed: int = 0
     workers: int = 1
     video: bool = False

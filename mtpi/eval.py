@@ -2,8 +2,10 @@
 
     python -m mtpi.eval policy=oracle task=lift num_episodes=20 [policy.noise_px=2]
     python -m mtpi.eval checkpoint=PATH task=lift num_episodes=50 [video=true] [workers=2]
+    python -m mtpi.eval checkpoint=PATH task=serve 'episodes=[3,17]' video=true   # two scenes again
 
-Writes ``results.json`` (success rate, per-episode success / length / seed, timing per stage)
+Writes ``results.json`` (success rate, per-episode success / outcome / length / seed, outcome
+counts, timing per stage)
 and, with ``video=true``, ``videos/episode_NNN.mp4`` into the Hydra run dir.
 """
 
@@ -71,12 +73,17 @@ def run_eval(
     """Evaluate per an ``EvalConfig``; writes ``results.json`` (and videos) into ``run_dir``."""
     from mtpi.evaluation import evaluate
 
+    indices = list(range(cfg.num_episodes)) if cfg.episodes is None else list(cfg.episodes)
+    if not indices or min(indices) < 0:
+        raise UserError(
+            f"give num_episodes >= 1 or episodes=[i, ...] of indices >= 0, got {indices}"
+        )
     factory = _policy_factory(cfg)
     settings = eval_settings(cfg, str(run_dir / "videos") if cfg.video else None)
     run_dir.mkdir(parents=True, exist_ok=True)
     result = {"status": "failed", "overrides": overrides or [], "choices": choices or {}}
     try:
-        metrics = evaluate(settings, factory, cfg.num_episodes, cfg.seed, cfg.workers, cfg.progress)
+        metrics = evaluate(settings, factory, indices, cfg.seed, cfg.workers, cfg.progress)
         result.update(status="ok", metrics=metrics)
     except Exception:
         result["error"] = traceback.format_exc(limit=3)

@@ -176,13 +176,15 @@ class _EvalWorker:
 def evaluate(
     settings: EvalSettings,
     policy_factory,
-    num_episodes: int,
+    episodes: int | list[int],
     seed: int,
     workers: int = 1,
     progress: bool = True,
 ) -> dict:
-    """Run ``num_episodes`` seeded episodes; ``policy_factory()`` builds the policy (per worker)."""
-    jobs = [(i, episode_seed(seed, "eval", i)) for i in range(num_episodes)]
+    """Run test scenes ``range(episodes)`` (or the listed indices) of the ``eval`` seed stream;
+    ``policy_factory()`` builds the policy (per worker)."""
+    indices = range(episodes) if isinstance(episodes, int) else episodes
+    jobs = [(i, episode_seed(seed, "eval", i)) for i in indices]
     t0 = time.perf_counter()
     results = run_jobs(
         _EvalWorker, (settings, policy_factory), jobs, workers, f"eval {settings.task}", progress
@@ -194,7 +196,7 @@ def evaluate(
     return {
         "task": settings.task,
         "task_options": settings.task_options,
-        "num_episodes": num_episodes,
+        "num_episodes": len(jobs),
         "success_rate": float(np.mean([r["success"] for r in results])) if results else 0.0,
         "outcomes": outcome_counts(settings.task, results),
         "stuck_at_end": sum(r["stuck"] for r in results),

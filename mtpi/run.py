@@ -179,7 +179,8 @@ def main(cfg: DictConfig) -> None:
     wall, t0 = {}, time.time()
     collected = collect_missing(cfg)
     wall["collect"] = time.time() - t0
-    train_cfg = OmegaConf.merge(cfg, {"out": str(out / "train")})
+    progress = {"progress": bool(cfg.progress and cfg.trainer.progress)}  # progress=false: no bars
+    train_cfg = OmegaConf.merge(cfg, {"out": str(out / "train"), "trainer": progress})
     t0 = time.time()
     choices = config_choices()
     trained = train(train_cfg, overrides, choices)

@@ -129,6 +129,50 @@ def test_noise_1px(scene):
     assert e.mean() < 1.0 and np.percentile(e, 90) < 1.0 and e.max() < 2.5
 
 
+def test_yaw_mode_keeps_the_turn_about_vertical_and_never_tilts():
+    """rotation=yaw: an exact yaw + translation motion is recovered exactly; under 1 px noise
+    the gripper's approach axis stays vertical (full mode tilts it ~10 deg) and the positions
+    stay as accurate as the full fit."""
+    kp = CENTER + KP_LOCAL
+    yaw = np.deg2rad(np.linspace(1.5, 24, 16))
+    R_gt = axis_angle_to_matrix(np.stack([np.zeros(16), np.zeros(16), yaw], -1))
+    t_gt = CENTER + np.linspace(0, 0.06, 16)[:, None] * [1.0, -0.5, 0.3] - R_gt @ CENTER
+    fut = kp @ np.swapaxes(R_gt, -1, -2) + t_gt[:, None]
+    pos_gt, R_ee_gt = ee_targets(R_gt, t_gt, EE_POS, EE_R)
+    yaw_cfg = ControlConfig(smooth_degree=None, rotation="yaw")
+    exact = TrackController(yaw_cfg).plan(
+        project_views(fut), None, CAMS, project_views(kp), EE_POS, EE_R
+    )
+    assert np.abs(exact.target_pos - pos_gt).max() < 1e-6
+    assert rot_err_deg(exact.target_R, R_ee_gt).max() < 1e-4
+    rng = np.random.default_rng(2)
+    tilt, pos_err = {"full": [], "yaw": []}, {"full": [], "yaw": []}
+    for _ in range(30):
+        cur2d = project_views(kp) + rng.normal(size=(2, 5, 2))
+        tracks = project_views(fut) + rng.normal(size=(2, 16, 5, 2))
+        for mode in tilt:
+            cfg = ControlConfig(smooth_degree=None, rotation=mode)
+            plan = TrackController(cfg).plan(tracks, None, CAMS, cur2d, EE_POS, EE_R)
+            tilt[mode].append(
+                np.degrees(np.arccos(np.clip(plan.target_R[:, :, 2] @ EE_R[:, 2], -1, 1)))
+            )
+            pos_err[mode].append(np.linalg.norm(plan.target_pos - pos_gt, axis=-1))
+    tilt = {m: np.concatenate(v) for m, v in tilt.items()}
+    pos_err = {m: np.concatenate(v).mean() for m, v in pos_err.items()}
+    print(
+        f"1 px noise: tilt full {tilt['full'].mean():.1f} deg, yaw {tilt['yaw'].max():.1e} deg; "
+        f"position error full {100 * pos_err['full']:.2f} cm, yaw {100 * pos_err['yaw']:.2f} cm"
+    )
+    assert tilt["yaw"].max() < 1e-6 and tilt["full"].mean() > 3.0
+    assert pos_err["yaw"] < 1.2 * pos_err["full"]
+    none = TrackController(ControlConfig(smooth_degree=None, rotation="none")).plan(
+        project_views(fut), None, CAMS, project_views(kp), EE_POS, EE_R
+    )
+    assert np.abs(none.target_R - EE_R).max() < 1e-12
+    with pytest.raises(ValueError, match="rotation must be one of"):
+        ControlConfig(rotation="roll")
+
+
 def _epipolar_direction(X, cams=CAMS):
     """Unit direction of the epipolar line of view 0's ray through X, in view 1, at X."""
     C0 = camera_center(projection_matrix(*cams[0]))

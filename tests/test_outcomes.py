@@ -58,6 +58,8 @@ def test_demonstrator_episode_is_a_success(envs, task):
     r = drive(envs(task, **({"direction": "left"} if task == "drawer" else {})), seed=3)
     assert r["outcome"] == "success"
     assert not r["stuck"]
+    # the demonstrators keep the gripper vertical; pushing the door tips it ~11 degrees
+    assert r["max_tilt_deg"] < (12.0 if task == "drawer" else 5.0)
 
 
 @pytest.mark.parametrize("task", ["lift", "serve"])

@@ -50,12 +50,16 @@ __all__ = [
     "Plan",
     "TrackController",
     "deltas_to_actions",
+    "constrain_rotation",
     "ee_targets",
     "fit_step_transforms",
     "interpolate_targets",
     "projection_matrices",
     "triangulate_tracks",
 ]
+
+
+ROTATION_MODES = ("full", "yaw", "none")
 
 
 @dataclass
@@ -93,6 +97,11 @@ class ControlConfig:
             45/30/5 % to 100/90/45 %; in the closed-loop sim test (12 cm stopping after 8 of 16
             steps) the final error is 0.5 cm raw, 1.1 cm at degree 3, 0.7 cm at degree 4, hence
             4. None: off (the raw per-step fit).
+        rotation: which part of each fitted rotation the targets keep. ``full``: all of it (the
+            paper's 6-DoF recovery). ``yaw``: only the turn about the world vertical, nearest
+            to the fit, for top-down tasks whose demonstrations never tilt the gripper; ``none``:
+            orientation held, translation only. Either way the translation is refitted so the
+            kept rotation still carries the keypoints' centroid to its predicted place.
     """
 
     pos_scale: float = 0.05
@@ -107,8 +116,13 @@ class ControlConfig:
     lead_steps: int = 3
     grasp_threshold: float = 0.5
     smooth_degree: int | None = 4
+    rotation: str = "full"
 
     def __post_init__(self):
+        if self.rotation not in ROTATION_MODES:
+            raise ValueError(
+                f"rotation must be one of {', '.join(ROTATION_MODES)}, got {self.rotation!r}"
+            )
         if self.pos_scale <= 0 or self.rot_scale <= 0:
             raise ValueError("pos_scale and rot_scale must be > 0")
         if self.action_horizon < 1 or self.steps_per_track_step < 1:
@@ -311,6 +325,35 @@ def fit_step_transforms(
     return R_out, t_out
 
 
+def constrain_rotation(R, t, current_3d, future_3d, used, mode: str):
+    """Keep the ``mode`` part of each step's rotation (see ``ControlConfig.rotation``).
+
+    R (H, 3, 3), t (H, 3) from ``fit_step_transforms``; current_3d (K, 3), future_3d (H, K, 3)
+    and used (H, K) the points of the fits. ``yaw``: the rotation about world z closest to R
+    (Frobenius); ``none``: identity. t is refitted as c_future - R' c_current on the centroids of
+    the used points."""
+    if mode == "full":
+        return R, t
+    if mode == "yaw":
+        yaw = np.arctan2(R[:, 1, 0] - R[:, 0, 1], R[:, 0, 0] + R[:, 1, 1])
+        c, s = np.cos(yaw), np.sin(yaw)
+        Rn = np.zeros_like(R)
+        Rn[:, 0, 0], Rn[:, 0, 1], Rn[:, 1, 0], Rn[:, 1, 1], Rn[:, 2, 2] = c, -s, s, c, 1.0
+    else:
+        Rn = np.broadcast_to(np.eye(3), R.shape).copy()
+    w = used.astype(np.float64)[..., None]  # (H, K, 1)
+    n = w.sum(1)  # (H, 1)
+    cur = np.where(w > 0, np.broadcast_to(current_3d, future_3d.shape), 0.0)
+    fut = np.where(w > 0, future_3d, 0.0)
+    c_cur, c_fut = cur.sum(1) / np.maximum(n, 1), fut.sum(1) / np.maximum(n, 1)
+    tn = c_fut - np.einsum("hij,hj->hi", Rn, c_cur)
+    # steps the fit held (no used points) hold the previous step's result, as fit_step_transforms
+    fitted = n[:, 0] > 0
+    last = np.maximum.accumulate(np.where(fitted, np.arange(len(t)), -1))
+    tn = np.where((last >= 0)[:, None], tn[np.maximum(last, 0)], t)
+    return Rn, tn
+
+
 def ee_targets(R, t, ee_pos, ee_R):
     """Move the current end-effector pose by each transform: (pos (H, 3), R (H, 3, 3)).
 
@@ -483,6 +526,7 @@ class TrackController:
             R, t, used, held = fit_step_transforms(
                 cur3d, X, np.isfinite(X).all(-1), return_mask=True, check_collinear=False
             )
+        R, t = constrain_rotation(R, t, cur3d, X, used, cfg.rotation)
         t2 = time.perf_counter()
         tp, tR = ee_targets(R, t, ee_pos, ee_R)
         if gripper_closed is not None:

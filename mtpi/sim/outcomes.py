@@ -21,15 +21,24 @@ STUCK_M = 0.01  # the grip site moved less than this over the window: stuck
 
 
 class OutcomeTracker:
-    """Base: records whether the episode ended stuck (the arm still over its last 3 s)."""
+    """Base: whether the episode ended stuck (the arm still over its last 3 s) and how far the
+    gripper tilted (its approach axis from where it pointed at the start; the demonstrators of
+    every task keep it vertical, turning it only about that axis)."""
 
     OUTCOMES: tuple[str, ...] = ("success",)
 
     def __init__(self) -> None:
         self._eef = deque(maxlen=STUCK_WINDOW_STEPS)
+        self._axis0: np.ndarray | None = None
+        self.max_tilt_deg = 0.0
 
     def update(self, env) -> None:
-        self._eef.append(env.eef_pose()[0])
+        pos, R = env.eef_pose()
+        self._eef.append(pos)
+        if self._axis0 is None:
+            self._axis0 = R[:, 2]
+        tilt = np.degrees(np.arccos(np.clip(R[:, 2] @ self._axis0, -1.0, 1.0)))
+        self.max_tilt_deg = max(self.max_tilt_deg, float(tilt))
 
     def result(self, env, success: bool) -> dict:
         stuck = (
@@ -37,7 +46,11 @@ class OutcomeTracker:
             and len(self._eef) == self._eef.maxlen
             and float(np.ptp(np.asarray(self._eef), axis=0).max()) < STUCK_M
         )
-        return {"outcome": "success" if success else self.failure(env), "stuck": bool(stuck)}
+        return {
+            "outcome": "success" if success else self.failure(env),
+            "stuck": bool(stuck),
+            "max_tilt_deg": round(self.max_tilt_deg, 1),
+        }
 
     def failure(self, env) -> str:
         raise NotImplementedError
