@@ -98,7 +98,7 @@ class Evaluator:
                 env.step(action)
                 clock["control"] += t5 - t4
                 clock["sim"] += time.perf_counter() - t5
-                outcome.update(env)
+                outcome.update(env, action)
                 step += 1
                 if writer is not None and ctrl.step % self.s.control.steps_per_track_step == 0:
                     frames = np.stack([self.renderer.rgb(env.mj_data, v) for v in self.views])

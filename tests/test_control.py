@@ -416,3 +416,25 @@ def test_planning_time(scene):
         + ", ".join(f"{k} {v:.3f} ms" for k, v in mean.items())
     )
     assert mean["total"] < 5.0
+
+
+def test_replan_at_grip_change_ends_the_chunk_before_the_grasp():
+    """The chunk stops just before the first step whose gripper state differs from the state at
+    planning time (so the grasp is decided again from a new image); a change at the first step,
+    or no change, runs the whole action horizon."""
+    kp = CENTER + KP_LOCAL
+    tracks = np.repeat(project_views(kp)[:, None], 16, axis=1)  # (V, 16, K, 2): stay still
+    grasp = np.zeros((2, 16))
+    grasp[:, 3:] = 1.0  # close from track step 4 on
+    cfg = ControlConfig(replan_at_grip_change=True)
+    ctl = TrackController(cfg)
+    ctl.plan(tracks, grasp, CAMS, project_views(kp), EE_POS, EE_R)
+    assert ctl.n_steps == 3 * cfg.steps_per_track_step
+    actions = [ctl.act(EE_POS, EE_R) for _ in range(ctl.n_steps)]
+    assert ctl.done and all(a[6] == -1.0 for a in actions)  # still open when it replans
+    ctl.plan(tracks, np.ones((2, 16)), CAMS, project_views(kp), EE_POS, EE_R)  # close now
+    assert ctl.n_steps == cfg.action_horizon * cfg.steps_per_track_step
+    assert ctl.act(EE_POS, EE_R)[6] == 1.0
+    off = TrackController(ControlConfig())
+    off.plan(tracks, grasp, CAMS, project_views(kp), EE_POS, EE_R)
+    assert off.n_steps == cfg.action_horizon * cfg.steps_per_track_step

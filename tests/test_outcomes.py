@@ -35,11 +35,12 @@ def drive(env, seed: int, until=None, then=None, then_steps: int = 0, max_steps:
     for _ in range(max_steps):
         if expert.done or (until is not None and until(env)):
             break
-        env.step(expert.act(env))
-        tracker.update(env)
+        action = expert.act(env)
+        env.step(action)
+        tracker.update(env, action)
     for _ in range(then_steps):
         env.step(then)
-        tracker.update(env)
+        tracker.update(env, then)
     return tracker.result(env, env._check_success())
 
 
@@ -60,6 +61,8 @@ def test_demonstrator_episode_is_a_success(envs, task):
     assert not r["stuck"]
     # the demonstrators keep the gripper vertical; pushing the door tips it ~11 degrees
     assert r["max_tilt_deg"] < (12.0 if task == "drawer" else 5.0)
+    if task != "drawer":  # the demonstrator closes on the item's centre
+        assert r["first_close_xy_cm"] < 1.5 and 0.0 < r["first_close_z_cm"] < 2.5  # OSC lag
 
 
 @pytest.mark.parametrize("task", ["lift", "serve"])

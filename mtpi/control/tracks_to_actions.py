@@ -102,6 +102,9 @@ class ControlConfig:
             to the fit, for top-down tasks whose demonstrations never tilt the gripper; ``none``:
             orientation held, translation only. Either way the translation is refitted so the
             kept rotation still carries the keypoints' centroid to its predicted place.
+        replan_at_grip_change: end a chunk just before the step where the plan would close or
+            open the gripper (if that is not its first step), so the grasp / release is decided
+            again from an image taken at the approach, not ``action_horizon`` steps earlier.
     """
 
     pos_scale: float = 0.05
@@ -117,6 +120,7 @@ class ControlConfig:
     grasp_threshold: float = 0.5
     smooth_degree: int | None = 4
     rotation: str = "full"
+    replan_at_grip_change: bool = False
 
     def __post_init__(self):
         if self.rotation not in ROTATION_MODES:
@@ -452,6 +456,7 @@ class TrackController:
         self.last_plan: Plan | None = None
         self.timings: dict[str, float] = {}
         self._i = 0
+        self._closed_at_plan = self.gripper_closed
 
     def reset(self, gripper_closed: bool = False) -> None:
         self.gripper_closed = bool(gripper_closed)
@@ -461,11 +466,17 @@ class TrackController:
 
     @property
     def n_steps(self) -> int:
-        """Control steps per plan: action_horizon * steps_per_track_step (capped by H)."""
+        """Control steps of this plan: action_horizon * steps_per_track_step (capped by H), or
+        up to the first gripper change (``replan_at_grip_change``)."""
         if self.last_plan is None:
             return 0
-        H = len(self.last_plan.target_pos)
-        return min(self.config.action_horizon, H) * self.config.steps_per_track_step
+        cfg, p = self.config, self.last_plan
+        k = min(cfg.action_horizon, len(p.target_pos))
+        if cfg.replan_at_grip_change:
+            change = np.flatnonzero(p.closed[:k] != self._closed_at_plan)
+            if change.size and change[0] > 0:
+                k = int(change[0])
+        return k * cfg.steps_per_track_step
 
     @property
     def step(self) -> int:
@@ -531,6 +542,7 @@ class TrackController:
         tp, tR = ee_targets(R, t, ee_pos, ee_R)
         if gripper_closed is not None:
             self.gripper_closed = bool(gripper_closed)
+        self._closed_at_plan = self.gripper_closed
         if grasp is None:
             closed = np.full(H, self.gripper_closed)
         else:

@@ -1,6 +1,6 @@
 """Why a closed-loop episode ended where it did: the stage it reached, from the simulator's state.
 
-One tracker per task. The evaluator calls ``update(env)`` after every control step and
+One tracker per task. The evaluator calls ``update(env, action)`` after every control step and
 ``result(env, success)`` once at the end; the result names one ``outcome`` from the tracker's
 ``OUTCOMES`` (ordered roughly by how far the episode got, ``success`` last) plus the facts the
 outcome was decided from (centimetres), so a sweep's table can say *why* success is low.
@@ -32,7 +32,8 @@ class OutcomeTracker:
         self._axis0: np.ndarray | None = None
         self.max_tilt_deg = 0.0
 
-    def update(self, env) -> None:
+    def update(self, env, action: np.ndarray | None = None) -> None:
+        """After a control step; ``action`` (7,) the robot command of that step (+1 = close)."""
         pos, R = env.eef_pose()
         self._eef.append(pos)
         if self._axis0 is None:
@@ -67,14 +68,18 @@ class _CarryTracker(OutcomeTracker):
         self.max_carried_m = 0.0  # highest item height while grasped
         self.held = False
         self.release_pos: np.ndarray | None = None  # item position when the grasp was last lost
+        self.first_close: np.ndarray | None = None  # grip site - item centre at the first close
+
 
     def height(self, env, pos: np.ndarray) -> float:
         return float(pos[2] - (env.table_offset[2] + env.half))
 
-    def update(self, env) -> None:
-        super().update(env)
+    def update(self, env, action: np.ndarray | None = None) -> None:
+        super().update(env, action)
         held = env.in_contact()
         pos = env.body_pos(self.item)
+        if self.first_close is None and action is not None and action[6] > 0:
+            self.first_close = env.eef_pose()[0] - pos
         if held:
             self.ever_grasped = True
             self.max_carried_m = max(self.max_carried_m, self.height(env, pos))
@@ -85,6 +90,9 @@ class _CarryTracker(OutcomeTracker):
     def result(self, env, success: bool) -> dict:
         r = super().result(env, success)
         r["max_carried_cm"] = round(100 * self.max_carried_m, 2)
+        if self.first_close is not None:  # where the gripper first closed, from the item's centre
+            r["first_close_xy_cm"] = round(100 * float(np.linalg.norm(self.first_close[:2])), 2)
+            r["first_close_z_cm"] = round(100 * float(self.first_close[2]), 2)
         return r
 
 
@@ -155,8 +163,8 @@ class DrawerOutcome(OutcomeTracker):
         self.start_y: float | None = None
         self.max_open_m = 0.0
 
-    def update(self, env) -> None:
-        super().update(env)
+    def update(self, env, action: np.ndarray | None = None) -> None:
+        super().update(env, action)
         y = env.door_y()
         if self.start_y is None:
             self.start_y = y
