@@ -4,6 +4,7 @@ defaults:
   - eval_schema
   - task: lift
   - optional policy: null
+  - control: topdown  # the tasks here never tilt the gripper; control=sixdof: the paper's 6-DoF
   - _self_
 
 num_episodes: 50

@@ -12,6 +12,7 @@ defaults:
   - logger: jsonl
   - embodiment@collect.robot: robot
   - embodiment@collect.human: human
+  - control@evaluate.control: topdown  # the tasks here never tilt the gripper; control=sixdof: the paper's 6-DoF
   - _self_
   - optional experiment: null
 

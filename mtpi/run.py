@@ -121,7 +121,12 @@ def retargeter_line(r: dict | None, noise_px: float) -> str:
     return line + "."
 
 
-def write_report(out: Path, cfg: DictConfig, train: dict, evaluation: dict, wall: dict) -> str:
+def write_report(
+    out: Path, cfg: DictConfig, train: dict, evaluation: dict, wall: dict, control: str
+) -> str:
+    """``report.md``: success, its failures by outcome, validation errors, data, times."""
+    from mtpi.eval import summary
+
     m = train["metrics"]
     lines = [
         f"# mtpi run: {cfg.task.name}",
@@ -129,6 +134,8 @@ def write_report(out: Path, cfg: DictConfig, train: dict, evaluation: dict, wall
         f"Closed-loop success: **{100 * evaluation['success_rate']:.0f}%** "
         f"({sum(e['success'] for e in evaluation['episodes'])}/{evaluation['num_episodes']} "
         f"test scenes, seeds from the eval stream).",
+        "",
+        summary(cfg.task.name, evaluation) + ".",
         "",
         "| validation (held-out episodes) | track error px | final step px | no motion px | grasp acc |",
         "|---|---|---|---|---|",
@@ -157,7 +164,8 @@ def write_report(out: Path, cfg: DictConfig, train: dict, evaluation: dict, wall
         "![predicted tracks at successive plans of test episode 0](report.png)",
         "",
         f"Checkpoint: `{train['checkpoint']}`; evaluate again with "
-        f"`python -m mtpi.eval checkpoint={train['checkpoint']} task={cfg.task.name}`.",
+        f"`python -m mtpi.eval checkpoint={train['checkpoint']} task={cfg.task.name} "
+        f"control={control}`.",
     ]
     text = "\n".join(lines) + "\n"
     (out / "report.md").write_text(text)
@@ -209,7 +217,7 @@ def main(cfg: DictConfig) -> None:
         "wall_s": wall,
     }
     (out / "results.json").write_text(json.dumps(result, indent=2))
-    print(write_report(out, cfg, trained, evaluation, wall))
+    print(write_report(out, cfg, trained, evaluation, wall, choices["control@evaluate.control"]))
     print(f"report: {out / 'report.md'}")
 
 

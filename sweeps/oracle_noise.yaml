@@ -1,7 +1,8 @@
 # The oracle (ground-truth tracks) through the two-view control stack, against added pixel noise.
 #   python -m mtpi.eval --config-dir sweeps --config-name oracle_noise
-# Results: multirun/oracle_noise/<date>/<job>/results.json; the drawer's two directions are
-# swept apart in oracle_noise_drawer.yaml.
+# Results: multirun/oracle_noise/<date>/<job>/results.json (each episode's outcome too); the
+# drawer's two directions are swept apart in oracle_noise_drawer.yaml. Table:
+#   python -m mtpi.analysis.results multirun/oracle_noise/DATE --rows task,control --cols policy.noise_px
 defaults:
   - eval
   - override policy: oracle
@@ -19,3 +20,4 @@ hydra:
     params:
       task: lift,serve
       policy.noise_px: 0,1,2,4
+      control: sixdof,topdown

@@ -80,6 +80,9 @@ def test_eval_cli_writes_results_and_videos(tmp_path):
     m = res["metrics"]
     assert res["status"] == "ok" and m["success_rate"] == 1.0
     assert [e["seed"] for e in m["episodes"]] == [episode_seed(0, "eval", i) for i in range(2)]
+    assert m["outcomes"]["success"] == 2 and sum(m["outcomes"].values()) == 2
+    assert [e["outcome"] for e in m["episodes"]] == ["success", "success"]
+    assert "lift: success 100% (2/2, 95% CI 34-100%); failures: none" in r.stdout
     assert set(m["timing_ms_per_cycle"]) == {"render", "policy", "geometry"}
     assert 0 < m["timing_ms_per_cycle"]["geometry"] < 50
     for i in range(2):
@@ -88,6 +91,15 @@ def test_eval_cli_writes_results_and_videos(tmp_path):
         while cap.read()[0]:
             n += 1
         assert n >= m["episodes"][i]["length_steps"] // 2
+
+
+def test_eval_listed_episodes_are_those_test_scenes_again(tmp_path):
+    """episodes=[1] re-runs test scene 1 alone: its seed, and the oracle's very same episode."""
+    r = _eval(tmp_path, "policy=oracle", "task=lift", "episodes=[1]")
+    assert r.returncode == 0, r.stderr[-2000:]
+    m = json.loads((tmp_path / "run" / "results.json").read_text())["metrics"]
+    assert m["num_episodes"] == 1 and m["seeds"] == [episode_seed(0, "eval", 1)]
+    assert m["episodes"][0]["index"] == 1 and m["episodes"][0]["outcome"] == "success"
 
 
 @pytest.mark.parametrize(

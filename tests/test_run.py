@@ -56,7 +56,10 @@ def test_run_collects_trains_evaluates_and_reports(tmp_path):
     # timeout, and the run's figure is that episode's, not a number from elsewhere
     assert [(e["success"], e["length_steps"]) for e in episodes] == [(False, 40)]
     assert result["metrics"]["success_rate"] == 0.0
-    assert "**0%** (0/1 test scenes" in (out / "report.md").read_text()
+    report = (out / "report.md").read_text()
+    assert "**0%** (0/1 test scenes" in report
+    assert f"failures: {episodes[0]['outcome']} 1 " in report  # why it failed, from the simulator
+    assert "control=topdown`" in report  # the command to evaluate again names the control used
     diag = json.loads((out / "train" / "results.json").read_text())["diagnostics"]
     assert diag["last_train_row"]["grad/diffusion"] > 0 and diag["alarms"] == []
     picture = cv2.imread(str(out / "report.png"))

@@ -1,7 +1,8 @@
 # @package _global_
-# The README's first command: collect a small lift dataset (if missing), train a CPU-sized MT-π,
-# evaluate it in closed loop, write a report. ~6 minutes on 2 CPU cores (training ~4 of them).
-#   python -m mtpi.run experiment=quickstart
+# The README's first command: collect a small dataset of the task (lift unless task=...), train a
+# CPU-sized MT-π, evaluate it in closed loop, write a report. ~9 minutes on 2 CPU cores (training
+# ~7.5 of them).
+#   python -m mtpi.run experiment=quickstart [task=serve|drawer]
 #   python -m mtpi.train experiment=quickstart     (the same training alone, on existing data)
 # What mtpi.run collects and evaluates (25 robot + 100 human demos, 20 test scenes, 2 workers) are
 # the defaults of collect.* and evaluate.* in conf/run.yaml.
@@ -25,7 +26,7 @@ policy:
 retarget:
   epochs: 100
 trainer:
-  steps: 4000
+  steps: 8000  # serve, 50 scenes (control=topdown): 72% at 4000 steps -> 96% at 8000
   batch_size: 32
   lr: 1e-3
   warmup_steps: 100

@@ -70,7 +70,6 @@ class _CarryTracker(OutcomeTracker):
         self.release_pos: np.ndarray | None = None  # item position when the grasp was last lost
         self.first_close: np.ndarray | None = None  # grip site - item centre at the first close
 
-
     def height(self, env, pos: np.ndarray) -> float:
         return float(pos[2] - (env.table_offset[2] + env.half))
 
