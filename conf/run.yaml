@@ -14,7 +14,7 @@ defaults:
   - embodiment@collect.human: human
   - control@evaluate.control: topdown  # the tasks here never tilt the gripper; control=sixdof: the paper's 6-DoF
   - _self_
-  - optional experiment: null
+  - experiment: null
 
 out: ${hydra:runtime.output_dir}
 seed: 0

@@ -11,7 +11,7 @@ defaults:
   - retarget: "on"
   - logger: jsonl
   - _self_
-  - optional experiment: null
+  - experiment: null
 
 out: ${hydra:runtime.output_dir}
 seed: 0

@@ -127,3 +127,19 @@ def test_eval_bad_checkpoint_is_one_line_error(tmp_path, make, words):
 def test_eval_without_policy_is_one_line_error(tmp_path):
     r = _eval(tmp_path, "task=lift")
     assert r.returncode == 2 and r.stderr.strip().splitlines()[-1].startswith("error:")
+
+
+@pytest.mark.parametrize(
+    "override, words",
+    [
+        ("num_episodes=0", "num_episodes >= 1"),
+        ("workers=0", "workers must be >= 1"),
+        ("episodes=[-1]", "indices >= 0"),
+    ],
+)
+def test_eval_bad_counts_are_one_line_errors(tmp_path, override, words):
+    r = _eval(tmp_path, "policy=oracle", "task=lift", override)
+    assert r.returncode == 2
+    last = r.stderr.strip().splitlines()[-1]
+    assert last.startswith("error:") and words in last and "Traceback" not in r.stderr
+    assert not (tmp_path / "run" / "results.json").exists()

@@ -529,3 +529,22 @@ def look_at_default(view: str) -> np.ndarray:
 
     spec = {c.name: c for c in DEFAULT_CAMERAS}[view]
     return look_at(np.asarray(spec.eye), np.asarray(spec.target))
+
+
+def test_robosuite_start_up_chatter_is_dropped_and_real_warnings_kept():
+    """Building an environment prints none of robosuite's start-up noise; another robosuite
+    warning still reaches the console."""
+    import subprocess
+    import sys
+
+    code = (
+        "from mtpi.sim.tasks import make_env; make_env('lift', 'robot').close(); "
+        "from robosuite.utils.log_utils import ROBOSUITE_DEFAULT_LOGGER as log; "
+        "log.warning('a real problem')"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    out = r.stdout + r.stderr
+    assert "a real problem" in out
+    for noise in ("private macro", "robosuite_models", "mink", "legs", "Loading controller"):
+        assert noise not in out, out[:2000]
