@@ -424,22 +424,43 @@ def test_corrupt_episode_missing_array(tmp_path, store):
     )
 
 
-def test_corrupt_chunk_and_missing_chunk(tmp_path, store):
-    store.write_episode(0, make_episode())
+def test_missing_truncated_and_altered_chunks_are_detected(tmp_path, store):
+    """zarr alone returns fill values for a missing chunk: opening the store refuses a missing or
+    resized chunk file and names the episode; verify() also finds an altered byte (CRC-32)."""
+    from mtpi.data.verify import main as verify_main
+
+    store.write_episode(0, make_episode(0))
+    store.write_episode(1, make_episode(1))
     root = tmp_path / "store"
-    rgb_dir = root / "ep_000000" / "views" / "cam_left" / "rgb"
+    assert EpisodeStore.open(root).verify() == [] and verify_main([str(root)]) == 0
+    rgb_dir = root / "ep_000001" / "views" / "cam_left" / "rgb"
     chunk2 = (rgb_dir / "2.0.0.0").read_bytes()
     (rgb_dir / "2.0.0.0").unlink()
-    ro = EpisodeStore.open(root)  # metadata is fine
-    _assert_refused(root, lambda: ro.read_episode(0), r"ep_000000 .*rgb has 4 of 5 chunks")
-    (rgb_dir / "2.0.0.0").write_bytes(chunk2)
-    assert len(ro.read_episode(0).arrays) > 0
-    (rgb_dir / "1.0.0.0").write_bytes(b"not blosc")
     _assert_refused(
-        root,
-        lambda: ro.read_episode(0, keys=["views/cam_left/rgb"]),
-        "ep_000000 .*cannot read views/cam_left/rgb",
+        root, lambda: EpisodeStore.open(root), r"ep_000001 .*rgb has 4 of 5 chunk files.*delete"
     )
+    ro = EpisodeStore.open(root, verify=False)
+    assert_same_episode(ro.read_episode(0), make_episode(0))
+    _assert_refused(root, lambda: ro.read_episode(1), r"ep_000001 .*rgb has 4 of 5 chunk files")
+    (rgb_dir / "2.0.0.0").write_bytes(chunk2[:-7])  # truncated
+    _assert_refused(root, lambda: EpisodeStore.open(root), r"ep_000001 .*2\.0\.0\.0 has \d+ bytes")
+    altered = bytearray(chunk2)
+    altered[len(altered) // 2] ^= 0xFF  # same size, one byte changed
+    (rgb_dir / "2.0.0.0").write_bytes(bytes(altered))
+    ro = EpisodeStore.open(root)  # sizes and counts are right: opening stays cheap
+    problems = ro.verify()
+    assert len(problems) == 1 and "ep_000001" in problems[0] and "checksum" in problems[0]
+    assert verify_main([str(root)]) == 1
+    (rgb_dir / "2.0.0.0").write_bytes(chunk2)
+    assert EpisodeStore.open(root).verify() == []
+
+
+def test_verify_cli_on_a_non_store_is_a_one_line_error(tmp_path, capsys):
+    from mtpi.data.verify import main as verify_main
+
+    assert verify_main([str(tmp_path / "nothing")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error:")
 
 
 def test_corrupt_root_metadata(tmp_path, store):

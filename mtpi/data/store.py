@@ -4,13 +4,18 @@ Layout (see ``schema.py`` for the arrays)::
 
     <root>/.zgroup, .zattrs        root marker; attrs schema_version, task, embodiment
     <root>/ep_000000/...           complete episodes (only ever appear via os.rename)
+    <root>/ep_000000/.checksums.json
+                                   size and CRC-32 of every file of the episode, written with it
     <root>/.staging/<name>-<pid>-<hex>/
                                    episodes being written; ``.staging`` has no ``.zgroup`` so zarr
                                    never lists it, and leftovers of dead writers are removed by
                                    ``EpisodeStore.create_or_open``
 
 Writes are atomic: an episode is written completely under ``.staging`` and then renamed into place,
-so readers (and a crashed collector's successor) only ever see whole episodes. Every problem a user
+so readers (and a crashed collector's successor) only ever see whole episodes. Damage after the
+fact is detected: opening a store checks that every array has all its chunk files, at the sizes
+``.checksums.json`` lists (zarr alone would return fill values for a missing chunk); ``verify``
+(``python -m mtpi.data.verify STORE``) also recomputes every file's CRC-32. Every problem a user
 can cause or meet raises :class:`StoreError` with a one-line message saying what to do.
 """
 
@@ -24,6 +29,7 @@ import os
 import re
 import secrets
 import shutil
+import zlib
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -35,6 +41,7 @@ from numcodecs import Blosc
 from mtpi.data import schema
 
 STAGING_DIR = ".staging"
+CHECKSUMS = ".checksums.json"  # per episode: {relative file path: [size in bytes, crc32]}
 _EPISODE_RE = re.compile(rf"^{re.escape(schema.EPISODE_PREFIX)}(\d{{6,}})$")
 _KEY_SEGMENT_RE = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$")
 _COLLECT_HINT = "run `python -m mtpi.collect ... out={path}` first, or check the path"
@@ -171,6 +178,24 @@ def _tree_files(root: Path) -> Iterable[Path]:
     for dirpath, _, filenames in os.walk(root):
         for fn in filenames:
             yield Path(dirpath) / fn
+
+
+def _crc32(path: Path) -> int:
+    crc = 0
+    with open(path, "rb") as f:
+        while block := f.read(1 << 20):
+            crc = zlib.crc32(block, crc)
+    return crc
+
+
+def _episode_files(ep_dir: Path) -> dict[str, Path]:
+    """Relative path -> file, every file of an episode but its checksum list."""
+    return {f.relative_to(ep_dir).as_posix(): f for f in _tree_files(ep_dir) if f.name != CHECKSUMS}
+
+
+def _expected_chunks(meta: dict) -> int:
+    shape, chunks = meta["shape"], meta["chunks"]
+    return int(np.prod([-(-int(s) // max(int(c), 1)) for s, c in zip(shape, chunks, strict=True)]))
 
 
 def _pid_alive(pid: int) -> bool:
@@ -413,6 +438,8 @@ class EpisodeStore:
                     fill_value=None,
                     write_empty_chunks=True,
                 )
+            sums = {k: [f.stat().st_size, _crc32(f)] for k, f in _episode_files(staging).items()}
+            (staging / CHECKSUMS).write_text(json.dumps(sums, sort_keys=True))
             try:
                 os.rename(staging, target)
             except OSError as e:
@@ -553,7 +580,54 @@ class EpisodeStore:
             for leaf in _REQUIRED_PER_VIEW:
                 if f"views/{view}/{leaf}" not in metas:
                     raise self._corrupt(name, f"array views/{view}/{leaf} is missing")
+        self._check_files(name, ep_dir, metas)
         return metas
+
+    def _check_files(self, name: str, ep_dir: Path, metas: dict[str, dict]) -> None:
+        """Every chunk file present, and (for episodes written with checksums) every listed file
+        at its size: cheap (directory listings and stats), done whenever an episode is opened."""
+        files = _episode_files(ep_dir)
+        for key, meta in metas.items():
+            n = sum(1 for k in files if k.startswith(key + "/") and "/" not in k[len(key) + 1 :])
+            n -= sum(1 for leaf in (".zarray", ".zattrs") if f"{key}/{leaf}" in files)
+            if n != _expected_chunks(meta):
+                raise self._corrupt(name, f"{key} has {n} of {_expected_chunks(meta)} chunk files")
+        sums = self._checksums(name, ep_dir)
+        for rel, (size, _) in (sums or {}).items():
+            if rel not in files:
+                raise self._corrupt(name, f"file {rel} is missing")
+            if files[rel].stat().st_size != size:
+                raise self._corrupt(
+                    name,
+                    f"file {rel} has {files[rel].stat().st_size} bytes, was written with {size}",
+                )
+
+    def _checksums(self, name: str, ep_dir: Path) -> dict | None:
+        path = ep_dir / CHECKSUMS
+        if not path.exists():
+            return None  # written before checksums existed: chunk counts are still checked
+        try:
+            return {k: (int(v[0]), int(v[1])) for k, v in _read_json(path).items()}
+        except (OSError, ValueError, TypeError, IndexError, AttributeError) as e:
+            raise self._corrupt(name, f"cannot read {CHECKSUMS} ({e})") from e
+
+    def verify(self) -> list[str]:
+        """Full check of every episode: metadata, chunk files and each file's CRC-32.
+
+        Returns one line per damaged episode (empty if the store is intact); never raises on
+        damage. Episodes written before checksums existed get all checks but the CRC."""
+        problems = []
+        for index in self.episode_indices():
+            name, ep_dir = schema.episode_name(index), self._episode_dir(index)
+            try:
+                self._array_metas(index, self._load_attrs(index))
+                files = _episode_files(ep_dir)
+                for rel, (_, crc) in (self._checksums(name, ep_dir) or {}).items():
+                    if _crc32(files[rel]) != crc:
+                        raise self._corrupt(name, f"file {rel} does not match its checksum")
+            except StoreError as e:
+                problems.append(str(e))
+        return problems
 
     def _check_episodes(self) -> None:
         for index in self.episode_indices():
