@@ -78,6 +78,8 @@ def run_eval(
         raise UserError(
             f"give num_episodes >= 1 or episodes=[i, ...] of indices >= 0, got {indices}"
         )
+    if cfg.workers < 1:
+        raise UserError(f"workers must be >= 1 (processes running episodes), got {cfg.workers}")
     factory = _policy_factory(cfg)
     settings = eval_settings(cfg, str(run_dir / "videos") if cfg.video else None)
     run_dir.mkdir(parents=True, exist_ok=True)

@@ -1,0 +1,156 @@
+"""Every config a user can launch composes, converts to its typed schema and builds its policy.
+
+In the style of lightning-hydra-template's ``tests/test_configs.py``: each option of each config
+group, each ``experiment/`` preset and each job of each file in ``sweeps/`` (the cartesian product
+of its sweeper params) is composed with the entry point that uses it, turned into its dataclass
+schema (``OmegaConf.to_object``: a misspelt key or a wrong type fails here), and the policy it
+names is instantiated and run once on a tiny input (a training loss, or an oracle prediction's
+shapes), so a broken combination fails in CI instead of hours into a sweep.
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from hydra.utils import instantiate
+from omegaconf import OmegaConf
+
+from mtpi.config import register
+from mtpi.training.pipeline import build_policy
+
+ROOT = Path(__file__).resolve().parents[1]
+CONF, SWEEPS = ROOT / "conf", ROOT / "sweeps"
+GROUPS = {d.name: sorted(p.stem for p in d.glob("*.yaml")) for d in CONF.iterdir() if d.is_dir()}
+TRAINING_GROUPS = ("encoder", "backbone", "loss", "retarget", "logger", "task", "experiment")
+OUT = ["out=/tmp/mtpi-config-test"]  # ${hydra:runtime.output_dir} has no value outside a run
+
+register()
+
+
+def composed(name: str, overrides: list[str], config_dir: Path = CONF):
+    search = [] if config_dir == CONF else [f"hydra.searchpath=[file://{CONF}]"]
+    with initialize_config_dir(str(config_dir), version_base="1.3"):
+        return compose(name, overrides=search + overrides)
+
+
+def check_training(cfg) -> None:
+    """Typed schema, then the policy on a batch of 2 windows of the configured shapes."""
+    OmegaConf.to_object(cfg)
+    plain = OmegaConf.to_container(cfg, resolve=True)
+    _, policy = build_policy(plain)
+    S, H = cfg.data.image_size, cfg.data.horizon
+    g = torch.Generator().manual_seed(0)
+    kp = torch.rand(2, 5, 2, generator=g) * S
+    batch = {
+        "image": torch.randint(0, 256, (2, 3, S, S), generator=g, dtype=torch.uint8),
+        "keypoints": kp,
+        "future": kp[:, None] + torch.randn(2, H, 5, 2, generator=g),
+        "future_mask": torch.ones(2, H, 5, dtype=torch.bool),
+        "grasp": torch.zeros(2, H),
+        "embodiment": torch.tensor([0, 1]),
+    }
+    losses = policy.compute_loss(batch, progress=0.5)
+    assert torch.isfinite(losses["total"]) and losses["total"].requires_grad
+    for term in ("kl", "da"):  # the loss group's weights reach the policy
+        assert (term in losses) == (cfg.loss[f"{term}_weight"] > 0)
+
+
+def check_eval(cfg) -> None:
+    typed = OmegaConf.to_object(cfg)  # runs ControlConfig's checks
+    assert typed.control.rotation == cfg.control.rotation
+    if cfg.policy is not None:
+        policy = instantiate(OmegaConf.to_container(cfg.policy, resolve=True))
+        assert policy.steps_per_track_step == cfg.control.steps_per_track_step
+
+
+@pytest.mark.parametrize(
+    "group, option",
+    [(g, o) for g in TRAINING_GROUPS for o in GROUPS[g]],
+    ids="{0[0]}={0[1]}".format,
+)
+def test_every_training_option_composes_and_builds(group, option):
+    check_training(composed("train", [f"{group}={option}", *OUT]))
+
+
+@pytest.mark.parametrize("experiment", GROUPS["experiment"])
+@pytest.mark.parametrize("task", GROUPS["task"])
+def test_every_run_preset_composes_for_every_task(experiment, task):
+    cfg = composed("run", [f"experiment={experiment}", f"task={task}", *OUT])
+    check_training(cfg)
+    assert cfg.data.robot_path.endswith(f"{task}_robot")  # the preset's data follow the task
+    assert OmegaConf.to_object(cfg).evaluate.control.rotation in ("full", "yaw", "none")
+
+
+@pytest.mark.parametrize("control", GROUPS["control"])
+@pytest.mark.parametrize("task", GROUPS["task"])
+def test_every_eval_option_composes(control, task):
+    check_eval(composed("eval", [f"control={control}", f"task={task}", "policy=oracle"]))
+
+
+@pytest.mark.parametrize("task", GROUPS["task"])
+@pytest.mark.parametrize("embodiment", GROUPS["embodiment"])
+def test_every_collect_option_composes(task, embodiment):
+    cfg = composed("collect", [f"task={task}", f"embodiment={embodiment}", "out=/tmp/x"])
+    typed = OmegaConf.to_object(cfg)
+    assert typed.task.name == task and typed.embodiment.name == embodiment
+
+
+def sweep_jobs() -> list[tuple[str, list[str]]]:
+    """(sweep file, overrides of one job) for every job of every sweep in sweeps/."""
+    jobs = []
+    for path in sorted(SWEEPS.glob("*.yaml")):
+        raw = OmegaConf.load(path)
+        params = OmegaConf.select(raw, "hydra.sweeper.params") or {}
+        keys = list(params)
+        values = [str(params[k]).split(",") for k in keys]
+        for combo in itertools.product(*values):
+            jobs.append((path.stem, [f"{k}={v}" for k, v in zip(keys, combo, strict=True)]))
+    return jobs
+
+
+@pytest.mark.parametrize(
+    "sweep, job", sweep_jobs(), ids=lambda x: x if isinstance(x, str) else ",".join(x)
+)
+def test_every_sweep_job_composes_and_builds(sweep, job):
+    entry = OmegaConf.load(SWEEPS / f"{sweep}.yaml").defaults[0]  # train, run or eval
+    cfg = composed(sweep, job + (OUT if entry in ("train", "run") else []), SWEEPS)
+    if "trainer" in cfg:  # a training / mtpi.run sweep
+        check_training(cfg)
+    else:
+        check_eval(cfg)
+
+
+def test_sweep_files_are_found():
+    names = {s for s, _ in sweep_jobs()}
+    assert {"oracle_noise", "quickstart_ablations", "quickstart_data_scaling"} <= names
+    assert len(sweep_jobs()) >= 8 * 2
+
+
+def test_typo_in_a_key_fails_at_composition():
+    with pytest.raises(Exception, match="trainer.stesp|stesp"):
+        composed("train", ["trainer.stesp=10", *OUT])
+
+
+def test_oracle_predicts_the_configured_shapes():
+    """The eval config's oracle builds and answers with (V, H, K, 2) tracks on a real scene."""
+    from mtpi.policies.base import EpisodeContext, Observation
+    from mtpi.sim.cameras import camera_params
+    from mtpi.sim.tasks import DEFAULT_CAMERAS, make_env
+
+    cfg = composed("eval", ["task=lift", "policy=oracle"])
+    policy = instantiate(OmegaConf.to_container(cfg.policy, resolve=True))
+    env = make_env("lift", "robot")
+    try:
+        env.reset(seed=3)
+        cams = [camera_params(env.mj_model, env.mj_data, c.name, 64, 64) for c in DEFAULT_CAMERAS]
+        policy.reset(EpisodeContext("lift", 3, {}))
+        pred = policy.predict(Observation(np.zeros((2, 64, 64, 3), np.uint8), None, cams, 0))
+        assert np.asarray(pred.tracks).shape == (2, cfg.policy.horizon, 5, 2)
+    finally:
+        env.close()
+        getattr(policy, "close", lambda: None)()
