@@ -20,8 +20,7 @@ import hydra  # noqa: E402
 from hydra.core.hydra_config import HydraConfig  # noqa: E402
 from omegaconf import DictConfig, OmegaConf  # noqa: E402
 
-from mtpi.config import register  # noqa: E402
-from mtpi.data.schema import EMBODIMENTS, TASKS  # noqa: E402
+from mtpi.config import register, typed  # noqa: E402
 
 register()
 
@@ -29,12 +28,7 @@ register()
 def validate(cfg) -> None:
     if OmegaConf.is_missing(cfg, "out"):
         raise UserError("out= is required: the episode store path, e.g. out=data/lift_robot")
-    if cfg.task.name not in TASKS:
-        raise UserError(f"unknown task {cfg.task.name!r}; choose one of {', '.join(TASKS)}")
-    if cfg.embodiment.name not in EMBODIMENTS:
-        raise UserError(f"unknown embodiment {cfg.embodiment.name!r}; choose robot or human")
-    if cfg.task.direction not in ("left", "right", "both"):
-        raise UserError(f"task.direction must be left, right or both, got {cfg.task.direction!r}")
+    typed(cfg)  # task, embodiment, direction, ... (each config's own checks)
     if cfg.num_episodes < 0 or cfg.workers < 1 or cfg.max_retries < 0:
         raise UserError("num_episodes must be >= 0, workers >= 1 and max_retries >= 0")
     if cfg.record.frame_skip < 1:

@@ -48,6 +48,16 @@ class EvalConfig:
     max_steps: int | None = None  # control steps per episode; default 1.5x task.max_steps
     progress: bool = True
 
+    def __post_init__(self):
+        if self.episodes is None and self.num_episodes < 1:
+            raise ValueError(f"num_episodes must be >= 1, got {self.num_episodes}")
+        if self.episodes is not None and (not self.episodes or min(self.episodes) < 0):
+            raise ValueError(f"episodes=[i, ...] needs indices >= 0, got {self.episodes}")
+        if self.workers < 1:
+            raise ValueError(
+                f"workers must be >= 1 (processes running episodes), got {self.workers}"
+            )
+
 
 @dataclass
 class DataConfig:
@@ -62,6 +72,20 @@ class DataConfig:
     horizon: int = 16  # H future steps
     augment: AugmentConfig = field(default_factory=AugmentConfig)
 
+    def __post_init__(self):
+        if self.image_size < 16:
+            raise ValueError(f"data.image_size must be >= 16 pixels, got {self.image_size}")
+        if self.horizon < 1:
+            raise ValueError(f"data.horizon must be >= 1 track steps, got {self.horizon}")
+        if not 0.0 <= self.human_fraction <= 1.0:
+            raise ValueError(f"data.human_fraction must be in [0, 1], got {self.human_fraction}")
+        if not 0.0 <= self.val_fraction < 1.0:
+            raise ValueError(f"data.val_fraction must be in [0, 1), got {self.val_fraction}")
+        for name in ("robot_demos", "human_demos"):
+            n = getattr(self, name)
+            if n is not None and n < 0:
+                raise ValueError(f"data.{name} must be >= 0 (or null for all), got {n}")
+
 
 @dataclass
 class RetargetConfig:
@@ -72,6 +96,13 @@ class RetargetConfig:
     epochs: int = 300
     batch_size: int = 64
     lr: float = 1e-3
+
+    def __post_init__(self):
+        if self.epochs < 1 or self.batch_size < 1 or self.lr <= 0:
+            raise ValueError(
+                f"retarget.epochs and batch_size must be >= 1 and lr > 0, got {self.epochs}, "
+                f"{self.batch_size}, {self.lr}"
+            )
 
 
 @dataclass
@@ -129,6 +160,20 @@ class RunConfig(TrainConfig):
     collect: RunCollectConfig = field(default_factory=RunCollectConfig)
     evaluate: RunEvalConfig = field(default_factory=RunEvalConfig)
     progress: bool = True
+
+
+def typed(cfg):
+    """The config as its schema's dataclasses (each ``__post_init__`` checks its values); a
+    bad value or a missing required one becomes a one-line :class:`UserError`."""
+    from omegaconf import OmegaConf
+    from omegaconf.errors import OmegaConfBaseException
+
+    from mtpi.cli import UserError
+
+    try:
+        return OmegaConf.to_object(cfg)
+    except (ValueError, OmegaConfBaseException) as e:
+        raise UserError(str(e).splitlines()[0]) from None
 
 
 def register() -> None:

@@ -24,7 +24,7 @@ import hydra  # noqa: E402
 from hydra.core.hydra_config import HydraConfig  # noqa: E402
 from omegaconf import DictConfig, OmegaConf  # noqa: E402
 
-from mtpi.config import register  # noqa: E402
+from mtpi.config import register, typed  # noqa: E402
 
 register()
 
@@ -51,8 +51,6 @@ def eval_settings(cfg: DictConfig, video_dir: str | None = None):
     """The evaluator's settings from an ``EvalConfig``."""
     from mtpi.evaluation import EvalSettings
 
-    if cfg.task.direction not in ("left", "right", "both"):
-        raise UserError(f"task.direction must be left, right or both, got {cfg.task.direction!r}")
     return EvalSettings(
         task=cfg.task.name,
         task_options={"direction": cfg.task.direction} if cfg.task.name == "drawer" else {},
@@ -73,13 +71,8 @@ def run_eval(
     """Evaluate per an ``EvalConfig``; writes ``results.json`` (and videos) into ``run_dir``."""
     from mtpi.evaluation import evaluate
 
+    typed(cfg)  # every value checked before anything runs
     indices = list(range(cfg.num_episodes)) if cfg.episodes is None else list(cfg.episodes)
-    if not indices or min(indices) < 0:
-        raise UserError(
-            f"give num_episodes >= 1 or episodes=[i, ...] of indices >= 0, got {indices}"
-        )
-    if cfg.workers < 1:
-        raise UserError(f"workers must be >= 1 (processes running episodes), got {cfg.workers}")
     factory = _policy_factory(cfg)
     settings = eval_settings(cfg, str(run_dir / "videos") if cfg.video else None)
     run_dir.mkdir(parents=True, exist_ok=True)

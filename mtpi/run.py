@@ -25,7 +25,7 @@ import numpy as np  # noqa: E402
 from hydra.core.hydra_config import HydraConfig  # noqa: E402
 from omegaconf import DictConfig, OmegaConf  # noqa: E402
 
-from mtpi.config import CollectConfig, EvalConfig, register  # noqa: E402
+from mtpi.config import CollectConfig, EvalConfig, register, typed  # noqa: E402
 
 register()
 
@@ -178,6 +178,7 @@ def main(cfg: DictConfig) -> None:
     from mtpi.eval import run_eval
     from mtpi.training.pipeline import train
 
+    typed(cfg)  # collect, train and evaluate settings all checked before anything runs
     out = Path(cfg.out)
     overrides = list(HydraConfig.get().overrides.task)
     done = out / "results.json"

@@ -132,7 +132,7 @@ def test_eval_without_policy_is_one_line_error(tmp_path):
 @pytest.mark.parametrize(
     "override, words",
     [
-        ("num_episodes=0", "num_episodes >= 1"),
+        ("num_episodes=0", "num_episodes must be >= 1"),
         ("workers=0", "workers must be >= 1"),
         ("episodes=[-1]", "indices >= 0"),
     ],

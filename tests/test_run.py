@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import cv2
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -108,3 +109,30 @@ def test_train_cli_bad_input_is_one_line(tmp_path):
     assert len(lines) == 1 and "missing" in lines[0], proc.stderr[-2000:]
     proc = cli("mtpi.train", tmp_path, "experiment=smoke", "trainer.stepz=3", f"out={tmp_path}")
     assert proc.returncode != 0 and "stepz" in proc.stderr  # a typo'd key fails loudly
+
+
+@pytest.mark.parametrize(
+    "override, words",
+    [
+        ("data.horizon=7", "horizon T=7 must be divisible by 2"),
+        ("trainer.lr=-1", "trainer.lr must be > 0"),
+        ("data.image_size=0", "data.image_size must be >= 16"),
+        ("task.direction=up", "task.direction must be left, right or both"),
+    ],
+)
+def test_train_bad_values_fail_before_anything_is_read_or_written(tmp_path, override, words):
+    """Checked when the config is composed: a one-line error, exit 2, no run directory (the
+    data paths do not even exist: nothing was read)."""
+    out = tmp_path / "out"
+    proc = cli(
+        "mtpi.train",
+        tmp_path,
+        "experiment=smoke",
+        f"data.robot_path={tmp_path / 'missing'}",
+        f"out={out}",
+        override,
+    )
+    assert proc.returncode == 2, proc.stderr[-2000:]
+    last = proc.stderr.strip().splitlines()[-1]
+    assert last.startswith("error:") and words in last and "Traceback" not in proc.stderr
+    assert not out.exists()

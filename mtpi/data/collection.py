@@ -11,6 +11,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from omegaconf import MISSING
 from scipy.spatial.transform import Rotation
 
 from mtpi.data import schema
@@ -47,12 +48,24 @@ class TaskConfig:
     direction: str = "both"  # drawer only: left | right | both
     max_steps: int = 400  # control steps per attempt
 
+    def __post_init__(self):
+        if self.name not in (*schema.TASKS, MISSING):  # MISSING: the schema's own default
+            raise ValueError(f"unknown task {self.name!r}; choose one of {', '.join(schema.TASKS)}")
+        if self.direction not in schema.DIRECTIONS:
+            raise ValueError(f"task.direction must be left, right or both, got {self.direction!r}")
+        if self.max_steps < 1:
+            raise ValueError(f"task.max_steps must be >= 1, got {self.max_steps}")
+
 
 @dataclass
 class EmbodimentConfig:
     name: str = "???"
     tracker: TrackerConfig | None = None  # human only
     grasp_label: GraspLabelConfig = field(default_factory=GraspLabelConfig)
+
+    def __post_init__(self):
+        if self.name not in (*schema.EMBODIMENTS, MISSING):
+            raise ValueError(f"unknown embodiment {self.name!r}; choose robot or human")
 
 
 @dataclass

@@ -46,6 +46,7 @@ HAND_JOINT_NAMES = (
 # Default 5-point subset of the 21 joints: wrist, thumb base+tip, index base+tip.
 DEFAULT_HAND_SUBSET = (0, 2, 4, 5, 8)
 TASKS = ("lift", "serve", "drawer")
+DIRECTIONS = ("left", "right", "both")  # drawer: the push direction, or either drawn per episode
 EMBODIMENTS = ("robot", "human")
 
 

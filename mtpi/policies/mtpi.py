@@ -81,6 +81,20 @@ class MTPiPolicy(nn.Module):
         self.backbone = backbone(
             input_dim=self.action_dim, cond_dim=feature_dim + 2 * num_keypoints
         )
+        try:  # a horizon the backbone cannot take (e.g. not a multiple of the U-Net's strides)
+            with torch.no_grad():  # eval mode: no dropout, so no random numbers are drawn
+                self.backbone.eval()(
+                    torch.zeros(1, horizon, self.action_dim),
+                    torch.zeros(1, dtype=torch.long),
+                    torch.zeros(1, feature_dim + 2 * num_keypoints),
+                )
+        except RuntimeError as e:
+            raise ValueError(
+                f"data.horizon={horizon} does not fit the backbone {type(self.backbone).__name__} "
+                f"({str(e).splitlines()[0][:120]}); the U-Net needs a multiple of "
+                f"2^(len(down_dims) - 1)"
+            ) from None
+        self.backbone.train()
         self.retargeter = retargeter.freeze() if retargeter is not None else None
         self.kl_weight, self.da_weight, self.kl_warmup = kl_weight, da_weight, kl_warmup
         self.kl = KLAlignment(kl_statistic, noise_floor=kl_noise_floor)

@@ -21,7 +21,7 @@ from robosuite.environments.manipulation.manipulation_env import ManipulationEnv
 from robosuite.models.arenas import TableArena
 from robosuite.models.tasks import ManipulationTask
 
-from mtpi.data.schema import DEFAULT_HAND_SUBSET
+from mtpi.data.schema import DEFAULT_HAND_SUBSET, DIRECTIONS
 from mtpi.sim import hand as hand_model
 from mtpi.sim.cameras import CameraSpec, camera_xml
 
@@ -409,7 +409,7 @@ class DrawerEnv(MtpiEnv):
 
     def _place(self, rng):
         opt = self.task_options.get("direction", "both")
-        if opt not in ("left", "right", "both"):
+        if opt not in DIRECTIONS:
             raise ValueError(f"task.direction must be left, right or both, got {opt!r}")
         direction = opt if opt != "both" else str(rng.choice(["left", "right"]))
         offset = rng.uniform(0.10, 0.16)

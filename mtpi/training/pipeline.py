@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from hydra.errors import InstantiationException
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
@@ -175,22 +176,31 @@ def build_policy(cfg: dict):
             "hidden": r["hidden"],
             "scale_px": r["scale_px"],
         }
-    return policy_cfg, instantiate(policy_cfg)
+    try:
+        return policy_cfg, instantiate(policy_cfg)
+    except InstantiationException as e:
+        if isinstance(e.__cause__, ValueError):  # the policy's own check of its arguments
+            raise UserError(str(e.__cause__)) from None
+        raise
 
 
-def setup(c: dict, ckpt: dict | None, result: dict) -> Trainer:
+def setup(c: dict, ckpt: dict | None, result: dict, built: tuple | None = None) -> Trainer:
     """Datasets, retargeter, policy, normaliser and the trainer of a resolved config ``c``.
 
-    Fills ``result`` with the data split and retargeter metrics; loads ``ckpt`` when resuming."""
+    Fills ``result`` with the data split and retargeter metrics; loads ``ckpt`` when resuming.
+    ``built``: ``build_policy(c)`` after seeding, as ``train`` does before it reads or writes
+    anything (None: seeded and built here)."""
+    if built is None:
+        seed_everything(c["seed"])
+        built = build_policy(c)
+    policy_cfg, policy = built
     out = Path(c["out"])
-    seed_everything(c["seed"])
     robot_train, robot_val, robot_info = load_windows(c, "robot")
     human_train, human_val, human_info = load_windows(c, "human")
     if robot_train is None and human_train is None:
         raise UserError("no data: give data.robot_path=... and/or data.human_path=...")
     result["data"] = {"robot": robot_info, "human": human_info}
     result["retargeter"] = None  # retarget=off
-    policy_cfg, policy = build_policy(c)
     if getattr(policy, "retargeter", None) is not None:
         result["retargeter"] = prepare_retargeter(
             c, policy.retargeter, human_train, robot_train, ckpt
@@ -271,7 +281,12 @@ def train(
     cfg: DictConfig, overrides: list[str] | None = None, choices: dict[str, str] | None = None
 ) -> dict:
     """Run (or resume) one training run; returns the dict written to ``results.json``."""
+    from mtpi.config import typed
+
+    typed(cfg)  # every value checked before any data is read
     c = OmegaConf.to_container(cfg, resolve=True)
+    seed_everything(c["seed"])
+    policy_cfg, policy = build_policy(c)  # a config the policy cannot take fails here
     out = Path(c["out"])
     ckpt = prepare_run_dir(c)
     if ckpt is not None and ckpt["finished"]:
@@ -287,7 +302,7 @@ def train(
     trainer = None
     t_start = time.time()
     try:
-        trainer = setup(c, ckpt, result)
+        trainer = setup(c, ckpt, result, (policy_cfg, policy))
         (out / "results.json").write_text(json.dumps({**result, "status": "running"}, indent=2))
         metrics = trainer.fit()
         result.update(

@@ -54,6 +54,20 @@ class TrainerConfig:
     alarm_low: float = 0.05  # feature std below this x its running median: collapse warning
     alarm_high: float = 20.0  # ... above this x: inflation warning
 
+    def __post_init__(self):
+        if self.steps < 1 or self.batch_size < 1:
+            raise ValueError(
+                f"trainer.steps and batch_size must be >= 1, got {self.steps}, {self.batch_size}"
+            )
+        if self.lr <= 0 or self.weight_decay < 0 or self.warmup_steps < 0 or self.grad_clip < 0:
+            raise ValueError(
+                f"trainer.lr must be > 0 and weight_decay, warmup_steps, grad_clip >= 0, got "
+                f"lr={self.lr}, weight_decay={self.weight_decay}, warmup_steps={self.warmup_steps}, "
+                f"grad_clip={self.grad_clip}"
+            )
+        if self.log_every < 1 or self.ckpt_every < 1 or self.val_every < 0:
+            raise ValueError("trainer.log_every and ckpt_every must be >= 1, val_every >= 0")
+
 
 def pick_device(name: str) -> torch.device:
     if name == "auto":
