@@ -136,3 +136,13 @@ def test_train_bad_values_fail_before_anything_is_read_or_written(tmp_path, over
     last = proc.stderr.strip().splitlines()[-1]
     assert last.startswith("error:") and words in last and "Traceback" not in proc.stderr
     assert not out.exists()
+
+
+def test_unknown_experiment_preset_fails_and_lists_the_presets(tmp_path):
+    """A typo in a preset name must not start the default paper-sized run."""
+    proc = cli("mtpi.run", tmp_path, "experiment=quikstart")
+    assert proc.returncode != 0
+    assert (
+        "experiment/quikstart" in proc.stderr and "quickstart" in proc.stderr.split("options")[-1]
+    )
+    assert list(tmp_path.iterdir()) == []  # nothing collected, no outputs/
