@@ -48,6 +48,7 @@ DEFAULT_HAND_SUBSET = (0, 2, 4, 5, 8)
 TASKS = ("lift", "serve", "drawer")
 DIRECTIONS = ("left", "right", "both")  # drawer: the push direction, or either drawn per episode
 EMBODIMENTS = ("robot", "human")
+EMBODIMENT_ID = {"robot": 0, "human": 1}  # the ``embodiment`` entry of a training batch
 
 
 def episode_name(index: int) -> str:

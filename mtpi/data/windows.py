@@ -18,10 +18,9 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset, Sampler
 
+from mtpi.data import schema
 from mtpi.data.images import keypoint_scale, resize_frames
 from mtpi.data.store import EpisodeStore
-
-EMBODIMENT_ID = {"robot": 0, "human": 1}
 
 
 def select_episodes(indices: list[int], n: int | None, seed: int) -> list[int]:
@@ -99,7 +98,7 @@ class WindowDataset(_BatchedDataset):
         cuts = self.seq_start[1:]
         self.keypoints = np.split(self._kp, cuts) if kps else []
         self.grasp = np.split(self._grasp, cuts) if kps else []
-        self.embodiment_id = EMBODIMENT_ID[self.embodiment]
+        self.embodiment_id = schema.EMBODIMENT_ID[self.embodiment]
 
     def __len__(self) -> int:
         return len(self.index)

@@ -26,6 +26,7 @@ from diffusers import DDIMScheduler, DDPMScheduler
 from torch import nn
 
 from mtpi.data.images import keypoint_scale, resize_frames
+from mtpi.data.schema import EMBODIMENT_ID
 from mtpi.models.alignment import DomainAdversarial, KLAlignment
 from mtpi.models.retargeter import KeypointRetargeter
 from mtpi.policies.base import Observation, Prediction
@@ -159,7 +160,7 @@ class MTPiPolicy(nn.Module):
         target = noise if self.train_scheduler.config.prediction_type == "epsilon" else x0
         err = (pred - target) ** 2 * w
         losses = {"diffusion": err.sum() / w.sum().clamp(min=1.0)}
-        is_human = batch["embodiment"] == 1
+        is_human = batch["embodiment"] == EMBODIMENT_ID["human"]
         if self.kl_weight > 0:
             losses["kl"] = self.kl(feats, is_human)
             losses["kl_chance"] = torch.tensor(self.kl.last_chance)  # the KL's noise floor

@@ -21,7 +21,7 @@ from robosuite.environments.manipulation.manipulation_env import ManipulationEnv
 from robosuite.models.arenas import TableArena
 from robosuite.models.tasks import ManipulationTask
 
-from mtpi.data.schema import DEFAULT_HAND_SUBSET, DIRECTIONS
+from mtpi.data.schema import DEFAULT_HAND_SUBSET, DIRECTIONS, TASKS
 from mtpi.sim import hand as hand_model
 from mtpi.sim.cameras import CameraSpec, camera_xml
 
@@ -428,11 +428,12 @@ class DrawerEnv(MtpiEnv):
         return abs(self.door_y()) < 0.01
 
 
-TASKS = {"lift": LiftEnv, "serve": ServeEnv, "drawer": DrawerEnv}
+ENVS = {env.task_name: env for env in (LiftEnv, ServeEnv, DrawerEnv)}
+assert tuple(ENVS) == TASKS, "mtpi.data.schema.TASKS names the tasks; one env class each"
 
 
 def make_env(task: str, embodiment: str, **kwargs) -> MtpiEnv:
     """Build a task environment; ``kwargs`` go to ``MtpiEnv`` / robosuite."""
-    if task not in TASKS:
-        raise ValueError(f"unknown task {task!r}; choose one of {sorted(TASKS)}")
-    return TASKS[task](embodiment=embodiment, **kwargs)
+    if task not in ENVS:
+        raise ValueError(f"unknown task {task!r}; choose one of {', '.join(TASKS)}")
+    return ENVS[task](embodiment=embodiment, **kwargs)
