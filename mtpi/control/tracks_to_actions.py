@@ -250,6 +250,14 @@ def _fit_batch(src, dst, ok):
         return R, t
 
 
+def _hold_last(x: np.ndarray, valid: np.ndarray, before) -> np.ndarray:
+    """(H, ...) values where each invalid step holds the last valid one (``before`` it, the
+    value of ``before``, broadcast against a step)."""
+    last = np.maximum.accumulate(np.where(valid, np.arange(len(x)), -1))
+    held = x[np.maximum(last, 0)]
+    return np.where((last >= 0).reshape(-1, *[1] * (x.ndim - 1)), held, before)
+
+
 def fit_step_transforms(
     current_3d,
     future_3d,
@@ -320,9 +328,7 @@ def fit_step_transforms(
         ok[gi] = m
     fitted = np.isfinite(t).all(-1)
     # hold the last fitted transform (identity before the first)
-    last = np.maximum.accumulate(np.where(fitted, np.arange(H), -1))
-    R_out = np.where((last >= 0)[:, None, None], R[np.maximum(last, 0)], np.eye(3))
-    t_out = np.where((last >= 0)[:, None], t[np.maximum(last, 0)], 0.0)
+    R_out, t_out = _hold_last(R, fitted, np.eye(3)), _hold_last(t, fitted, 0.0)
     if return_mask:
         used = ok & fitted[:, None]
         return R_out, t_out, used, ~fitted
@@ -352,10 +358,7 @@ def constrain_rotation(R, t, current_3d, future_3d, used, mode: str):
     c_cur, c_fut = cur.sum(1) / np.maximum(n, 1), fut.sum(1) / np.maximum(n, 1)
     tn = c_fut - np.einsum("hij,hj->hi", Rn, c_cur)
     # steps the fit held (no used points) hold the previous step's result, as fit_step_transforms
-    fitted = n[:, 0] > 0
-    last = np.maximum.accumulate(np.where(fitted, np.arange(len(t)), -1))
-    tn = np.where((last >= 0)[:, None], tn[np.maximum(last, 0)], t)
-    return Rn, tn
+    return Rn, _hold_last(tn, n[:, 0] > 0, t)
 
 
 def ee_targets(R, t, ee_pos, ee_R):
