@@ -30,6 +30,7 @@ import re
 import secrets
 import shutil
 import zlib
+from collections import Counter
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -557,8 +558,11 @@ class EpisodeStore:
                 )
         return attrs
 
-    def _array_metas(self, index: int, attrs: schema.EpisodeAttrs) -> dict[str, dict]:
-        """Array path -> parsed .zarray metadata, checked against the schema."""
+    def _array_metas(
+        self, index: int, attrs: schema.EpisodeAttrs, crc: bool = False
+    ) -> dict[str, dict]:
+        """Array path -> parsed .zarray metadata, checked against the schema and the files on
+        disk (``crc``: their contents too)."""
         name = schema.episode_name(index)
         ep_dir = self._episode_dir(index)
         metas: dict[str, dict] = {}
@@ -580,27 +584,31 @@ class EpisodeStore:
             for leaf in _REQUIRED_PER_VIEW:
                 if f"views/{view}/{leaf}" not in metas:
                     raise self._corrupt(name, f"array views/{view}/{leaf} is missing")
-        self._check_files(name, ep_dir, metas)
+        self._check_files(name, ep_dir, metas, crc)
         return metas
 
-    def _check_files(self, name: str, ep_dir: Path, metas: dict[str, dict]) -> None:
+    def _check_files(self, name: str, ep_dir: Path, metas: dict[str, dict], crc: bool) -> None:
         """Every chunk file present, and (for episodes written with checksums) every listed file
-        at its size: cheap (directory listings and stats), done whenever an episode is opened."""
+        at its size: cheap (directory listings and stats), done whenever an episode is opened.
+        ``crc``: also read every listed file and compare its CRC-32 (``verify``)."""
         files = _episode_files(ep_dir)
+        # chunk files of an array: the files directly in its directory but its .zarray/.zattrs
+        chunks = Counter(
+            rel.rpartition("/")[0] for rel in files if not Path(rel).name.startswith(".")
+        )
         for key, meta in metas.items():
-            n = sum(1 for k in files if k.startswith(key + "/") and "/" not in k[len(key) + 1 :])
-            n -= sum(1 for leaf in (".zarray", ".zattrs") if f"{key}/{leaf}" in files)
-            if n != _expected_chunks(meta):
-                raise self._corrupt(name, f"{key} has {n} of {_expected_chunks(meta)} chunk files")
-        sums = self._checksums(name, ep_dir)
-        for rel, (size, _) in (sums or {}).items():
+            if chunks[key] != _expected_chunks(meta):
+                raise self._corrupt(
+                    name, f"{key} has {chunks[key]} of {_expected_chunks(meta)} chunk files"
+                )
+        for rel, (size, crc32) in (self._checksums(name, ep_dir) or {}).items():
             if rel not in files:
                 raise self._corrupt(name, f"file {rel} is missing")
-            if files[rel].stat().st_size != size:
-                raise self._corrupt(
-                    name,
-                    f"file {rel} has {files[rel].stat().st_size} bytes, was written with {size}",
-                )
+            actual = files[rel].stat().st_size
+            if actual != size:
+                raise self._corrupt(name, f"file {rel} has {actual} bytes, was written with {size}")
+            if crc and _crc32(files[rel]) != crc32:
+                raise self._corrupt(name, f"file {rel} does not match its checksum")
 
     def _checksums(self, name: str, ep_dir: Path) -> dict | None:
         path = ep_dir / CHECKSUMS
@@ -618,13 +626,8 @@ class EpisodeStore:
         damage. Episodes written before checksums existed get all checks but the CRC."""
         problems = []
         for index in self.episode_indices():
-            name, ep_dir = schema.episode_name(index), self._episode_dir(index)
             try:
-                self._array_metas(index, self._load_attrs(index))
-                files = _episode_files(ep_dir)
-                for rel, (_, crc) in (self._checksums(name, ep_dir) or {}).items():
-                    if _crc32(files[rel]) != crc:
-                        raise self._corrupt(name, f"file {rel} does not match its checksum")
+                self._array_metas(index, self._load_attrs(index), crc=True)
             except StoreError as e:
                 problems.append(str(e))
         return problems
