@@ -25,14 +25,12 @@ from mtpi.config import register, typed  # noqa: E402
 register()
 
 
-def validate(cfg) -> None:
+def validate(cfg):
+    """The checked ``CollectConfig`` object (each config's own checks: task, embodiment,
+    direction, counts, ...); one-line errors."""
     if OmegaConf.is_missing(cfg, "out"):
         raise UserError("out= is required: the episode store path, e.g. out=data/lift_robot")
-    typed(cfg)  # task, embodiment, direction, ... (each config's own checks)
-    if cfg.num_episodes < 0 or cfg.workers < 1 or cfg.max_retries < 0:
-        raise UserError("num_episodes must be >= 0, workers >= 1 and max_retries >= 0")
-    if cfg.record.frame_skip < 1:
-        raise UserError("record.frame_skip must be >= 1")
+    return typed(cfg)
 
 
 def format_summary(s: dict) -> str:
@@ -54,8 +52,7 @@ def run_collect(cfg) -> dict:
     """Validate a collect config (``conf/collect.yaml``) and fill its store; returns the summary."""
     from mtpi.data.collection import collect
 
-    validate(cfg)
-    obj = OmegaConf.to_object(cfg)
+    obj = validate(cfg)
     return collect(
         out=obj.out,
         task=obj.task,

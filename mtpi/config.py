@@ -31,6 +31,10 @@ class CollectConfig:
     max_retries: int = 5
     progress: bool = True
 
+    def __post_init__(self):
+        if self.num_episodes < 0 or self.workers < 1 or self.max_retries < 0:
+            raise ValueError("num_episodes must be >= 0, workers >= 1 and max_retries >= 0")
+
 
 @dataclass
 class EvalConfig:

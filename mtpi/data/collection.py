@@ -74,6 +74,10 @@ class RecordConfig:
     hold_frames: int = 3  # frames recorded after the demonstrator finishes
     camera: CameraConfig = field(default_factory=CameraConfig)
 
+    def __post_init__(self):
+        if self.frame_skip < 1:
+            raise ValueError("record.frame_skip must be >= 1")
+
 
 class Recorder:
     """Owns one environment and renderer; records seeded episodes of one task and embodiment."""
