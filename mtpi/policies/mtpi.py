@@ -82,18 +82,19 @@ class MTPiPolicy(nn.Module):
         self.backbone = backbone(
             input_dim=self.action_dim, cond_dim=feature_dim + 2 * num_keypoints
         )
-        try:  # a horizon the backbone cannot take (e.g. not a multiple of the U-Net's strides)
-            with torch.no_grad():  # eval mode: no dropout, so no random numbers are drawn
+        # one forward now, so a horizon the backbone cannot take fails at construction (the U-Net
+        # says why itself: a ValueError); eval mode draws no random numbers (no dropout)
+        try:
+            with torch.no_grad():
                 self.backbone.eval()(
                     torch.zeros(1, horizon, self.action_dim),
                     torch.zeros(1, dtype=torch.long),
                     torch.zeros(1, feature_dim + 2 * num_keypoints),
                 )
-        except RuntimeError as e:
+        except RuntimeError as e:  # a shape error from inside another backbone
             raise ValueError(
-                f"data.horizon={horizon} does not fit the backbone {type(self.backbone).__name__} "
-                f"({str(e).splitlines()[0][:120]}); the U-Net needs a multiple of "
-                f"2^(len(down_dims) - 1)"
+                f"data.horizon={horizon} does not fit the backbone {type(self.backbone).__name__}: "
+                f"{str(e).splitlines()[0][:160]}"
             ) from None
         self.backbone.train()
         self.retargeter = retargeter.freeze() if retargeter is not None else None
