@@ -1,7 +1,7 @@
 # @package _global_
 # The README's first command: collect a small dataset of the task (lift unless task=...), train a
-# CPU-sized MT-π, evaluate it in closed loop, write a report. ~9 minutes on 2 CPU cores (training
-# ~7.5 of them).
+# CPU-sized MT-π, evaluate it in closed loop, write a report. ~10 minutes on 2 CPU cores (training
+# ~7.5-8 of them: 442-472 s measured).
 #   python -m mtpi.run experiment=quickstart [task=serve|drawer]
 #   python -m mtpi.train experiment=quickstart     (the same training alone, on existing data)
 # What mtpi.run collects and evaluates (25 robot + 100 human demos, 20 test scenes, 2 workers) are
