@@ -10,8 +10,8 @@ defaults:
   - loss: diffusion
   - retarget: "on"
   - logger: jsonl
-  - embodiment@collect.robot: robot
-  - embodiment@collect.human: human
+  - embodiment@collect.robot.embodiment: robot
+  - embodiment@collect.human.embodiment: human
   - control@evaluate.control: topdown  # the tasks here never tilt the gripper; control=sixdof: the paper's 6-DoF
   - _self_
   - experiment: null
@@ -21,6 +21,34 @@ seed: 0
 data:
   robot_path: data/${task.name}_robot
   human_path: data/${task.name}_human
+
+# collect.robot / collect.human / evaluate are whole collect / eval configs (conf/collect.yaml,
+# conf/eval.yaml): the run points them at its task and stores; any of their fields can be set,
+# e.g. collect.human.task.direction=both (human demos of both ways, robot demos of task.direction)
+collect:
+  robot:
+    task: {name: "${task.name}", direction: "${task.direction}", max_steps: "${task.max_steps}"}
+    out: ${data.robot_path}
+    num_episodes: 25
+    workers: 2
+    progress: ${progress}
+  human:
+    task: {name: "${task.name}", direction: "${task.direction}", max_steps: "${task.max_steps}"}
+    out: ${data.human_path}
+    num_episodes: 100
+    record:  # what the policy sees must be the same in both embodiments' data
+      frame_skip: ${collect.robot.record.frame_skip}
+      camera: {width: "${collect.robot.record.camera.width}", height: "${collect.robot.record.camera.height}", shadows: "${collect.robot.record.camera.shadows}"}
+    seed: ${collect.robot.seed}
+    workers: ${collect.robot.workers}
+    max_retries: ${collect.robot.max_retries}
+    progress: ${progress}
+evaluate:
+  task: {name: "${task.name}", direction: "${task.direction}", max_steps: "${task.max_steps}"}
+  camera: {width: "${collect.robot.record.camera.width}", height: "${collect.robot.record.camera.height}", shadows: "${collect.robot.record.camera.shadows}"}  # as in training
+  num_episodes: 20
+  workers: 2
+  progress: ${progress}
 
 hydra:
   run:

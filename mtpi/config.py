@@ -14,7 +14,9 @@ from omegaconf import MISSING
 
 from mtpi.control import ControlConfig
 from mtpi.data.augment import AugmentConfig
-from mtpi.data.collection import CameraConfig, EmbodimentConfig, RecordConfig, TaskConfig
+from mtpi.data.recorder import EmbodimentConfig, RecordConfig
+from mtpi.models.retargeter import RetargetConfig
+from mtpi.sim.config import CameraConfig, TaskConfig
 from mtpi.training.loggers import LoggerConfig
 from mtpi.training.trainer import TrainerConfig
 
@@ -24,7 +26,7 @@ class CollectConfig:
     task: TaskConfig = field(default_factory=TaskConfig)
     embodiment: EmbodimentConfig = field(default_factory=EmbodimentConfig)
     record: RecordConfig = field(default_factory=RecordConfig)
-    out: str = MISSING  # path of the episode store (created, or resumed if it exists)
+    out: str | None = MISSING  # path of the episode store (created, or resumed if it exists)
     num_episodes: int = 20
     seed: int = 0
     workers: int = 1
@@ -51,6 +53,11 @@ class EvalConfig:
     video: bool = False
     max_steps: int | None = None  # control steps per episode; default 1.5x task.max_steps
     progress: bool = True
+
+    @property
+    def episode_steps(self) -> int:
+        """Control steps per test episode (``max_steps``, default 1.5x the demonstrator's)."""
+        return self.max_steps or int(1.5 * self.task.max_steps)
 
     def __post_init__(self):
         if self.episodes is None and self.num_episodes < 1:
@@ -92,24 +99,6 @@ class DataConfig:
 
 
 @dataclass
-class RetargetConfig:
-    enabled: bool = True  # retarget=on|off
-    hidden: int = 128
-    scale_px: float = 32.0
-    noise_px: float = 8.0  # uniform noise U(-n, n) pixels on every point but the anchor
-    epochs: int = 300
-    batch_size: int = 64
-    lr: float = 1e-3
-
-    def __post_init__(self):
-        if self.epochs < 1 or self.batch_size < 1 or self.lr <= 0:
-            raise ValueError(
-                f"retarget.epochs and batch_size must be >= 1 and lr > 0, got {self.epochs}, "
-                f"{self.batch_size}, {self.lr}"
-            )
-
-
-@dataclass
 class LossConfig:
     kl_weight: float = 0.0  # loss=kl (the paper's lambda_KL = 1)
     da_weight: float = 0.0  # loss=da
@@ -135,26 +124,11 @@ class TrainConfig:
 
 @dataclass
 class RunCollectConfig:
-    """What ``mtpi.run`` collects into ``data.robot_path`` / ``data.human_path`` when missing."""
+    """What ``mtpi.run`` collects when a store is missing: one collect config per embodiment
+    (``conf/run.yaml`` points their task and store at the run's ``task`` and ``data.*_path``)."""
 
-    robot: EmbodimentConfig = field(default_factory=EmbodimentConfig)  # embodiment@collect.robot
-    human: EmbodimentConfig = field(default_factory=EmbodimentConfig)  # embodiment@collect.human
-    robot_episodes: int = 25
-    human_episodes: int = 100
-    record: RecordConfig = field(default_factory=RecordConfig)
-    seed: int = 0
-    workers: int = 2
-    max_retries: int = 5
-
-
-@dataclass
-class RunEvalConfig:
-    num_episodes: int = 20
-    seed: int = 0
-    workers: int = 2
-    video: bool = False
-    max_steps: int | None = None
-    control: ControlConfig = field(default_factory=ControlConfig)
+    robot: CollectConfig = field(default_factory=CollectConfig)
+    human: CollectConfig = field(default_factory=CollectConfig)
 
 
 @dataclass
@@ -162,7 +136,7 @@ class RunConfig(TrainConfig):
     """``mtpi.run``: collect (if missing) -> train -> evaluate -> report, in ``out``."""
 
     collect: RunCollectConfig = field(default_factory=RunCollectConfig)
-    evaluate: RunEvalConfig = field(default_factory=RunEvalConfig)
+    evaluate: EvalConfig = field(default_factory=EvalConfig)  # its checkpoint: the trained one
     progress: bool = True
 
 
@@ -170,12 +144,14 @@ def typed(cfg):
     """The config as its schema's dataclasses (each ``__post_init__`` checks its values); a
     bad value or a missing required one becomes a one-line :class:`UserError`."""
     from omegaconf import OmegaConf
-    from omegaconf.errors import OmegaConfBaseException
+    from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 
-    from mtpi.cli import UserError
+    from mtpi.core.errors import UserError
 
     try:
         return OmegaConf.to_object(cfg)
+    except MissingMandatoryValue as e:
+        raise UserError(f"{e.full_key}= is required (it has no default); give it a value") from None
     except (ValueError, OmegaConfBaseException) as e:
         raise UserError(str(e).splitlines()[0]) from None
 

@@ -5,35 +5,24 @@
     python -m mtpi.train ... out=runs/lift resume=true
 
 Writes ``checkpoints/last.pt`` (EMA weights; evaluate with ``python -m mtpi.eval checkpoint=...``),
-``metrics.jsonl`` and ``results.json`` into ``out`` (default: the Hydra run dir).
+``metrics.jsonl`` and ``results.json`` into ``out`` (default: the Hydra run dir). The work is
+``mtpi.training.pipeline.train``.
 """
 
 from __future__ import annotations
 
-import hydra
-from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from mtpi.cli import config_choices, one_line_errors
-from mtpi.config import register
-
-register()
+from mtpi.cli import config_choices, entry_point, hydra_overrides
 
 
-@hydra.main(config_path="../conf", config_name="train", version_base="1.3")
-@one_line_errors
+@entry_point("train")
 def main(cfg: DictConfig) -> None:
     from mtpi.training.pipeline import train
+    from mtpi.training.validation import validation_line
 
-    result = train(cfg, list(HydraConfig.get().overrides.task), config_choices())
-    m = result.get("metrics", {})
-    parts = [
-        f"{emb}: track {m[f'val/{emb}/track_px']:.2f} px (no motion {m[f'val/{emb}/no_motion_px']:.2f}), "
-        f"final {m[f'val/{emb}/final_px']:.2f} px, grasp {100 * m[f'val/{emb}/grasp_acc']:.0f}%"
-        for emb in ("robot", "human")
-        if f"val/{emb}/track_px" in m
-    ]
-    print(f"trained {result.get('steps')} steps; validation " + "; ".join(parts or ["none"]))
+    result = train(cfg, hydra_overrides(), config_choices())
+    print(f"trained {result.get('steps')} steps; validation {validation_line(result['metrics'])}")
     print(f"checkpoint: {result.get('checkpoint')}")
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mtpi.data.collection import episode_seed
+from mtpi.core.seeds import episode_seed
 from mtpi.data.store import EpisodeStore
 
 TIMEOUT_S = 300

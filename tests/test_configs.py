@@ -40,9 +40,7 @@ def composed(name: str, overrides: list[str], config_dir: Path = CONF):
 
 def check_training(cfg) -> None:
     """Typed schema, then the policy on a batch of 2 windows of the configured shapes."""
-    OmegaConf.to_object(cfg)
-    plain = OmegaConf.to_container(cfg, resolve=True)
-    _, policy = build_policy(plain)
+    _, policy = build_policy(OmegaConf.to_object(cfg))  # the typed schema, as train() builds it
     S, H = cfg.data.image_size, cfg.data.horizon
     g = torch.Generator().manual_seed(0)
     kp = torch.rand(2, 5, 2, generator=g) * S

@@ -11,15 +11,17 @@ import numpy as np
 import pytest
 import torch
 
-from mtpi.data.collection import episode_seed
-from mtpi.evaluation import EvalSettings, Evaluator
+from mtpi.config import EvalConfig
+from mtpi.core.seeds import episode_seed
+from mtpi.evaluation.evaluator import Evaluator
 from mtpi.policies.base import EpisodeContext, Observation
 from mtpi.policies.oracle import OraclePolicy
+from mtpi.sim.config import TaskConfig
 
 
 @pytest.fixture(scope="module")
 def lift_evaluator():
-    ev = Evaluator(EvalSettings(task="lift", task_options={}, max_steps=300), OraclePolicy())
+    ev = Evaluator(EvalConfig(task=TaskConfig(name="lift"), max_steps=300), OraclePolicy())
     yield ev
     ev.close()
 
@@ -39,7 +41,7 @@ def test_oracle_without_its_tracks_fails(lift_evaluator):
             pred.tracks[:] = obs.keypoints[:, None]
             return pred
 
-    still = Evaluator(EvalSettings(task="lift", task_options={}, max_steps=120), Still())
+    still = Evaluator(EvalConfig(task=TaskConfig(name="lift"), max_steps=120), Still())
     try:
         assert not still.run_episode(0, episode_seed(0, "eval", 0))["success"]
     finally:

@@ -11,7 +11,8 @@ import cv2
 import numpy as np
 import pytest
 
-from mtpi.data import preview, schema
+from mtpi.core import schema
+from mtpi.data import preview
 from mtpi.data.store import EpisodeStore, StoreError
 
 REPO = Path(__file__).resolve().parents[1]

@@ -5,7 +5,7 @@ import torch
 
 from mtpi.models.retargeter import (
     KeypointRetargeter,
-    RetargeterTraining,
+    RetargetConfig,
     add_noise,
     spacing,
     train_retargeter,
@@ -37,7 +37,7 @@ def test_trained_retargeter_keeps_the_anchor_and_moves_with_the_hand():
     """Anchor-relative by design: the anchor passes unchanged and translating every keypoint
     translates the output by the same pixels (a trained model, not the zero-initialised one)."""
     model, _ = train_retargeter(
-        hand_keypoints(500), episodes_of(500), RetargeterTraining(noise_px=8.0, epochs=5)
+        hand_keypoints(500), episodes_of(500), RetargetConfig(noise_px=8.0, epochs=5)
     )
     kp = torch.from_numpy(hand_keypoints(16, seed=2))
     out = model(kp)
@@ -48,7 +48,7 @@ def test_trained_retargeter_keeps_the_anchor_and_moves_with_the_hand():
 
 
 def test_retargeter_reduces_the_noise_it_was_trained_on():
-    cfg = RetargeterTraining(noise_px=6.0, epochs=60, seed=0)
+    cfg = RetargetConfig(noise_px=6.0, epochs=60)
     model, m = train_retargeter(hand_keypoints(2000), episodes_of(2000), cfg)
     # measured: noisy 4.6 px -> denoised 2.4 px, clean moved 1.0 px (8 noisy dims, ~4 dof hand)
     assert m["val_denoised_px"] < 0.6 * m["val_noisy_px"]
@@ -67,7 +67,7 @@ def test_noise_is_symmetric_and_spares_the_anchor():
 
 def test_robot_like_spacing_moves_towards_human_spacing():
     model, _ = train_retargeter(
-        hand_keypoints(2000), episodes_of(2000), RetargeterTraining(noise_px=8.0, epochs=60)
+        hand_keypoints(2000), episodes_of(2000), RetargetConfig(noise_px=8.0, epochs=60)
     )
     human = hand_keypoints(200, seed=1)
     robot = human.copy()

@@ -35,10 +35,10 @@ def test_run_collects_trains_evaluates_and_reports(tmp_path):
         f"out={out}",
         f"data.robot_path={tmp_path / 'robot'}",
         f"data.human_path={tmp_path / 'human'}",
-        "collect.robot_episodes=3",
-        "collect.human_episodes=3",
-        "collect.record.camera.width=64",
-        "collect.record.camera.height=64",
+        "collect.robot.num_episodes=3",
+        "collect.human.num_episodes=3",
+        "collect.robot.record.camera.width=64",
+        "collect.robot.record.camera.height=64",
         "trainer.steps=20",
         "trainer.val_every=0",
         "retarget.epochs=5",
@@ -63,7 +63,7 @@ def test_run_collects_trains_evaluates_and_reports(tmp_path):
     assert "control=topdown`" in report  # the command to evaluate again names the control used
     diag = json.loads((out / "train" / "results.json").read_text())["diagnostics"]
     assert diag["last_train_row"]["grad/diffusion"] > 0 and diag["alarms"] == []
-    picture = cv2.imread(str(out / "report.png"))
+    picture = cv2.imread(str(out / "eval" / "plans.png"))
     assert picture is not None and picture.shape[1] > picture.shape[0] / 4  # two views side by side
     assert "Closed-loop success" in (out / "report.md").read_text()
     # relaunching a finished run with resume=true (as a resumed sweep does) changes nothing
@@ -79,8 +79,8 @@ def test_run_collects_trains_evaluates_and_reports(tmp_path):
         f"out={tmp_path / 'run2'}",
         f"data.robot_path={tmp_path / 'robot'}",
         f"data.human_path={tmp_path / 'human'}",
-        "collect.robot_episodes=3",
-        "collect.human_episodes=3",
+        "collect.robot.num_episodes=3",
+        "collect.human.num_episodes=3",
         "trainer.steps=2",
         "retarget=off",  # the report without a retargeter
         "evaluate.num_episodes=1",

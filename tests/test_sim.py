@@ -18,17 +18,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from mtpi.data import schema
-from mtpi.data.collection import (
-    CameraConfig,
-    EmbodimentConfig,
-    RecordConfig,
-    Recorder,
-    TaskConfig,
-    episode_seed,
-)
+from mtpi.core import schema
+from mtpi.core.seeds import episode_seed
+from mtpi.data.recorder import EmbodimentConfig, RecordConfig, Recorder
 from mtpi.geometry import project, projection_matrix, triangulate
 from mtpi.sim.cameras import camera_params
+from mtpi.sim.config import CameraConfig, TaskConfig
 from mtpi.sim.tracker import TrackerConfig
 
 VIEWS = ("cam_left", "cam_right")

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mtpi.data import schema
+from mtpi.core import schema
 from mtpi.data.store import STAGING_DIR, EpisodeStore, StoreError
 
 H, W = 24, 32

@@ -12,9 +12,9 @@ import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from mtpi.cli import UserError
-from mtpi.collect import run_collect
-from mtpi.config import register
+from mtpi.config import register, typed
+from mtpi.core.errors import UserError
+from mtpi.data.collection import collect
 from mtpi.data.windows import WindowDataset
 from mtpi.policies.base import load_policy
 from mtpi.training import pipeline
@@ -44,7 +44,7 @@ def stores(tmp_path_factory):
                     "progress=false",
                 ],
             )
-        run_collect(cfg)
+        collect(typed(cfg))
     return root
 
 
@@ -248,7 +248,7 @@ def test_alignment_gradients_stay_comparable_to_the_task_on_a_real_batch(stores,
     encoder is ~0.003), neither alignment term's gradient on the encoder dwarfs the diffusion
     term's. The former KL started at 70-1260x (quickstart, measured) and starved the task; the
     DA ratio is the weight times the DANN lambda, ~1 here."""
-    c = OmegaConf.to_container(config(stores, tmp_path, "loss=kl_da", "retarget=off"), resolve=True)
+    c = OmegaConf.to_object(config(stores, tmp_path, "loss=kl_da", "retarget=off"))
     trainer = pipeline.setup(c, None, {})
     _, _, batch = next(trainer._batches())
     ratios = []

@@ -5,7 +5,7 @@ import pytest
 import torch
 from torch.utils.data import ConcatDataset
 
-from mtpi.data import schema
+from mtpi.core import schema
 from mtpi.data.store import EpisodeStore
 from mtpi.data.windows import MixedBatchSampler, WindowDataset, select_episodes, split_episodes
 from tests.test_store import make_episode

@@ -2,7 +2,7 @@
 # Encoder and backbone come from their own groups (encoder=..., backbone=...).
 _target_: mtpi.policies.mtpi.MTPiPolicy
 horizon: ${data.horizon}
-num_keypoints: 5
+# num_keypoints: K of the episode schema (mtpi.core.schema.NUM_KEYPOINTS)
 image_size: ${data.image_size}
 feature_dim: 256
 num_train_timesteps: 100

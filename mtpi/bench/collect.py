@@ -16,11 +16,7 @@ import argparse
 import tempfile
 import time
 
-from mtpi.cli import setup_rendering
-
-setup_rendering()
-
-import numpy as np  # noqa: E402
+import numpy as np
 
 
 def plain_loop(task: str, embodiment: str, seeds: list[int], size: int) -> dict:
@@ -55,8 +51,9 @@ def plain_loop(task: str, embodiment: str, seeds: list[int], size: int) -> dict:
 
 
 def mtpi_collect(task: str, embodiment: str, seeds: list[int], size: int) -> dict:
-    from mtpi.data.collection import EmbodimentConfig, RecordConfig, Recorder, TaskConfig
+    from mtpi.data.recorder import EmbodimentConfig, RecordConfig, Recorder
     from mtpi.data.store import EpisodeStore
+    from mtpi.sim.config import TaskConfig
     from mtpi.sim.tracker import TrackerConfig
 
     record = RecordConfig()

@@ -150,7 +150,7 @@ def projection_matrices(cameras) -> np.ndarray:
     """(V, 3, 4) projection matrices of V cameras.
 
     ``cameras``: an array (V, 3, 4) of projection matrices, or a sequence whose items are
-    ``(K, cam_to_world)`` pairs, ``CameraParams`` (``mtpi.data.schema``) or dicts with keys
+    ``(K, cam_to_world)`` pairs, ``CameraParams`` (``mtpi.core.schema``) or dicts with keys
     ``K`` and ``cam_to_world`` (OpenCV axes, see ``mtpi.geometry.camera``).
     """
     if isinstance(cameras, np.ndarray | torch.Tensor):

@@ -21,7 +21,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from mtpi.data.schema import KEYPOINT_NAMES
+from mtpi.core.schema import KEYPOINT_NAMES
 from mtpi.data.store import EpisodeStore, StoreError
 
 PAD = 4  # pixels between the views of one frame, between rows, and around the sheet

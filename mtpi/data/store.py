@@ -39,7 +39,8 @@ import numpy as np
 import zarr
 from numcodecs import Blosc
 
-from mtpi.data import schema
+from mtpi.core import schema
+from mtpi.core.errors import UserError
 
 STAGING_DIR = ".staging"
 CHECKSUMS = ".checksums.json"  # per episode: {relative file path: [size in bytes, crc32]}
@@ -77,7 +78,7 @@ _ARRAY_SPECS: tuple[tuple[re.Pattern, np.dtype, tuple, str | None], ...] = tuple
 _REQUIRED_PER_VIEW = ("rgb", "keypoints", "grasp")
 
 
-class StoreError(Exception):
+class StoreError(UserError):
     """A user-facing store problem; ``str(err)`` is one line: what is wrong and what to do."""
 
     def __init__(self, message: str):

@@ -18,7 +18,7 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset, Sampler
 
-from mtpi.data import schema
+from mtpi.core import schema
 from mtpi.data.images import keypoint_scale, resize_frames
 from mtpi.data.store import EpisodeStore
 

@@ -11,17 +11,22 @@ divided by a fixed ``scale_px`` (no data-dependent offset), at training and at p
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import torch
 from torch import nn
 
+from mtpi.core.schema import NUM_KEYPOINTS
+
 
 class KeypointRetargeter(nn.Module):
     """(B, K, 2) pixels -> (B, K, 2) pixels; the anchor (index 0) is returned unchanged."""
 
-    def __init__(self, num_keypoints: int = 5, hidden: int = 128, scale_px: float = 32.0):
+    def __init__(
+        self, num_keypoints: int = NUM_KEYPOINTS, hidden: int = 128, scale_px: float = 32.0
+    ):
         super().__init__()
         self.num_keypoints, self.scale_px = num_keypoints, scale_px
         d = 2 * (num_keypoints - 1)
@@ -46,13 +51,24 @@ class KeypointRetargeter(nn.Module):
 
 
 @dataclass
-class RetargeterTraining:
-    noise_px: float = 8.0
+class RetargetConfig:
+    """``retarget=on|off``: the network (a ``_target_`` node, built into the policy) and how it
+    is trained on the human keypoints before the policy."""
+
+    enabled: bool = True
+    model: Any = field(default_factory=lambda: {"_target_": f"{__name__}.KeypointRetargeter"})
+    noise_px: float = 8.0  # uniform noise U(-n, n) pixels on every point but the anchor
     epochs: int = 300
     batch_size: int = 64
     lr: float = 1e-3
-    val_fraction: float = 0.1
-    seed: int = 0
+    val_fraction: float = 0.1  # human episodes held out to report the denoising error
+
+    def __post_init__(self):
+        if self.epochs < 1 or self.batch_size < 1 or self.lr <= 0:
+            raise ValueError(
+                f"retarget.epochs and batch_size must be >= 1 and lr > 0, got {self.epochs}, "
+                f"{self.batch_size}, {self.lr}"
+            )
 
 
 def add_noise(kp: torch.Tensor, noise_px: float, generator: torch.Generator) -> torch.Tensor:
@@ -65,8 +81,9 @@ def add_noise(kp: torch.Tensor, noise_px: float, generator: torch.Generator) -> 
 def train_retargeter(
     human_kp: np.ndarray,
     episodes: np.ndarray,
-    cfg: RetargeterTraining,
+    cfg: RetargetConfig,
     model: KeypointRetargeter | None = None,
+    seed: int = 0,
 ):
     """Train on human keypoints (N, K, 2) pixels of frames from ``episodes`` (N,) (frames with
     NaN are skipped); a seeded ``val_fraction`` of the episodes (at least one) is held out whole,
@@ -84,12 +101,12 @@ def train_retargeter(
         raise ValueError(
             f"need >= 10 fully tracked human frames from >= 2 episodes, got {len(kp)} from {len(ids)}"
         )
-    g = torch.Generator().manual_seed(cfg.seed)
+    g = torch.Generator().manual_seed(seed)
     n_val = min(len(ids) - 1, max(1, round(cfg.val_fraction * len(ids))))
     val_ids = ids[torch.randperm(len(ids), generator=g)[:n_val].numpy()]
     held = np.isin(episodes, val_ids)
     val, train = torch.from_numpy(kp[held]), torch.from_numpy(kp[~held])
-    torch.manual_seed(cfg.seed)
+    torch.manual_seed(seed)
     model = model or KeypointRetargeter(num_keypoints=kp.shape[1])
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
     for _ in range(cfg.epochs):
@@ -102,7 +119,7 @@ def train_retargeter(
             opt.step()
     model.freeze()
     with torch.no_grad():
-        noisy = add_noise(val, cfg.noise_px, torch.Generator().manual_seed(cfg.seed + 1))
+        noisy = add_noise(val, cfg.noise_px, torch.Generator().manual_seed(seed + 1))
         metrics = {
             "val_noisy_px": _mean_px(noisy, val),
             "val_denoised_px": _mean_px(model(noisy), val),

@@ -1,13 +1,14 @@
-"""The interface every policy implements, and loading one from a checkpoint.
+"""The interface every policy implements, what it declares, and loading one from a checkpoint.
 
-A policy sees, per cycle, one image and the current keypoints of each calibrated view and
-predicts motion tracks and grasps for H future steps in each view::
-
+    policy.spec                           # PolicySpec: what it observes, what it predicts
     policy.reset(context)                 # start of an episode
     prediction = policy.predict(obs)      # Observation -> Prediction
 
-Learned policies (``mtpi.policies.mtpi`` etc.) also implement ``compute_loss(batch)`` for the
-trainer and keep their normaliser in their state.
+A policy is a ``_target_`` in ``conf/policy/`` (the registry: ``policy=mtpi|oracle|...``) whose
+class carries a ``spec``. The evaluator renders what ``spec.observes`` lists and executes what
+``spec.predicts`` names; the training pipeline loads the data the spec needs and refuses
+embodiments outside ``spec.learns_from``. Learned policies also implement
+``compute_loss(batch, progress)`` for the trainer and keep their normalisers in their state.
 """
 
 from __future__ import annotations
@@ -17,7 +18,28 @@ from typing import Protocol
 
 import numpy as np
 
-from mtpi.data.schema import CameraParams
+from mtpi.core.schema import CameraParams
+
+OBSERVATIONS = ("views", "keypoints")  # what an Observation carries: images and current
+# keypoints of the calibrated third-person views
+PREDICTIONS = ("tracks",)  # tracks: (V, H, K, 2) pixels + grasp per view, through triangulation
+
+
+@dataclass(frozen=True)
+class PolicySpec:
+    """What a policy needs from the evaluator and the data, and what it returns."""
+
+    observes: tuple[str, ...] = ("views", "keypoints")  # of OBSERVATIONS
+    predicts: str = "tracks"  # of PREDICTIONS
+    learns_from: tuple[str, ...] = ("robot", "human")  # embodiments whose demos it trains on
+
+    def __post_init__(self):
+        unknown = [o for o in self.observes if o not in OBSERVATIONS]
+        if unknown or self.predicts not in PREDICTIONS:
+            raise ValueError(
+                f"PolicySpec: observes {list(self.observes)} (known: {list(OBSERVATIONS)}), "
+                f"predicts {self.predicts!r} (known: {list(PREDICTIONS)})"
+            )
 
 
 @dataclass
@@ -31,7 +53,7 @@ class EpisodeContext:
 
 @dataclass
 class Observation:
-    images: np.ndarray  # (V, H, W, 3) uint8, top-down
+    images: np.ndarray | None  # (V, H, W, 3) uint8, top-down (None unless spec.observes views)
     keypoints: np.ndarray  # (V, K, 2) float32 pixels, current keypoints of each view
     cameras: list[CameraParams]  # calibration of each view (for the oracle and control only)
     step: int  # control steps since the episode started
@@ -44,6 +66,8 @@ class Prediction:
 
 
 class Policy(Protocol):
+    spec: PolicySpec
+
     def reset(self, context: EpisodeContext) -> None: ...
 
     def predict(self, obs: Observation) -> Prediction: ...
@@ -58,7 +82,7 @@ def read_checkpoint(path: str) -> dict:
 
     import torch
 
-    from mtpi.cli import UserError
+    from mtpi.core.errors import UserError
 
     p = Path(path)
     if not p.is_file():

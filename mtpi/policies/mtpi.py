@@ -25,11 +25,11 @@ import torch
 from diffusers import DDIMScheduler, DDPMScheduler
 from torch import nn
 
+from mtpi.core.schema import EMBODIMENT_ID, NUM_KEYPOINTS
 from mtpi.data.images import keypoint_scale, resize_frames
-from mtpi.data.schema import EMBODIMENT_ID
 from mtpi.models.alignment import DomainAdversarial, KLAlignment
 from mtpi.models.retargeter import KeypointRetargeter
-from mtpi.policies.base import Observation, Prediction
+from mtpi.policies.base import Observation, PolicySpec, Prediction
 
 
 class MTPiPolicy(nn.Module):
@@ -50,12 +50,14 @@ class MTPiPolicy(nn.Module):
     prediction_type: what the backbone predicts, ``epsilon`` (the paper's) or ``sample`` (x0).
     """
 
+    spec = PolicySpec(observes=("views", "keypoints"), predicts="tracks")
+
     def __init__(
         self,
         encoder: nn.Module,
         backbone,
         horizon: int = 16,
-        num_keypoints: int = 5,
+        num_keypoints: int = NUM_KEYPOINTS,
         image_size: int = 128,
         feature_dim: int = 256,
         num_train_timesteps: int = 100,

@@ -13,10 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 from mtpi.geometry.camera import project
-from mtpi.policies.base import EpisodeContext, Observation, Prediction
+from mtpi.policies.base import EpisodeContext, Observation, PolicySpec, Prediction
 
 
 class OraclePolicy:
+    spec = PolicySpec(observes=("keypoints",), predicts="tracks", learns_from=())
+
     def __init__(
         self, horizon: int = 16, steps_per_track_step: int = 2, noise_px: float = 0.0, seed: int = 0
     ):

@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from mtpi.data.schema import CameraParams
+from mtpi.core.schema import CameraParams
 from mtpi.geometry.camera import intrinsics_from_fovy, look_at
 
 # OpenCV camera axes expressed in MuJoCo camera axes (flip y and z).

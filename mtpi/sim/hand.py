@@ -2,7 +2,7 @@
 
 The hand is a mocap body (moved kinematically each physics substep) with jointless finger
 segments; curling a finger rewrites its segments' ``body_quat`` in the model. It carries a site at
-each of the 21 hand joints (OpenPose / MANO order, see ``mtpi.data.schema.HAND_JOINT_NAMES``).
+each of the 21 hand joints (OpenPose / MANO order, see ``mtpi.core.schema.HAND_JOINT_NAMES``).
 
 Hand frame (origin at the wrist): +x towards the fingers, +y towards the thumb, +z out of the back
 of the hand. With the identity orientation the palm faces down and the fingers point along +x.
@@ -104,7 +104,7 @@ class HandController:
     """Poses the hand (wrist pose + curl in [0, 1]) and runs the weld grasp assist."""
 
     def __init__(self, model: mujoco.MjModel, weld_names: dict[str, str] | None = None):
-        from mtpi.data.schema import HAND_JOINT_NAMES
+        from mtpi.core.schema import HAND_JOINT_NAMES
 
         self.model = model
         root = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, ROOT)

@@ -21,7 +21,7 @@ from robosuite.environments.manipulation.manipulation_env import ManipulationEnv
 from robosuite.models.arenas import TableArena
 from robosuite.models.tasks import ManipulationTask
 
-from mtpi.data.schema import DEFAULT_HAND_SUBSET, DIRECTIONS, TASKS
+from mtpi.core.schema import DEFAULT_HAND_SUBSET, DIRECTIONS, TASKS
 from mtpi.sim import hand as hand_model
 from mtpi.sim.cameras import CameraSpec, camera_xml
 
@@ -285,6 +285,10 @@ class MtpiEnv(ManipulationEnv):
         sid = self.robots[0].eef_site_id["right"]
         return self.mj_data.site_xpos[sid].copy(), self.mj_data.site_xmat[sid].reshape(3, 3).copy()
 
+    def gripper_qpos(self) -> np.ndarray:
+        """(2,) finger joint positions of the robot's gripper, metres."""
+        return self.sim.data.qpos[self.robots[0]._ref_gripper_joint_pos_indexes["right"]].copy()
+
     def body_pos(self, name: str) -> np.ndarray:
         return self.mj_data.xpos[self._body_id(name)].copy()
 
@@ -361,8 +365,7 @@ class ServeEnv(MtpiEnv):
         return bool(on_plate and resting and released)
 
     def _gripper_open(self) -> bool:
-        q = self.sim.data.qpos[self.robots[0]._ref_gripper_joint_pos_indexes["right"]]
-        return bool(np.sum(np.abs(q)) > 0.06)
+        return bool(np.sum(np.abs(self.gripper_qpos())) > 0.06)
 
 
 class DrawerEnv(MtpiEnv):
@@ -429,7 +432,7 @@ class DrawerEnv(MtpiEnv):
 
 
 ENVS = {env.task_name: env for env in (LiftEnv, ServeEnv, DrawerEnv)}
-assert tuple(ENVS) == TASKS, "mtpi.data.schema.TASKS names the tasks; one env class each"
+assert tuple(ENVS) == TASKS, "mtpi.core.schema.TASKS names the tasks; one env class each"
 
 
 def make_env(task: str, embodiment: str, **kwargs) -> MtpiEnv:

@@ -1,6 +1,6 @@
 """Wire a training run from its config: run directory, datasets, retargeter, policy, trainer.
 
-    run = train(cfg)      # cfg: a resolved TrainConfig (see conf/train.yaml)
+    run = train(cfg)      # cfg: a composed train config (conf/train.yaml), checked as TrainConfig
 
 Data: per embodiment, a seeded random subset of episodes (``data.robot_demos`` /
 ``data.human_demos``), split by episode into train / val; windows of both views. The retargeter
@@ -11,6 +11,7 @@ The normaliser is fitted on the training offsets of both embodiments. Writes int
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import random
 import shutil
@@ -23,10 +24,11 @@ import numpy as np
 import torch
 from hydra.errors import InstantiationException
 from hydra.utils import instantiate
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
-from mtpi.cli import UserError
-from mtpi.data.augment import AugmentConfig, augment
+from mtpi.config import TrainConfig, typed
+from mtpi.core.errors import UserError
+from mtpi.data.augment import augment
 from mtpi.data.store import EpisodeStore, StoreError
 from mtpi.data.windows import (
     MixedBatchSampler,
@@ -35,11 +37,11 @@ from mtpi.data.windows import (
     select_episodes,
     split_episodes,
 )
-from mtpi.models.retargeter import RetargeterTraining, spacing, train_retargeter
+from mtpi.models.retargeter import spacing, train_retargeter
 from mtpi.training.checkpoint import checkpoint_path, load_checkpoint
 from mtpi.training.domain_probe import domain_probe, keypoint_probe
-from mtpi.training.loggers import LoggerConfig, RunLogger
-from mtpi.training.trainer import Trainer, TrainerConfig
+from mtpi.training.loggers import RunLogger
+from mtpi.training.trainer import Trainer
 from mtpi.training.validation import validate_tracks
 
 # config sections that must match for resume=true to continue a run
@@ -52,28 +54,29 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
-def prepare_run_dir(cfg: dict) -> dict | None:
-    """Check ``cfg['out']`` against resume / overwrite; return the checkpoint to resume, if any."""
-    out = Path(cfg["out"])
+def prepare_run_dir(cfg: TrainConfig) -> dict | None:
+    """Check ``cfg.out`` against resume / overwrite; return the checkpoint to resume, if any."""
+    out = Path(cfg.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"out={out} is a file; give a directory for the run")
     ckpt_path = checkpoint_path(out)
     if not ckpt_path.exists():
         return None
-    if cfg["overwrite"]:
+    if cfg.overwrite:
         shutil.rmtree(ckpt_path.parent)
         for name in ("metrics.jsonl", "results.json", "wandb_id"):
             (out / name).unlink(missing_ok=True)
         return None
     ckpt = load_checkpoint(ckpt_path)
     step, total = ckpt["train_state"]["step"], ckpt["config"]["trainer"]["steps"]
-    if not cfg["resume"]:
+    if not cfg.resume:
         state = "a finished run" if ckpt["finished"] else f"an unfinished run (step {step}/{total})"
         hint = "" if ckpt["finished"] else "pass resume=true to continue it, "
         raise UserError(
             f"{out} holds {state}; {hint}pass overwrite=true to replace it, or choose another out="
         )
-    changed = [k for k in RESUME_KEYS if ckpt["config"].get(k) != cfg.get(k)]
+    record = config_record(cfg)
+    changed = [k for k in RESUME_KEYS if ckpt["config"].get(k) != record.get(k)]
     if changed:
         raise UserError(
             f"resume=true but the config differs from the run in {out} in: {', '.join(changed)}; "
@@ -82,12 +85,17 @@ def prepare_run_dir(cfg: dict) -> dict | None:
     return ckpt
 
 
+def config_record(cfg: TrainConfig) -> dict:
+    """The config as plain data, as the checkpoint and the logger keep it."""
+    return dataclasses.asdict(cfg)
+
+
 def load_windows(
-    cfg: dict, embodiment: str
+    cfg: TrainConfig, embodiment: str
 ) -> tuple[WindowDataset | None, WindowDataset | None, dict]:
     """(train, val, info) windows of one embodiment's store, or (None, None, {}) without a path."""
-    data = cfg["data"]
-    path = data[f"{embodiment}_path"]
+    data = cfg.data
+    path = getattr(data, f"{embodiment}_path")
     if path is None:
         return None, None, {}
     try:
@@ -96,12 +104,12 @@ def load_windows(
         raise UserError(str(e)) from e
     if store.embodiment != embodiment:
         raise UserError(f"data.{embodiment}_path={path} holds {store.embodiment} episodes")
-    if store.task != cfg["task"]["name"]:
+    if store.task != cfg.task.name:
         raise UserError(
-            f"data.{embodiment}_path={path} holds task {store.task!r}, not {cfg['task']['name']!r}"
+            f"data.{embodiment}_path={path} holds task {store.task!r}, not {cfg.task.name!r}"
         )
     available = store.episode_indices()
-    want = data[f"{embodiment}_demos"]
+    want = getattr(data, f"{embodiment}_demos")
     if want is not None and want > len(available):
         raise UserError(
             f"data.{embodiment}_demos={want} but {path} holds {len(available)} episodes; "
@@ -109,9 +117,9 @@ def load_windows(
         )
     if want == 0:  # e.g. the robot-only column of a data-scaling sweep
         return None, None, {"train_episodes": [], "val_episodes": [], "train_windows": 0}
-    kept = select_episodes(available, want, cfg["seed"])
-    train_eps, val_eps = split_episodes(kept, data["val_fraction"], cfg["seed"])
-    kw = dict(horizon=data["horizon"], image_size=data["image_size"])
+    kept = select_episodes(available, want, cfg.seed)
+    train_eps, val_eps = split_episodes(kept, data.val_fraction, cfg.seed)
+    kw = dict(horizon=data.horizon, image_size=data.image_size)
     train, val = WindowDataset(path, train_eps, **kw), WindowDataset(path, val_eps, **kw)
     if len(train) == 0:
         raise UserError(f"no training windows in {path} (episodes {train_eps})")
@@ -119,19 +127,13 @@ def load_windows(
     return train, val, info
 
 
-def fit_retargeter(cfg: dict, human: WindowDataset | None, robot: WindowDataset | None, model):
+def fit_retargeter(
+    cfg: TrainConfig, human: WindowDataset | None, robot: WindowDataset | None, model
+):
     """Train ``model`` (a KeypointRetargeter) on the human training keypoints; report metrics."""
-    r = cfg["retarget"]
-    train_cfg = RetargeterTraining(
-        noise_px=r["noise_px"],
-        epochs=r["epochs"],
-        batch_size=r["batch_size"],
-        lr=r["lr"],
-        seed=cfg["seed"],
-    )
     human_kp = np.concatenate(human.keypoints)
     episodes = np.repeat(human.seq_episode, human.seq_len)
-    model, metrics = train_retargeter(human_kp, episodes, train_cfg, model)
+    model, metrics = train_retargeter(human_kp, episodes, cfg.retarget, model, seed=cfg.seed)
     if robot is not None:  # how far robot keypoint spacing moves towards the human spacing
         kp = np.concatenate(robot.keypoints)
         kp = kp[np.isfinite(kp).all(axis=(1, 2))]
@@ -147,13 +149,13 @@ def fit_retargeter(cfg: dict, human: WindowDataset | None, robot: WindowDataset 
     return metrics
 
 
-def prepare_retargeter(c: dict, model, human, robot, ckpt: dict | None) -> dict:
+def prepare_retargeter(c: TrainConfig, model, human, robot, ckpt: dict | None) -> dict:
     """Train the policy's retargeter on the human training keypoints (fresh runs; a resumed run
     has its weights from the checkpoint) and freeze it; returns its metrics."""
     if ckpt is not None:
         return ckpt.get("retargeter_metrics")
     if human is None:
-        if c["data"]["human_path"] is None:
+        if c.data.human_path is None:
             raise UserError(
                 "retarget=on needs human demos (data.human_path=...); or use retarget=off"
             )
@@ -165,17 +167,11 @@ def prepare_retargeter(c: dict, model, human, robot, ckpt: dict | None) -> dict:
     return metrics
 
 
-def build_policy(cfg: dict):
-    """The policy config (with the retargeter's architecture when on) and the policy itself."""
-    policy_cfg = dict(cfg["policy"])
-    r = cfg["retarget"]
-    if r["enabled"]:
-        policy_cfg["retargeter"] = {
-            "_target_": "mtpi.models.retargeter.KeypointRetargeter",
-            "num_keypoints": policy_cfg.get("num_keypoints", 5),
-            "hidden": r["hidden"],
-            "scale_px": r["scale_px"],
-        }
+def build_policy(cfg: TrainConfig):
+    """The policy config (with the retargeter's node when ``retarget=on``) and the policy."""
+    policy_cfg = dict(cfg.policy)
+    if cfg.retarget.enabled:
+        policy_cfg["retargeter"] = cfg.retarget.model
     try:
         return policy_cfg, instantiate(policy_cfg)
     except InstantiationException as e:
@@ -184,17 +180,23 @@ def build_policy(cfg: dict):
         raise
 
 
-def setup(c: dict, ckpt: dict | None, result: dict, built: tuple | None = None) -> Trainer:
-    """Datasets, retargeter, policy, normaliser and the trainer of a resolved config ``c``.
+def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None = None) -> Trainer:
+    """Datasets, retargeter, policy, normaliser and the trainer of a checked config ``c``.
 
     Fills ``result`` with the data split and retargeter metrics; loads ``ckpt`` when resuming.
     ``built``: ``build_policy(c)`` after seeding, as ``train`` does before it reads or writes
     anything (None: seeded and built here)."""
     if built is None:
-        seed_everything(c["seed"])
+        seed_everything(c.seed)
         built = build_policy(c)
     policy_cfg, policy = built
-    out = Path(c["out"])
+    out = Path(c.out)
+    for emb in ("robot", "human"):
+        if getattr(c.data, f"{emb}_path") is not None and emb not in policy.spec.learns_from:
+            raise UserError(
+                f"{type(policy).__name__} cannot learn from {emb} demos (it learns from "
+                f"{' and '.join(policy.spec.learns_from) or 'none'}); set data.{emb}_path=null"
+            )
     robot_train, robot_val, robot_info = load_windows(c, "robot")
     human_train, human_val, human_info = load_windows(c, "human")
     if robot_train is None and human_train is None:
@@ -209,25 +211,25 @@ def setup(c: dict, ckpt: dict | None, result: dict, built: tuple | None = None) 
         train_sets = [d for d in (robot_train, human_train) if d is not None]
         policy.fit_normaliser(np.concatenate([d.offsets() for d in train_sets]))
     dataset = MixedWindows(robot_train, human_train)
-    tcfg = TrainerConfig(**c["trainer"])
+    tcfg = c.trainer
     sampler = MixedBatchSampler(
-        dataset.n_robot, dataset.n_human, tcfg.batch_size, c["data"]["human_fraction"], c["seed"]
+        dataset.n_robot, dataset.n_human, tcfg.batch_size, c.data.human_fraction, c.seed
     )
     vals = {"robot": robot_val, "human": human_val}
-    n_val = c["data"]["val_samples"]
+    n_val = c.data.val_samples
 
     def probe(p) -> dict:
         """Balanced accuracy of a linear probe telling human from robot features (0.5 = chance)."""
         if not hasattr(p, "embed"):
             return {}
-        m = domain_probe(p, robot_val, human_val, n_val, seed=c["seed"])
+        m = domain_probe(p, robot_val, human_val, n_val, seed=c.seed)
         return {"val/domain_probe_acc": m["balanced_acc"]} if "balanced_acc" in m else {}
 
     def validate(p) -> dict:
         metrics = {}
         for emb, ds in vals.items():
             if ds is not None and len(ds):
-                m = validate_tracks(p, ds, n_val, seed=c["seed"])
+                m = validate_tracks(p, ds, n_val, seed=c.seed)
                 metrics.update({f"val/{emb}/{k}": v for k, v in m.items()})
         return {**metrics, **probe(p)}
 
@@ -236,9 +238,10 @@ def setup(c: dict, ckpt: dict | None, result: dict, built: tuple | None = None) 
     else:
         result["domain_probe_init"] = ckpt.get("domain_probe_init")
     if hasattr(policy, "embed"):  # does the keypoint condition give the embodiment away?
-        result["keypoint_probe"] = keypoint_probe(policy, robot_val, human_val, n_val, c["seed"])
+        result["keypoint_probe"] = keypoint_probe(policy, robot_val, human_val, n_val, c.seed)
 
-    logger = RunLogger(out, LoggerConfig(**c["logger"]), c, resume=ckpt is not None)
+    record = config_record(c)
+    logger = RunLogger(out, c.logger, record, resume=ckpt is not None)
     trainer = Trainer(
         policy,
         dataset,
@@ -248,12 +251,12 @@ def setup(c: dict, ckpt: dict | None, result: dict, built: tuple | None = None) 
         logger,
         checkpoint_info={
             "policy_config": policy_cfg,
-            "task": c["task"]["name"],
-            "config": c,
+            "task": c.task.name,
+            "config": record,
             "retargeter_metrics": result.get("retargeter"),
             "domain_probe_init": result.get("domain_probe_init"),
         },
-        transform=partial(augment, cfg=AugmentConfig(**c["data"]["augment"])),
+        transform=partial(augment, cfg=c.data.augment),
         validate=validate,
     )
     if ckpt is not None:
@@ -278,16 +281,17 @@ def diagnostics(trainer: Trainer, result: dict) -> dict:
 
 
 def train(
-    cfg: DictConfig, overrides: list[str] | None = None, choices: dict[str, str] | None = None
+    cfg: DictConfig | TrainConfig,
+    overrides: list[str] | None = None,
+    choices: dict[str, str] | None = None,
 ) -> dict:
-    """Run (or resume) one training run; returns the dict written to ``results.json``."""
-    from mtpi.config import typed
+    """Run (or resume) one training run; returns the dict written to ``results.json``.
 
-    typed(cfg)  # every value checked before any data is read
-    c = OmegaConf.to_container(cfg, resolve=True)
-    seed_everything(c["seed"])
+    ``cfg``: a composed config (checked here) or a ``TrainConfig`` / ``RunConfig`` already."""
+    c = cfg if isinstance(cfg, TrainConfig) else typed(cfg)  # checked before any data is read
+    seed_everything(c.seed)
     policy_cfg, policy = build_policy(c)  # a config the policy cannot take fails here
-    out = Path(c["out"])
+    out = Path(c.out)
     ckpt = prepare_run_dir(c)
     if ckpt is not None and ckpt["finished"]:
         print(f"{out}: run already finished; nothing to do (overwrite=true trains again)")
@@ -297,7 +301,7 @@ def train(
         "status": "failed",
         "overrides": overrides or [],
         "choices": choices or {},
-        "task": c["task"]["name"],
+        "task": c.task.name,
     }
     trainer = None
     t_start = time.time()

@@ -52,3 +52,24 @@ def validate_tracks(
         "grasp_acc": float(cat([g.ravel() for g in grasp_ok]).mean()),
         "samples": len(idx),
     }
+
+
+def validation_by_embodiment(metrics: dict) -> dict[str, dict]:
+    """``{"robot": {"track_px": ..., "final_px": ..., "no_motion_px": ..., "grasp_acc": ...},
+    "human": ...}`` from a run's ``val/<embodiment>/<name>`` metrics (embodiments validated)."""
+    out = {}
+    for emb in ("robot", "human"):
+        prefix = f"val/{emb}/"
+        if f"{prefix}track_px" in metrics:
+            out[emb] = {k[len(prefix) :]: v for k, v in metrics.items() if k.startswith(prefix)}
+    return out
+
+
+def validation_line(metrics: dict) -> str:
+    """``robot: track 1.78 px (no motion 10.60), final 1.44 px, grasp 99%; human: ...``."""
+    parts = [
+        f"{emb}: track {m['track_px']:.2f} px (no motion {m['no_motion_px']:.2f}), "
+        f"final {m['final_px']:.2f} px, grasp {100 * m['grasp_acc']:.0f}%"
+        for emb, m in validation_by_embodiment(metrics).items()
+    ]
+    return "; ".join(parts or ["none"])

@@ -4,59 +4,64 @@ Each cycle: render both calibrated views, compute the robot's current keypoints 
 kinematics and the cameras, ask the policy for tracks per view, turn them into OSC_POSE actions
 (``mtpi.control.TrackController``) and execute ``action_horizon`` track steps. Test scenes come
 from the ``eval`` seed stream, disjoint from every training stream (``episode_seed``).
+
+    metrics = evaluate(cfg, policy_factory)   # cfg: an EvalConfig; the policy built per worker
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
-from pathlib import Path
+from dataclasses import asdict
 
 import numpy as np
 
-from mtpi.control import ControlConfig, TrackController
-from mtpi.data.collection import episode_seed
+from mtpi.config import EvalConfig
+from mtpi.control import TrackController
+from mtpi.core.parallel import run_jobs
+from mtpi.core.seeds import episode_seed
+from mtpi.evaluation.video import VideoWriter, plans_picture, tracks_frame
 from mtpi.geometry.camera import project
-from mtpi.parallel import run_jobs
 from mtpi.policies.base import EpisodeContext, Observation
 from mtpi.sim.outcomes import outcome_counts, outcome_tracker
 
 STAGES = ("render", "policy", "geometry", "control", "sim")
 
 
-@dataclass
-class EvalSettings:
-    task: str
-    task_options: dict
-    width: int = 128
-    height: int = 128
-    max_steps: int = 400  # control steps per episode
-    control: ControlConfig = field(default_factory=ControlConfig)
-    video_dir: str | None = None  # an mp4 per episode when set
-
-
 class Evaluator:
     """Owns one robot environment, renderer and policy; runs seeded episodes."""
 
-    def __init__(self, settings: EvalSettings, policy):
+    def __init__(self, cfg: EvalConfig, policy, video_dir: str | None = None):
         from mtpi.sim.cameras import camera_params
         from mtpi.sim.rendering import FastRenderer
         from mtpi.sim.tasks import DEFAULT_CAMERAS, make_env
 
-        self.s, self.policy = settings, policy
-        self.env = make_env(settings.task, "robot", task_options=settings.task_options)
-        self.renderer = FastRenderer(self.env.mj_model, settings.width, settings.height)
+        self.cfg, self.policy, self.video_dir = cfg, policy, video_dir  # video: an mp4 per episode
+        self.task, self.task_options = cfg.task.name, cfg.task.options()
+        self.max_steps = cfg.episode_steps
+        w, h = cfg.camera.width, cfg.camera.height
+        self.env = make_env(self.task, "robot", task_options=self.task_options)
+        self.renderer = FastRenderer(self.env.mj_model, w, h)
         self.views = [c.name for c in DEFAULT_CAMERAS]
         self.env.reset(seed=0)
         m, d = self.env.mj_model, self.env.mj_data
-        self.cameras = [camera_params(m, d, v, settings.width, settings.height) for v in self.views]
-        self.controller = TrackController(settings.control)
+        self.cameras = [camera_params(m, d, v, w, h) for v in self.views]
+        self.controller = TrackController(cfg.control)
+        spec = policy.spec
+        if spec.predicts != "tracks":
+            raise ValueError(
+                f"the evaluator executes tracks; {type(policy).__name__} predicts {spec.predicts}"
+            )
+        self.needs_views = "views" in spec.observes
 
     def close(self) -> None:
         self.renderer.close()
         self.env.close()
         if hasattr(self.policy, "close"):
             self.policy.close()
+
+    def render_views(self) -> np.ndarray:
+        """(V, H, W, 3) uint8 images of the calibrated views."""
+        return np.stack([self.renderer.rgb(self.env.mj_data, v) for v in self.views])
 
     def current_keypoints(self) -> np.ndarray:
         """(V, K, 2) pixels of the robot keypoints in each view (FK + calibrated cameras)."""
@@ -69,14 +74,14 @@ class Evaluator:
         """One seeded episode; ``on_plan(images, keypoints, prediction)`` is called at each plan."""
         env, ctrl, clock = self.env, self.controller, {k: 0.0 for k in STAGES}
         env.reset(seed=seed)
-        self.policy.reset(EpisodeContext(self.s.task, seed, dict(self.s.task_options)))
+        self.policy.reset(EpisodeContext(self.task, seed, dict(self.task_options)))
         ctrl.reset()
-        outcome = outcome_tracker(self.s.task)
-        writer = _VideoWriter(self.s.video_dir, index) if self.s.video_dir else None
+        outcome = outcome_tracker(self.task)
+        writer = VideoWriter(self.video_dir, index) if self.video_dir else None
         step, cycles, success = 0, 0, False
-        while step < self.s.max_steps and not success:
+        while step < self.max_steps and not success:
             t0 = time.perf_counter()
-            images = np.stack([self.renderer.rgb(env.mj_data, v) for v in self.views])
+            images = self.render_views() if self.needs_views or writer or on_plan else None
             kp = self.current_keypoints()
             t1 = time.perf_counter()
             pred = self.policy.predict(Observation(images, kp, self.cameras, step))
@@ -91,7 +96,7 @@ class Evaluator:
             if on_plan is not None:
                 on_plan(images, kp, pred)
             cycles += 1
-            while not ctrl.done and step < self.s.max_steps:
+            while not ctrl.done and step < self.max_steps:
                 t4 = time.perf_counter()
                 action = ctrl.act(*env.eef_pose())
                 t5 = time.perf_counter()
@@ -100,9 +105,8 @@ class Evaluator:
                 clock["sim"] += time.perf_counter() - t5
                 outcome.update(env, action)
                 step += 1
-                if writer is not None and ctrl.step % self.s.control.steps_per_track_step == 0:
-                    frames = np.stack([self.renderer.rgb(env.mj_data, v) for v in self.views])
-                    writer.add(frames, self.current_keypoints(), pred.tracks)
+                if writer is not None and ctrl.step % self.cfg.control.steps_per_track_step == 0:
+                    writer.add(self.render_views(), self.current_keypoints(), pred.tracks)
                 if env._check_success():
                     success = True
                     break
@@ -120,85 +124,61 @@ class Evaluator:
         }
 
 
-def tracks_frame(images: np.ndarray, keypoints: np.ndarray, tracks: np.ndarray) -> np.ndarray:
-    """Views side by side (upscaled RGB) with current keypoints and predicted tracks drawn.
-
-    images (V, H, W, 3) uint8, keypoints (V, K, 2) px, tracks (V, H, K, 2) px."""
-    from mtpi.data.preview import draw_keypoints, draw_tracks, upscale_factor
-
-    scale = upscale_factor(*images.shape[1:3])
-    tiles = []
-    for img, kp, tr in zip(images, keypoints, tracks, strict=True):
-        tile = np.ascontiguousarray(np.repeat(np.repeat(img, scale, 0), scale, 1))
-        draw_tracks(tile, tr, scale)
-        draw_keypoints(tile, kp, scale)
-        tiles.append(tile)
-    return np.concatenate(tiles, axis=1)
-
-
-class _VideoWriter:
-    """An mp4 of both views side by side, a frame per track step (10 fps), with the current
-    keypoints and the tracks of the plan being executed (rendering it is not in the timings)."""
-
-    def __init__(self, directory: str, index: int, fps: float = 10.0):
-        self.path = Path(directory) / f"episode_{index:03d}.mp4"
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.fps, self._w = fps, None
-
-    def add(self, images, keypoints, tracks) -> None:
-        import cv2
-
-        frame = cv2.cvtColor(tracks_frame(images, keypoints, tracks), cv2.COLOR_RGB2BGR)
-        if self._w is None:
-            h, w = frame.shape[:2]
-            self._w = cv2.VideoWriter(
-                str(self.path), cv2.VideoWriter_fourcc(*"mp4v"), self.fps, (w, h)
-            )
-        self._w.write(frame)
-
-    def close(self) -> None:
-        if self._w is not None:
-            self._w.release()
-
-
 # ---- running many episodes ------------------------------------------------------------
 class _EvalWorker:
-    def __init__(self, settings: EvalSettings, policy_factory):
-        self.evaluator = Evaluator(settings, policy_factory())
+    def __init__(self, cfg: EvalConfig, policy_factory, video_dir: str | None):
+        self.evaluator = Evaluator(cfg, policy_factory(), video_dir)
 
-    def __call__(self, job: tuple[int, int]) -> dict:
-        return self.evaluator.run_episode(*job)
+    def __call__(self, job: tuple[int, int, str | None]) -> dict:
+        """Episode ``index`` from scene ``seed``; with ``picture``, also draw its plans there."""
+        index, seed, picture = job
+        frames = []
+
+        def on_plan(images, keypoints, prediction):
+            frames.append(tracks_frame(images, keypoints, prediction.tracks))
+
+        result = self.evaluator.run_episode(index, seed, on_plan if picture else None)
+        if picture:
+            plans_picture(frames, picture)
+        return result
 
     def close(self) -> None:
         self.evaluator.close()
 
 
 def evaluate(
-    settings: EvalSettings,
+    cfg: EvalConfig,
     policy_factory,
-    episodes: int | list[int],
-    seed: int,
-    workers: int = 1,
-    progress: bool = True,
+    video_dir: str | None = None,
+    picture: str | None = None,
 ) -> dict:
-    """Run test scenes ``range(episodes)`` (or the listed indices) of the ``eval`` seed stream;
-    ``policy_factory()`` builds the policy (per worker)."""
-    indices = range(episodes) if isinstance(episodes, int) else episodes
-    jobs = [(i, episode_seed(seed, "eval", i)) for i in indices]
+    """Run the test scenes of ``cfg`` (``range(num_episodes)`` or ``episodes``) of the ``eval``
+    seed stream; ``policy_factory()`` builds the policy (per worker). ``picture``: a PNG of the
+    policy's plans at successive cycles of the first scene."""
+    indices = range(cfg.num_episodes) if cfg.episodes is None else cfg.episodes
+    jobs = [
+        (i, episode_seed(cfg.seed, "eval", i), picture if k == 0 else None)
+        for k, i in enumerate(indices)
+    ]
     t0 = time.perf_counter()
     results = run_jobs(
-        _EvalWorker, (settings, policy_factory), jobs, workers, f"eval {settings.task}", progress
+        _EvalWorker,
+        (cfg, policy_factory, video_dir),
+        jobs,
+        cfg.workers,
+        f"eval {cfg.task.name}",
+        cfg.progress,
     )
     results.sort(key=lambda r: r["index"])
     cycles = max(sum(r["cycles"] for r in results), 1)
     steps = max(sum(r["length_steps"] for r in results), 1)
     total = {k: sum(r["seconds"][k] for r in results) for k in STAGES}
     return {
-        "task": settings.task,
-        "task_options": settings.task_options,
+        "task": cfg.task.name,
+        "task_options": cfg.task.options(),
         "num_episodes": len(jobs),
         "success_rate": float(np.mean([r["success"] for r in results])) if results else 0.0,
-        "outcomes": outcome_counts(settings.task, results),
+        "outcomes": outcome_counts(cfg.task.name, results),
         "stuck_at_end": sum(r["stuck"] for r in results),
         "episodes": results,
         "seeds": [r["seed"] for r in results],
@@ -207,5 +187,5 @@ def evaluate(
         },
         "timing_ms_per_step": {k: 1e3 * total[k] / steps for k in ("control", "sim")},
         "wall_s": time.perf_counter() - t0,
-        "control": asdict(settings.control),
+        "control": asdict(cfg.control),
     }

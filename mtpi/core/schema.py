@@ -34,6 +34,7 @@ import numpy as np
 SCHEMA_VERSION = 1
 EPISODE_PREFIX = "ep_"
 KEYPOINT_NAMES = ("anchor", "a1", "a2", "b1", "b2")
+NUM_KEYPOINTS = len(KEYPOINT_NAMES)  # K: the conditioning keypoints and the tracked points
 # OpenPose / MANO 21-joint order.
 HAND_JOINT_NAMES = (
     "wrist",

@@ -1,0 +1,202 @@
+"""Recording one demonstration: run a scripted demonstrator in a task, render, label, return it.
+
+``Recorder.record(seed)`` runs one seeded attempt and returns an ``Episode`` (or ``None`` when
+the demonstrator failed). Robot episodes store exact projected keypoints, the wrist view and the
+robot state; human episodes store tracked hand joints and grasp labels from the hand mask.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from omegaconf import MISSING
+from scipy.spatial.transform import Rotation
+
+from mtpi.core import schema
+from mtpi.data.grasp_label import GraspLabelConfig, grasp_labels, mask_distance
+from mtpi.geometry.camera import in_image, project
+from mtpi.sim.config import CameraConfig, TaskConfig
+from mtpi.sim.tracker import TrackerConfig, track
+
+
+@dataclass
+class EmbodimentConfig:
+    name: str = "???"
+    tracker: TrackerConfig | None = None  # human only
+    grasp_label: GraspLabelConfig = field(default_factory=GraspLabelConfig)
+
+    def __post_init__(self):
+        if self.name not in (*schema.EMBODIMENTS, MISSING):
+            raise ValueError(f"unknown embodiment {self.name!r}; choose robot or human")
+
+
+@dataclass
+class RecordConfig:
+    frame_skip: int = 2  # store every n-th control step (20 Hz control -> 10 fps)
+    hold_frames: int = 3  # frames recorded after the demonstrator finishes
+    camera: CameraConfig = field(default_factory=CameraConfig)
+
+    def __post_init__(self):
+        if self.frame_skip < 1:
+            raise ValueError("record.frame_skip must be >= 1")
+
+
+class Recorder:
+    """Owns one environment and renderer; records seeded episodes of one task and embodiment."""
+
+    def __init__(self, task: TaskConfig, embodiment: EmbodimentConfig, record: RecordConfig):
+        from mtpi.sim.rendering import FastRenderer
+        from mtpi.sim.tasks import DEFAULT_CAMERAS, make_env
+
+        self.task, self.emb, self.rec = task, embodiment, record
+        self.env = make_env(task.name, embodiment.name, task_options=task.options())
+        cam = record.camera
+        self.renderer = FastRenderer(self.env.mj_model, cam.width, cam.height, shadows=cam.shadows)
+        self.specs = {c.name: c for c in DEFAULT_CAMERAS}
+        self.views = [c.name for c in DEFAULT_CAMERAS]
+        self.human = embodiment.name == "human"
+        self.store_wrist = cam.wrist and not self.human
+
+    def close(self) -> None:
+        self.renderer.close()
+        self.env.close()
+
+    def _place_cameras(self, rng: np.random.Generator) -> None:
+        from mtpi.geometry.camera import look_at
+        from mtpi.sim.cameras import jitter_look_at, set_camera_pose
+
+        cam = self.rec.camera
+        for name, spec in self.specs.items():
+            if self.human and cam.viewpoint_jitter:
+                T = jitter_look_at(spec, rng, cam.eye_jitter_m, cam.target_jitter_m)
+            else:
+                T = look_at(np.array(spec.eye), np.array(spec.target))
+            set_camera_pose(self.env.mj_model, name, T)
+
+    def record(self, seed: int, on_frame=None) -> schema.Episode | None:
+        """One attempt from scene ``seed``; ``None`` if the demonstrator did not succeed.
+
+        ``on_frame(env, renderer)``, if given, is called at every stored frame (for checks).
+        """
+        import mujoco
+
+        from mtpi.sim.cameras import WRIST_CAMERA, camera_params
+        from mtpi.sim.experts import ScriptedExpert
+
+        env, cam = self.env, self.rec.camera
+        self._place_cameras(np.random.default_rng([seed, 3]))
+        env.reset(seed=seed)
+        mujoco.mj_forward(env.mj_model, env.mj_data)
+        expert = ScriptedExpert(env, np.random.default_rng([seed, 1]))
+        cams = {
+            v: camera_params(env.mj_model, env.mj_data, v, cam.width, cam.height)
+            for v in self.views
+        }
+        P = {v: (np.asarray(c.K), np.asarray(c.cam_to_world)) for v, c in cams.items()}
+
+        frames: dict[str, list] = {k: [] for k in ("kp3d", "joints3d", "contact", "grip", "robot")}
+        rgb = {v: [] for v in self.views + ([WRIST_CAMERA] if self.store_wrist else [])}
+        dist = {v: [] for v in self.views}
+        step, hold = 0, 0
+        while True:
+            if step % self.rec.frame_skip == 0:
+                for v in rgb:
+                    rgb[v].append(self.renderer.rgb(env.mj_data, v))
+                frames["kp3d"].append(env.keypoints_3d())
+                frames["contact"].append(env.in_contact())
+                frames["grip"].append(expert.grip_closed)
+                if self.human:
+                    frames["joints3d"].append(env.hand_joints_3d())
+                    for v in self.views:
+                        seg = self.renderer.segmentation(env.mj_data, v)
+                        dist[v].append(mask_distance(np.isin(seg, env.object_geoms)))
+                else:
+                    frames["robot"].append(self._robot_state())
+                if on_frame is not None:
+                    on_frame(env, self.renderer)
+                if expert.done:
+                    hold += 1
+                    if hold > self.rec.hold_frames:
+                        break
+            if step >= self.task.max_steps:
+                return None
+            out = expert.act(env)
+            action = out if out is not None else np.zeros(env.action_dim)
+            if step % self.rec.frame_skip == 0 and not self.human:
+                frames["robot"][-1]["action"] = action.copy()
+            env.step(action)
+            step += 1
+        if not env._check_success():
+            return None
+        return self._episode(seed, cams, P, frames, rgb, dist)
+
+    def _robot_state(self) -> dict:
+        env = self.env
+        robot = env.robots[0]
+        sid = robot.eef_site_id["right"]
+        return {
+            "eef_pos": env.mj_data.site_xpos[sid].copy(),
+            "eef_quat": Rotation.from_matrix(env.mj_data.site_xmat[sid].reshape(3, 3)).as_quat(),
+            "joint_pos": env.sim.data.qpos[robot._ref_joint_pos_indexes].copy(),
+            "gripper_qpos": env.gripper_qpos(),
+            "action": np.zeros(env.action_dim),
+        }
+
+    def _episode(self, seed, cams, P, frames, rgb, dist) -> schema.Episode:
+        T = len(frames["kp3d"])
+        cam = self.rec.camera
+        arrays: dict[str, np.ndarray] = {}
+        kp3d = np.asarray(frames["kp3d"], dtype=np.float32)
+        contact = np.asarray(frames["contact"], dtype=np.uint8)
+        arrays["truth/keypoints_3d"] = kp3d
+        arrays["truth/contact"] = contact
+        tracker_rng = np.random.default_rng([seed, 2])
+        if self.human:
+            j3d = np.asarray(frames["joints3d"], dtype=np.float32)
+            arrays["truth/hand_joints_3d"] = j3d
+        subset = list(schema.DEFAULT_HAND_SUBSET)
+        for v in self.views:
+            K, T_cw = P[v]
+            pts = j3d if self.human else kp3d
+            uv, _ = project(pts.astype(np.float64), K, T_cw)
+            exact = uv.astype(np.float32)
+            if self.human:
+                tracked = track(
+                    exact, cam.width, cam.height, self.emb.tracker or TrackerConfig(), tracker_rng
+                )
+                arrays[f"views/{v}/hand_joints"] = tracked
+                kp = tracked[:, subset]
+                arrays[f"truth/views/{v}/keypoints"] = exact[:, subset]
+                grasp = grasp_labels(tracked, np.asarray(dist[v]), self.emb.grasp_label)
+            else:
+                kp = exact.copy()
+                kp[~in_image(kp, cam.width, cam.height)] = np.nan
+                arrays[f"truth/views/{v}/keypoints"] = exact
+                grasp = np.asarray(frames["grip"], dtype=np.uint8)
+            arrays[f"views/{v}/rgb"] = np.asarray(rgb[v], dtype=np.uint8)
+            arrays[f"views/{v}/keypoints"] = kp.astype(np.float32)
+            arrays[f"views/{v}/grasp"] = grasp
+            arrays[f"views/{v}/visible"] = np.isfinite(kp).all(-1).astype(np.uint8)
+        if self.store_wrist:
+            from mtpi.sim.cameras import WRIST_CAMERA
+
+            arrays["views/cam_wrist/rgb"] = np.asarray(rgb[WRIST_CAMERA], dtype=np.uint8)
+        if not self.human:
+            for key in ("eef_pos", "eef_quat", "joint_pos", "gripper_qpos", "action"):
+                name = "actions" if key == "action" else key
+                arrays[f"robot/{name}"] = np.asarray(
+                    [f[key] for f in frames["robot"]], dtype=np.float32
+                )
+        attrs = schema.EpisodeAttrs(
+            task=self.task.name,
+            embodiment=self.emb.name,
+            seed=int(seed),
+            success=True,
+            length=T,
+            fps=float(self.env.control_freq / self.rec.frame_skip),
+            cameras={v: c.__dict__ for v, c in cams.items()},
+            views=list(self.views),
+            task_info=dict(self.env.episode_info),
+        )
+        return schema.Episode(attrs=attrs, arrays=arrays)

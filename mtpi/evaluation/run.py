@@ -1,0 +1,59 @@
+"""Evaluate per an ``EvalConfig``: build the policy (from a checkpoint or its ``_target_``), run
+the test scenes, write ``results.json`` (and videos, a picture of the plans) into a run dir."""
+
+from __future__ import annotations
+
+import functools
+import json
+import traceback
+from pathlib import Path
+
+from mtpi.config import EvalConfig
+from mtpi.core.errors import UserError
+from mtpi.evaluation.evaluator import evaluate
+from mtpi.evaluation.summary import summary
+
+
+def policy_factory(cfg: EvalConfig):
+    """A picklable zero-argument builder of the policy (each worker builds its own)."""
+    from hydra.utils import instantiate
+
+    from mtpi.policies.base import load_policy, read_checkpoint
+
+    if cfg.checkpoint is not None:
+        ckpt = read_checkpoint(cfg.checkpoint)  # fail here, once, with a one-line error
+        if ckpt["task"] != cfg.task.name:
+            raise UserError(
+                f"checkpoint {cfg.checkpoint} was trained on task {ckpt['task']!r}, "
+                f"not {cfg.task.name!r}"
+            )
+        return functools.partial(load_policy, cfg.checkpoint)
+    if cfg.policy is None:
+        raise UserError("give a policy: checkpoint=PATH or policy=oracle")
+    return functools.partial(instantiate, cfg.policy)
+
+
+def run_eval(
+    cfg: EvalConfig,
+    run_dir: Path,
+    overrides: list[str] | None = None,
+    choices: dict[str, str] | None = None,
+    picture: bool = False,
+) -> dict:
+    """Evaluate; writes ``results.json`` (``video``: ``videos/``; ``picture``: ``plans.png``, the
+    predicted tracks at successive plans of the first scene) into ``run_dir``."""
+    factory = policy_factory(cfg)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    video_dir = str(run_dir / "videos") if cfg.video else None
+    picture_path = str(run_dir / "plans.png") if picture else None
+    result = {"status": "failed", "overrides": overrides or [], "choices": choices or {}}
+    try:
+        metrics = evaluate(cfg, factory, video_dir, picture_path)
+        result.update(status="ok", metrics=metrics)
+    except Exception:
+        result["error"] = traceback.format_exc(limit=3)
+        raise
+    finally:
+        (run_dir / "results.json").write_text(json.dumps(result, indent=2))
+    print(summary(cfg.task.name, metrics) + f"; results in {run_dir / 'results.json'}")
+    return metrics

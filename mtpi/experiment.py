@@ -1,0 +1,80 @@
+"""One configuration end to end: collect (if missing) -> train -> closed-loop eval -> report.
+
+    result = run_experiment(cfg)   # cfg: a RunConfig (conf/run.yaml)
+
+In ``cfg.out``: ``train/`` (checkpoint, metrics), ``eval/results.json`` and ``eval/plans.png``,
+``results.json`` (everything a sweep table needs) and ``report.md``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from pathlib import Path
+
+from mtpi.config import RunConfig
+from mtpi.core.errors import UserError
+from mtpi.data.collection import collect, format_summary
+from mtpi.evaluation.run import run_eval
+from mtpi.report import write_report
+from mtpi.training.pipeline import train
+
+
+def collect_missing(cfg: RunConfig) -> dict:
+    """Fill the robot / human stores (``collect.robot.out`` = ``data.robot_path`` etc.) up to
+    the episodes each asks for."""
+    summaries = {}
+    for emb, ccfg in (("robot", cfg.collect.robot), ("human", cfg.collect.human)):
+        if ccfg.out is None or ccfg.num_episodes == 0:
+            continue
+        summaries[emb] = collect(ccfg)
+        print(format_summary(summaries[emb]))
+        if summaries[emb]["failed_episodes"]:
+            raise UserError(f"{emb} demonstrations {summaries[emb]['failed_episodes']} failed")
+    return summaries
+
+
+def run_experiment(
+    cfg: RunConfig, overrides: list[str] | None = None, choices: dict[str, str] | None = None
+) -> dict | None:
+    """Collect, train, evaluate and report; returns ``results.json`` (None: already finished)."""
+    out, choices = Path(cfg.out), choices or {}
+    done = out / "results.json"
+    if cfg.resume and done.exists() and json.loads(done.read_text()).get("status") == "ok":
+        print(f"{out}: this run already finished (see {out / 'report.md'}); nothing to do")
+        return None
+    wall, t0 = {}, time.time()
+    collected = collect_missing(cfg)
+    wall["collect"] = time.time() - t0
+    progress = cfg.progress and cfg.trainer.progress  # progress=false: no bars anywhere
+    train_cfg = dataclasses.replace(
+        cfg, out=str(out / "train"), trainer=dataclasses.replace(cfg.trainer, progress=progress)
+    )
+    t0 = time.time()
+    trained = train(train_cfg, overrides, choices)
+    wall["train"] = time.time() - t0
+    ecfg = dataclasses.replace(cfg.evaluate, checkpoint=trained["checkpoint"])
+    t0 = time.time()
+    evaluation = run_eval(ecfg, out / "eval", overrides, choices, picture=True)
+    wall["eval"] = time.time() - t0
+    wall["total"] = sum(wall.values())
+    result = {
+        "status": "ok",
+        "overrides": overrides or [],
+        "choices": choices,
+        "task": cfg.task.name,
+        "metrics": {"success_rate": evaluation["success_rate"], **trained["metrics"]},
+        "collect": collected,
+        "train": {
+            k: trained.get(k)
+            for k in ("steps", "checkpoint", "device", "data", "retargeter", "diagnostics")
+        },
+        "eval_results": str(out / "eval" / "results.json"),
+        "wall_s": wall,
+    }
+    done.write_text(json.dumps(result, indent=2))
+    control = choices.get("control@evaluate.control", "custom")
+    print(write_report(out, cfg, trained, evaluation, wall, control))
+    print(f"report: {out / 'report.md'}")
+    return result
