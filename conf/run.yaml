@@ -4,11 +4,11 @@
 defaults:
   - run_schema
   - task: lift
+  - retarget: "on"  # retarget and backbone before policy: a policy can override them (dp, act)
+  - backbone: unet1d
   - policy: mtpi
   - encoder: resnet18
-  - backbone: unet1d
   - loss: diffusion
-  - retarget: "on"
   - logger: jsonl
   - embodiment@collect.robot.embodiment: robot
   - embodiment@collect.human.embodiment: human

@@ -4,11 +4,11 @@
 defaults:
   - train_schema
   - task: lift
+  - retarget: "on"  # retarget and backbone before policy: a policy can override them (dp, act)
+  - backbone: unet1d
   - policy: mtpi
   - encoder: resnet18
-  - backbone: unet1d
   - loss: diffusion
-  - retarget: "on"
   - logger: jsonl
   - _self_
   - experiment: null

@@ -39,14 +39,8 @@ def write_report(
         "",
         summary(cfg.task.name, evaluation) + ".",
         "",
-        "| validation (held-out episodes) | track error px | final step px | no motion px | grasp acc |",
-        "|---|---|---|---|---|",
+        *validation_table(val),
     ]
-    for emb, m in val.items():
-        lines.append(
-            f"| {emb} | {m['track_px']:.2f} | {m['final_px']:.2f} | {m['no_motion_px']:.2f} | "
-            f"{100 * m['grasp_acc']:.0f}% |"
-        )
     d = train["data"]
     lines += [
         "",
@@ -71,3 +65,28 @@ def write_report(
     text = "\n".join(lines) + "\n"
     (out / "report.md").write_text(text)
     return text
+
+
+def validation_table(val: dict[str, dict]) -> list[str]:
+    """Markdown rows of the held-out errors per embodiment (tracks, or end-effector actions)."""
+    if any("track_px" in m for m in val.values()):
+        rows = [
+            "| validation (held-out episodes) | track error px | final step px | no motion px "
+            "| grasp acc |",
+            "|---|---|---|---|---|",
+        ]
+        return rows + [
+            f"| {emb} | {m['track_px']:.2f} | {m['final_px']:.2f} | {m['no_motion_px']:.2f} | "
+            f"{100 * m['grasp_acc']:.0f}% |"
+            for emb, m in val.items()
+        ]
+    rows = [
+        "| validation (held-out episodes) | path error mm | no motion mm | rotation error deg "
+        "| no motion deg | gripper acc |",
+        "|---|---|---|---|---|---|",
+    ]
+    return rows + [
+        f"| {emb} | {m['action_pos_mm']:.1f} | {m['no_motion_pos_mm']:.1f} | "
+        f"{m['action_rot_deg']:.1f} | {m['no_motion_rot_deg']:.1f} | {100 * m['grip_acc']:.0f}% |"
+        for emb, m in val.items()
+    ]

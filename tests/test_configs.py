@@ -39,10 +39,25 @@ def composed(name: str, overrides: list[str], config_dir: Path = CONF):
 
 
 def check_training(cfg) -> None:
-    """Typed schema, then the policy on a batch of 2 windows of the configured shapes."""
-    _, policy = build_policy(OmegaConf.to_object(cfg))  # the typed schema, as train() builds it
+    """Typed schema, then the policy's loss on a batch of 2 samples of the configured shapes
+    (track windows or action windows, as its spec asks)."""
+    typed = OmegaConf.to_object(cfg)
+    _, policy = build_policy(typed)  # as train() builds it
     S, H = cfg.data.image_size, cfg.data.horizon
     g = torch.Generator().manual_seed(0)
+    if policy.spec.predicts == "actions":
+        T, N = policy.spec.obs_horizon, len(policy.cameras)
+        batch = {
+            "images": torch.randint(0, 256, (2, T, N, 3, S, S), generator=g, dtype=torch.uint8),
+            "proprio": torch.randn(2, T, 11, generator=g),
+            "actions": torch.randn(2, H, 7, generator=g) * 0.01,
+            "action_pad": torch.zeros(2, H, dtype=torch.bool),
+            "embodiment": torch.tensor([0, 0]),
+        }
+        losses = policy.compute_loss(batch, progress=0.5)
+        assert torch.isfinite(losses["total"]) and losses["total"].requires_grad
+        assert not typed.retarget.enabled  # nothing to retarget without keypoints
+        return
     kp = torch.rand(2, 5, 2, generator=g) * S
     batch = {
         "image": torch.randint(0, 256, (2, 3, S, S), generator=g, dtype=torch.uint8),
@@ -68,7 +83,8 @@ def check_eval(cfg) -> None:
 
 @pytest.mark.parametrize(
     "group, option",
-    [(g, o) for g in TRAINING_GROUPS for o in GROUPS[g]],
+    [(g, o) for g in TRAINING_GROUPS for o in GROUPS[g]]
+    + [("policy", o) for o in GROUPS["policy"] if o != "oracle"],  # the oracle is not trained
     ids="{0[0]}={0[1]}".format,
 )
 def test_every_training_option_composes_and_builds(group, option):

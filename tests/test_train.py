@@ -12,9 +12,8 @@ import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from mtpi.config import register, typed
+from mtpi.config import register
 from mtpi.core.errors import UserError
-from mtpi.data.collection import collect
 from mtpi.data.windows import WindowDataset
 from mtpi.policies.base import load_policy
 from mtpi.training import pipeline
@@ -27,25 +26,7 @@ CONF = str(Path(__file__).resolve().parents[1] / "conf")
 register()
 
 
-@pytest.fixture(scope="module")
-def stores(tmp_path_factory):
-    """3 robot and 4 human lift episodes at 64 x 64 pixels, collected in the simulator."""
-    root = tmp_path_factory.mktemp("lift")
-    for emb, n in (("robot", 3), ("human", 4)):
-        with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-            cfg = compose(
-                "collect",
-                overrides=[
-                    f"embodiment={emb}",
-                    f"num_episodes={n}",
-                    f"out={root / emb}",
-                    "record.camera.width=64",
-                    "record.camera.height=64",
-                    "progress=false",
-                ],
-            )
-        collect(typed(cfg))
-    return root
+STORE_EPISODES = (3, 4)  # robot, human lift episodes of the `stores` fixture (conftest)
 
 
 def config(stores, out, *overrides):

@@ -5,14 +5,11 @@
 #   python -m mtpi.run experiment=quickstart [task=serve|drawer]
 #   python -m mtpi.train experiment=quickstart     (the same training alone, on existing data)
 # What mtpi.run collects and evaluates (25 robot + 100 human demos, 20 test scenes, 2 workers) are
-# the defaults of collect.* and evaluate.* in conf/run.yaml.
+# the defaults of collect.* and evaluate.* in conf/run.yaml. The baselines at the same budget:
+# experiment=quickstart_dp, experiment=quickstart_act.
 defaults:
+  - cpu_budget
   - override /encoder: small_cnn
-data:
-  robot_path: data/quickstart/${task.name}_robot
-  human_path: data/quickstart/${task.name}_human
-  image_size: 96  # lift, 50 test scenes: 92% (46/50); 64 px gave 78% (39/50) in an earlier version
-  val_samples: 128
 policy:
   feature_dim: 64
   num_inference_steps: 8
@@ -23,13 +20,3 @@ policy:
   backbone:
     down_dims: [64, 128]
     diffusion_step_embed_dim: 64
-retarget:
-  epochs: 100
-trainer:
-  steps: 8000  # serve, 50 scenes (control=topdown): 72% at 4000 steps -> 96% at 8000
-  batch_size: 32
-  lr: 1e-3
-  warmup_steps: 100
-  val_every: 1000
-  ckpt_every: 500
-  log_every: 50

@@ -28,9 +28,14 @@ class AugmentConfig:
 def augment(
     batch: dict[str, torch.Tensor], cfg: AugmentConfig, generator: torch.Generator | None = None
 ) -> dict[str, torch.Tensor]:
-    """Return a copy of ``batch`` with ``image`` as float (B, 3, S, S) in [0, 1], augmented.
+    """Return a copy of ``batch`` with ``image`` as float (B, 3, S, S) in [0, 1], augmented
+    (or ``images`` (B, ..., 3, S, S) of an action batch, every image drawn apart; a shift is then a random crop).
 
     ``generator`` (on the batch's device) makes the draw independent of the global RNG."""
+    if "image" not in batch:
+        lead = batch["images"].shape[:-3]
+        flat = augment({"image": batch["images"].flatten(0, len(lead) - 1)}, cfg, generator)
+        return {**batch, "images": flat["image"].view(*lead, *flat["image"].shape[1:])}
     out = dict(batch)
     img = batch["image"]
     scale = 1 / 255.0 if img.dtype == torch.uint8 else 1.0
@@ -53,8 +58,9 @@ def augment(
         img.addcmul_(bank[start : start + b], sign.to(img.dtype), value=cfg.noise_std)
     if cfg.shift_px > 0:
         img, shift = _shift(img, cfg.shift_px, generator)
-        out["keypoints"] = batch["keypoints"] + shift[:, None]
-        out["future"] = batch["future"] + shift[:, None, None]
+        if "keypoints" in batch:  # a track batch: the points move with the image
+            out["keypoints"] = batch["keypoints"] + shift[:, None]
+            out["future"] = batch["future"] + shift[:, None, None]
     out["image"] = img.clamp_(0, 1)
     return out
 

@@ -47,7 +47,7 @@ def split_episodes(
     return sorted(set(indices) - set(val)), val
 
 
-class _BatchedDataset(Dataset):
+class BatchedDataset(Dataset):
     """A dataset whose natural access is a whole batch (``__getitems__``); one sample is a
     batch of one."""
 
@@ -58,7 +58,7 @@ class _BatchedDataset(Dataset):
         return {k: v[0] for k, v in self.__getitems__([i]).items()}
 
 
-class WindowDataset(_BatchedDataset):
+class WindowDataset(BatchedDataset):
     """All ``(episode, view, t)`` windows of some episodes of one store, held in memory.
 
     Frames of all sequences (one per episode and view) are stored back to back, so a batch is
@@ -123,6 +123,10 @@ class WindowDataset(_BatchedDataset):
             "embodiment": torch.full((len(now),), self.embodiment_id, dtype=torch.int64),
         }
 
+    def normaliser_data(self) -> dict[str, np.ndarray]:
+        """What the policy's normaliser is fitted on: the offsets of every window."""
+        return {"offsets": self.offsets()}
+
     def offsets(self) -> np.ndarray:
         """(N, H, K, 2) pixels: future minus current keypoints of every window (NaN where masked)."""
         now, fut = self._frames(np.arange(len(self)))
@@ -134,7 +138,7 @@ def keep_batch(batch):
     return batch
 
 
-class MixedWindows(_BatchedDataset):
+class MixedWindows(BatchedDataset):
     """Robot windows then human windows under one index, as ``MixedBatchSampler`` expects."""
 
     def __init__(self, robot: WindowDataset | None, human: WindowDataset | None):

@@ -11,14 +11,16 @@ from the ``eval`` seed stream, disjoint from every training stream (``episode_se
 from __future__ import annotations
 
 import time
+from collections import deque
 from dataclasses import asdict
 
 import numpy as np
 
 from mtpi.config import EvalConfig
-from mtpi.control import TrackController
+from mtpi.control import ActionController, TrackController
 from mtpi.core.parallel import run_jobs
 from mtpi.core.seeds import episode_seed
+from mtpi.data.actions import proprio_vector
 from mtpi.evaluation.video import VideoWriter, plans_picture, tracks_frame
 from mtpi.geometry.camera import project
 from mtpi.policies.base import EpisodeContext, Observation
@@ -28,7 +30,13 @@ STAGES = ("render", "policy", "geometry", "control", "sim")
 
 
 class Evaluator:
-    """Owns one robot environment, renderer and policy; runs seeded episodes."""
+    """Owns one robot environment, renderer and policy; runs seeded episodes.
+
+    What is rendered and measured each cycle follows ``policy.spec``: the calibrated views and
+    their current keypoints, the wrist camera, proprioception, and ``obs_horizon - 1`` earlier
+    observations one stored frame apart (the first observation repeated at an episode's start).
+    Tracks are executed by ``TrackController``, action chunks by ``ActionController``.
+    """
 
     def __init__(self, cfg: EvalConfig, policy, video_dir: str | None = None):
         from mtpi.sim.cameras import camera_params
@@ -45,13 +53,9 @@ class Evaluator:
         self.env.reset(seed=0)
         m, d = self.env.mj_model, self.env.mj_data
         self.cameras = [camera_params(m, d, v, w, h) for v in self.views]
-        self.controller = TrackController(cfg.control)
-        spec = policy.spec
-        if spec.predicts != "tracks":
-            raise ValueError(
-                f"the evaluator executes tracks; {type(policy).__name__} predicts {spec.predicts}"
-            )
-        self.needs_views = "views" in spec.observes
+        self.spec = policy.spec
+        tracks = self.spec.predicts == "tracks"
+        self.controller = (TrackController if tracks else ActionController)(cfg.control)
 
     def close(self) -> None:
         self.renderer.close()
@@ -70,6 +74,30 @@ class Evaluator:
             [project(kp, np.asarray(c.K), np.asarray(c.cam_to_world))[0] for c in self.cameras]
         ).astype(np.float32)
 
+    def observe(self, step: int, views: bool = False) -> Observation:
+        """What the policy's spec observes now (``views``: render the views regardless)."""
+        from mtpi.sim.cameras import WRIST_CAMERA
+
+        env, wants = self.env, self.spec.observes
+        return Observation(
+            images=self.render_views() if views or "views" in wants else None,
+            keypoints=self.current_keypoints(),  # cheap (FK), and the track controller's input
+            cameras=self.cameras,
+            step=step,
+            wrist=self.renderer.rgb(env.mj_data, WRIST_CAMERA) if "wrist" in wants else None,
+            proprio=proprio_vector(*env.eef_pose(), env.gripper_qpos())
+            if "proprio" in wants
+            else None,
+        )
+
+    def _plan(self, pred, obs: Observation) -> None:
+        if self.spec.predicts == "tracks":
+            self.controller.plan(
+                pred.tracks, pred.grasp, self.cameras, obs.keypoints, *self.env.eef_pose()
+            )
+        else:
+            self.controller.plan(pred.actions, *self.env.eef_pose())
+
     def run_episode(self, index: int, seed: int, on_plan=None) -> dict:
         """One seeded episode; ``on_plan(images, keypoints, prediction)`` is called at each plan."""
         env, ctrl, clock = self.env, self.controller, {k: 0.0 for k in STAGES}
@@ -78,23 +106,27 @@ class Evaluator:
         ctrl.reset()
         outcome = outcome_tracker(self.task)
         writer = VideoWriter(self.video_dir, index) if self.video_dir else None
+        s, n_hist = self.cfg.control.steps_per_track_step, self.spec.obs_horizon - 1
+        history: deque[Observation] = deque(maxlen=n_hist)
         step, cycles, success = 0, 0, False
         while step < self.max_steps and not success:
             t0 = time.perf_counter()
-            images = self.render_views() if self.needs_views or writer or on_plan else None
-            kp = self.current_keypoints()
+            obs = self.observe(step, views=writer is not None or on_plan is not None)
+            while len(history) < n_hist:  # an episode's start: the first observation repeated
+                history.append(obs)
+            obs.history = tuple(history)
             t1 = time.perf_counter()
-            pred = self.policy.predict(Observation(images, kp, self.cameras, step))
+            pred = self.policy.predict(obs)
             t2 = time.perf_counter()
-            ctrl.plan(pred.tracks, pred.grasp, self.cameras, kp, *env.eef_pose())
+            self._plan(pred, obs)
             t3 = time.perf_counter()
             clock["render"] += t1 - t0
             clock["policy"] += t2 - t1
             clock["geometry"] += t3 - t2
             if writer is not None:
-                writer.add(images, kp, pred.tracks)
+                writer.add(obs.images, obs.keypoints, pred.tracks)
             if on_plan is not None:
-                on_plan(images, kp, pred)
+                on_plan(obs.images, obs.keypoints, pred)
             cycles += 1
             while not ctrl.done and step < self.max_steps:
                 t4 = time.perf_counter()
@@ -105,11 +137,16 @@ class Evaluator:
                 clock["sim"] += time.perf_counter() - t5
                 outcome.update(env, action)
                 step += 1
-                if writer is not None and ctrl.step % self.cfg.control.steps_per_track_step == 0:
+                frame = ctrl.step % s == 0
+                if writer is not None and frame:
                     writer.add(self.render_views(), self.current_keypoints(), pred.tracks)
                 if env._check_success():
                     success = True
                     break
+                if frame and n_hist and ctrl.n_steps - ctrl.step <= n_hist * s:
+                    t6 = time.perf_counter()  # an earlier observation for the next plan
+                    history.append(self.observe(step))
+                    clock["render"] += time.perf_counter() - t6
         if writer is not None:
             writer.close()
         return {

@@ -11,14 +11,15 @@ import numpy as np
 def tracks_frame(images: np.ndarray, keypoints: np.ndarray, tracks: np.ndarray) -> np.ndarray:
     """Views side by side (upscaled RGB) with current keypoints and predicted tracks drawn.
 
-    images (V, H, W, 3) uint8, keypoints (V, K, 2) px, tracks (V, H, K, 2) px."""
+    images (V, H, W, 3) uint8, keypoints (V, K, 2) px, tracks (V, H, K, 2) px or None."""
     from mtpi.data.preview import draw_keypoints, draw_tracks, upscale_factor
 
     scale = upscale_factor(*images.shape[1:3])
     tiles = []
-    for img, kp, tr in zip(images, keypoints, tracks, strict=True):
+    for v, (img, kp) in enumerate(zip(images, keypoints, strict=True)):
         tile = np.ascontiguousarray(np.repeat(np.repeat(img, scale, 0), scale, 1))
-        draw_tracks(tile, tr, scale)
+        if tracks is not None:  # an action policy predicts none
+            draw_tracks(tile, tracks[v], scale)
         draw_keypoints(tile, kp, scale)
         tiles.append(tile)
     return np.concatenate(tiles, axis=1)

@@ -101,10 +101,15 @@ class ResNetEncoder(nn.Module):
         self.net = nn.Sequential(*list(net.children())[:-2])  # up to the last conv stage
         self.pool = make_pool(pool, channels)
         self.out_dim = self.pool.out_dim
+        self.map_channels = channels
         self.normalise = _Normalise()
 
+    def feature_map(self, images: torch.Tensor) -> torch.Tensor:
+        """(B, 3, S, S) -> (B, map_channels, S/32, S/32), before the pool (ACT's tokens)."""
+        return self.net(self.normalise(images))
+
     def forward(self, images: torch.Tensor) -> torch.Tensor:
-        return self.pool(self.net(self.normalise(images)))
+        return self.pool(self.feature_map(images))
 
 
 class SmallCNN(nn.Module):
@@ -128,7 +133,11 @@ class SmallCNN(nn.Module):
         pooling = make_pool(pool, c_in)
         self.net = nn.Sequential(*layers, pooling, nn.Linear(pooling.out_dim, out_dim))
         self.normalise = _Normalise()
-        self.out_dim = out_dim
+        self.out_dim, self.map_channels, self._n_conv = out_dim, c_in, len(layers)
+
+    def feature_map(self, images: torch.Tensor) -> torch.Tensor:
+        """(B, 3, S, S) -> (B, map_channels, S / 2^n, S / 2^n), before the pool."""
+        return self.net[: self._n_conv](self.normalise(images))
 
     def forward(self, images: torch.Tensor) -> torch.Tensor:
         return self.net(self.normalise(images))

@@ -20,9 +20,12 @@ import numpy as np
 
 from mtpi.core.schema import CameraParams
 
-OBSERVATIONS = ("views", "keypoints")  # what an Observation carries: images and current
-# keypoints of the calibrated third-person views
-PREDICTIONS = ("tracks",)  # tracks: (V, H, K, 2) pixels + grasp per view, through triangulation
+# What an Observation can carry: images of the calibrated third-person views, their current
+# keypoints, the wrist camera image, proprioception (``mtpi.data.actions.proprio_vector``).
+OBSERVATIONS = ("views", "keypoints", "wrist", "proprio")
+# tracks: (V, H, K, 2) pixels + grasp per view, executed through triangulation and a rigid fit;
+# actions: (N, 7) end-effector deltas + gripper per stored frame (``mtpi.data.actions``).
+PREDICTIONS = ("tracks", "actions")
 
 
 @dataclass(frozen=True)
@@ -32,13 +35,16 @@ class PolicySpec:
     observes: tuple[str, ...] = ("views", "keypoints")  # of OBSERVATIONS
     predicts: str = "tracks"  # of PREDICTIONS
     learns_from: tuple[str, ...] = ("robot", "human")  # embodiments whose demos it trains on
+    obs_horizon: int = 1  # observations per prediction: the current one and obs_horizon - 1
+    # earlier ones, one stored frame (steps_per_track_step control steps) apart
 
     def __post_init__(self):
         unknown = [o for o in self.observes if o not in OBSERVATIONS]
-        if unknown or self.predicts not in PREDICTIONS:
+        if unknown or self.predicts not in PREDICTIONS or self.obs_horizon < 1:
             raise ValueError(
                 f"PolicySpec: observes {list(self.observes)} (known: {list(OBSERVATIONS)}), "
-                f"predicts {self.predicts!r} (known: {list(PREDICTIONS)})"
+                f"predicts {self.predicts!r} (known: {list(PREDICTIONS)}), obs_horizon "
+                f"{self.obs_horizon} (>= 1)"
             )
 
 
@@ -53,16 +59,24 @@ class EpisodeContext:
 
 @dataclass
 class Observation:
+    """One moment of an episode, with what the policy's spec asks for (the rest None)."""
+
     images: np.ndarray | None  # (V, H, W, 3) uint8, top-down (None unless spec.observes views)
-    keypoints: np.ndarray  # (V, K, 2) float32 pixels, current keypoints of each view
+    keypoints: np.ndarray | None  # (V, K, 2) float32 pixels, current keypoints of each view
     cameras: list[CameraParams]  # calibration of each view (for the oracle and control only)
     step: int  # control steps since the episode started
+    wrist: np.ndarray | None = None  # (H, W, 3) uint8 wrist camera image
+    proprio: np.ndarray | None = None  # (11,) float32, see mtpi.data.actions
+    history: tuple[Observation, ...] = ()  # the spec's obs_horizon - 1 earlier ones, oldest first
 
 
 @dataclass
 class Prediction:
-    tracks: np.ndarray  # (V, H, K, 2) float pixels of the future keypoints, steps t+1..t+H
-    grasp: np.ndarray  # (V, H) in [0, 1]
+    """What a policy returns: tracks and grasps (``predicts="tracks"``) or an action chunk."""
+
+    tracks: np.ndarray | None = None  # (V, H, K, 2) float pixels of future keypoints, t+1..t+H
+    grasp: np.ndarray | None = None  # (V, H) in [0, 1]
+    actions: np.ndarray | None = None  # (N, 7) eef deltas + gripper to execute, one per frame
 
 
 class Policy(Protocol):

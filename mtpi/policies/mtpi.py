@@ -22,12 +22,12 @@ from __future__ import annotations
 
 import numpy as np
 import torch
-from diffusers import DDIMScheduler, DDPMScheduler
 from torch import nn
 
 from mtpi.core.schema import EMBODIMENT_ID, NUM_KEYPOINTS
 from mtpi.data.images import keypoint_scale, resize_frames
 from mtpi.models.alignment import DomainAdversarial, KLAlignment
+from mtpi.models.diffusion import diffusion_loss, diffusion_sample, make_schedulers
 from mtpi.models.retargeter import KeypointRetargeter
 from mtpi.policies.base import Observation, PolicySpec, Prediction
 
@@ -103,14 +103,9 @@ class MTPiPolicy(nn.Module):
         self.kl_weight, self.da_weight, self.kl_warmup = kl_weight, da_weight, kl_warmup
         self.kl = KLAlignment(kl_statistic, noise_floor=kl_noise_floor)
         self.da = DomainAdversarial(feature_dim) if da_weight > 0 else None
-        sched = dict(
-            num_train_timesteps=num_train_timesteps,
-            beta_schedule="squaredcos_cap_v2",
-            prediction_type=prediction_type,
-            clip_sample=True,
+        self.train_scheduler, self.infer_scheduler = make_schedulers(
+            num_train_timesteps, prediction_type
         )
-        self.train_scheduler = DDPMScheduler(**sched)
-        self.infer_scheduler = DDIMScheduler(**sched)
         self.num_inference_steps = num_inference_steps
         self._generator: torch.Generator | None = None  # seeded per episode by reset()
         # offset normaliser: x_norm = (x - centre) / half_range, per offset coordinate (2K,)
@@ -155,14 +150,7 @@ class MTPiPolicy(nn.Module):
         mask = batch["future_mask"].float()  # (B, H, K): NaN future points do not count
         w = torch.cat([mask.repeat_interleave(2, dim=-1), torch.ones_like(mask[..., :1])], dim=-1)
         x0 = self._encode_actions(batch["future"].float(), kp, batch["grasp"].float()) * w
-        noise = torch.randn_like(x0)
-        t = torch.randint(
-            0, self.train_scheduler.config.num_train_timesteps, (len(x0),), device=x0.device
-        )
-        pred = self.backbone(self.train_scheduler.add_noise(x0, noise, t), t, cond)
-        target = noise if self.train_scheduler.config.prediction_type == "epsilon" else x0
-        err = (pred - target) ** 2 * w
-        losses = {"diffusion": err.sum() / w.sum().clamp(min=1.0)}
+        losses = {"diffusion": diffusion_loss(self.backbone, self.train_scheduler, x0, cond, w)}
         is_human = batch["embodiment"] == EMBODIMENT_ID["human"]
         if self.kl_weight > 0:
             losses["kl"] = self.kl(feats, is_human)
@@ -200,13 +188,10 @@ class MTPiPolicy(nn.Module):
         """(N, 3, S, S), (N, K, 2) px -> tracks (N, H, K, 2) px, grasp (N, H) in [0, 1]."""
         keypoints = keypoints.float()
         _, cond = self._condition(images, keypoints)
-        x = torch.randn(
-            (len(images), self.horizon, self.action_dim), generator=generator, device=cond.device
+        shape = (len(images), self.horizon, self.action_dim)
+        x = diffusion_sample(
+            self.backbone, self.infer_scheduler, shape, cond, self.num_inference_steps, generator
         )
-        self.infer_scheduler.set_timesteps(self.num_inference_steps)
-        for t in self.infer_scheduler.timesteps:
-            out = self.backbone(x, t.expand(len(x)).to(cond.device), cond)
-            x = self.infer_scheduler.step(out, t, x, generator=generator).prev_sample
         return self._decode_actions(x, keypoints)
 
     def reset(self, context) -> None:

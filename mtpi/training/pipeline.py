@@ -28,6 +28,7 @@ from omegaconf import DictConfig
 
 from mtpi.config import TrainConfig, typed
 from mtpi.core.errors import UserError
+from mtpi.data.action_windows import ActionWindowDataset
 from mtpi.data.augment import augment
 from mtpi.data.store import EpisodeStore, StoreError
 from mtpi.data.windows import (
@@ -42,7 +43,7 @@ from mtpi.training.checkpoint import checkpoint_path, load_checkpoint
 from mtpi.training.domain_probe import domain_probe, keypoint_probe
 from mtpi.training.loggers import RunLogger
 from mtpi.training.trainer import Trainer
-from mtpi.training.validation import validate_tracks
+from mtpi.training.validation import validate_actions, validate_tracks
 
 # config sections that must match for resume=true to continue a run
 RESUME_KEYS = ("task", "policy", "data", "retarget", "loss", "seed")
@@ -90,8 +91,19 @@ def config_record(cfg: TrainConfig) -> dict:
     return dataclasses.asdict(cfg)
 
 
+def make_windows(policy, path: str, episodes: list[int], cfg: TrainConfig):
+    """The samples the policy's spec asks for: track windows of every view, or action windows
+    of its cameras with its observation horizon."""
+    kw = dict(horizon=cfg.data.horizon, image_size=cfg.data.image_size)
+    if policy.spec.predicts == "tracks":
+        return WindowDataset(path, episodes, **kw)
+    return ActionWindowDataset(
+        path, episodes, cameras=policy.cameras, obs_horizon=policy.spec.obs_horizon, **kw
+    )
+
+
 def load_windows(
-    cfg: TrainConfig, embodiment: str
+    cfg: TrainConfig, embodiment: str, policy
 ) -> tuple[WindowDataset | None, WindowDataset | None, dict]:
     """(train, val, info) windows of one embodiment's store, or (None, None, {}) without a path."""
     data = cfg.data
@@ -119,8 +131,10 @@ def load_windows(
         return None, None, {"train_episodes": [], "val_episodes": [], "train_windows": 0}
     kept = select_episodes(available, want, cfg.seed)
     train_eps, val_eps = split_episodes(kept, data.val_fraction, cfg.seed)
-    kw = dict(horizon=data.horizon, image_size=data.image_size)
-    train, val = WindowDataset(path, train_eps, **kw), WindowDataset(path, val_eps, **kw)
+    train, val = (
+        make_windows(policy, path, train_eps, cfg),
+        make_windows(policy, path, val_eps, cfg),
+    )
     if len(train) == 0:
         raise UserError(f"no training windows in {path} (episodes {train_eps})")
     info = {"train_episodes": train_eps, "val_episodes": val_eps, "train_windows": len(train)}
@@ -197,8 +211,8 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
                 f"{type(policy).__name__} cannot learn from {emb} demos (it learns from "
                 f"{' and '.join(policy.spec.learns_from) or 'none'}); set data.{emb}_path=null"
             )
-    robot_train, robot_val, robot_info = load_windows(c, "robot")
-    human_train, human_val, human_info = load_windows(c, "human")
+    robot_train, robot_val, robot_info = load_windows(c, "robot", policy)
+    human_train, human_val, human_info = load_windows(c, "human", policy)
     if robot_train is None and human_train is None:
         raise UserError("no data: give data.robot_path=... and/or data.human_path=...")
     result["data"] = {"robot": robot_info, "human": human_info}
@@ -209,7 +223,8 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
         )
     if hasattr(policy, "fit_normaliser") and ckpt is None:
         train_sets = [d for d in (robot_train, human_train) if d is not None]
-        policy.fit_normaliser(np.concatenate([d.offsets() for d in train_sets]))
+        data = [d.normaliser_data() for d in train_sets]
+        policy.fit_normaliser(**{k: np.concatenate([d[k] for d in data]) for k in data[0]})
     dataset = MixedWindows(robot_train, human_train)
     tcfg = c.trainer
     sampler = MixedBatchSampler(
@@ -225,11 +240,13 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
         m = domain_probe(p, robot_val, human_val, n_val, seed=c.seed)
         return {"val/domain_probe_acc": m["balanced_acc"]} if "balanced_acc" in m else {}
 
+    validate_one = validate_tracks if policy.spec.predicts == "tracks" else validate_actions
+
     def validate(p) -> dict:
         metrics = {}
         for emb, ds in vals.items():
             if ds is not None and len(ds):
-                m = validate_tracks(p, ds, n_val, seed=c.seed)
+                m = validate_one(p, ds, n_val, seed=c.seed)
                 metrics.update({f"val/{emb}/{k}": v for k, v in m.items()})
         return {**metrics, **probe(p)}
 

@@ -248,7 +248,7 @@ class Trainer:
                 row = {f"train/{k}": v.item() for k, v in losses.items()}
                 row.update({f"train/{k}": v for k, v in probe.items()})
                 row["train/lr"] = self.scheduler.get_last_lr()[0]
-                row["train/samples_per_s"] = n * len(batch["keypoints"]) / (t_data + t_step)
+                row["train/samples_per_s"] = n * len(batch["embodiment"]) / (t_data + t_step)
                 row["train/data_fraction"] = t_data / (t_data + t_step)
                 self.logger.log(self.step, row)
                 self.alarm.check(self.step, row)

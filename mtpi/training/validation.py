@@ -1,4 +1,5 @@
-"""Validation of a track policy on held-out windows, through the policy's own ``predict``.
+"""Validation on held-out windows: track policies through their own ``predict``, action
+policies through ``sample_actions``.
 
 Metrics in pixels of the training images (``data.image_size``): mean point error over all H
 steps (``track_px``) and at the last step (``final_px``) over unmasked future points, the same
@@ -54,22 +55,72 @@ def validate_tracks(
     }
 
 
+def validate_actions(
+    policy, dataset, max_samples: int = 256, batch_size: int = 64, seed: int = 0
+) -> dict[str, float]:
+    """Held-out action chunks: ``action_pos_mm``, the mean distance between the predicted and
+    the true end-effector path (deltas summed from the current pose) over the unpadded steps,
+    beside ``no_motion_pos_mm`` (predicting no motion, i.e. the true path's own length);
+    ``action_rot_deg`` / ``no_motion_rot_deg`` the same for the summed rotation deltas;
+    ``grip_acc`` the gripper command's sign. Seeded; the global RNG is left untouched."""
+    if len(dataset) == 0:
+        return {}
+    rng = np.random.default_rng(seed)
+    idx = np.sort(rng.choice(len(dataset), size=min(max_samples, len(dataset)), replace=False))
+    pos, still_pos, rot, still_rot, grip = [], [], [], [], []
+    device = next(policy.parameters()).device
+    with torch.random.fork_rng(devices=[]):
+        gen = torch.Generator(device).manual_seed(seed)
+        for i in range(0, len(idx), batch_size):
+            b = dataset.__getitems__(idx[i : i + batch_size].tolist())
+            pred = policy.sample_actions(b["images"].to(device), b["proprio"].to(device), gen)
+            pred = pred.cpu().numpy()
+            true, keep = b["actions"].numpy()[:, : pred.shape[1]], ~b["action_pad"].numpy()
+            keep = keep[:, : pred.shape[1]]
+            path_p, path_t = np.cumsum(pred[..., :3], 1), np.cumsum(true[..., :3], 1)
+            turn_p, turn_t = np.cumsum(pred[..., 3:6], 1), np.cumsum(true[..., 3:6], 1)
+            pos.append(np.linalg.norm(path_p - path_t, axis=-1)[keep])
+            still_pos.append(np.linalg.norm(path_t, axis=-1)[keep])
+            rot.append(np.linalg.norm(turn_p - turn_t, axis=-1)[keep])
+            still_rot.append(np.linalg.norm(turn_t, axis=-1)[keep])
+            grip.append(((pred[..., 6] > 0) == (true[..., 6] > 0))[keep])
+    cat = np.concatenate
+    return {
+        "action_pos_mm": float(1e3 * cat(pos).mean()),
+        "no_motion_pos_mm": float(1e3 * cat(still_pos).mean()),
+        "action_rot_deg": float(np.degrees(cat(rot).mean())),
+        "no_motion_rot_deg": float(np.degrees(cat(still_rot).mean())),
+        "grip_acc": float(cat(grip).mean()),
+        "samples": len(idx),
+    }
+
+
 def validation_by_embodiment(metrics: dict) -> dict[str, dict]:
     """``{"robot": {"track_px": ..., "final_px": ..., "no_motion_px": ..., "grasp_acc": ...},
     "human": ...}`` from a run's ``val/<embodiment>/<name>`` metrics (embodiments validated)."""
     out = {}
     for emb in ("robot", "human"):
         prefix = f"val/{emb}/"
-        if f"{prefix}track_px" in metrics:
+        if any(k.startswith(prefix) for k in metrics):
             out[emb] = {k[len(prefix) :]: v for k, v in metrics.items() if k.startswith(prefix)}
     return out
 
 
 def validation_line(metrics: dict) -> str:
-    """``robot: track 1.78 px (no motion 10.60), final 1.44 px, grasp 99%; human: ...``."""
-    parts = [
-        f"{emb}: track {m['track_px']:.2f} px (no motion {m['no_motion_px']:.2f}), "
-        f"final {m['final_px']:.2f} px, grasp {100 * m['grasp_acc']:.0f}%"
-        for emb, m in validation_by_embodiment(metrics).items()
-    ]
+    """``robot: track 1.78 px (no motion 10.60), final 1.44 px, grasp 99%; human: ...`` (for an
+    action policy: end-effector path and rotation errors, gripper accuracy)."""
+    parts = [f"{emb}: {_line(m)}" for emb, m in validation_by_embodiment(metrics).items()]
     return "; ".join(parts or ["none"])
+
+
+def _line(m: dict) -> str:
+    if "track_px" in m:
+        return (
+            f"track {m['track_px']:.2f} px (no motion {m['no_motion_px']:.2f}), "
+            f"final {m['final_px']:.2f} px, grasp {100 * m['grasp_acc']:.0f}%"
+        )
+    return (
+        f"end-effector path {m['action_pos_mm']:.1f} mm (no motion {m['no_motion_pos_mm']:.1f}), "
+        f"rotation {m['action_rot_deg']:.1f} deg (no motion {m['no_motion_rot_deg']:.1f}), "
+        f"gripper {100 * m['grip_acc']:.0f}%"
+    )

@@ -1,0 +1,19 @@
+# @package _global_
+# Diffusion Policy at the quickstart's budget (same stores, image size, 8000 steps of batch 32):
+# the quickstart's encoder per camera (two views + wrist), its U-Net, x0 prediction; robot demos
+# only.   python -m mtpi.run experiment=quickstart_dp [task=serve]
+defaults:
+  - cpu_budget
+  - override /policy: dp
+  - override /encoder: small_cnn
+data:
+  human_path: null  # DP learns from robot actions
+policy:
+  num_inference_steps: 8
+  prediction_type: sample
+  encoder:
+    channels: [16, 32, 64]
+    out_dim: 64
+  backbone:
+    down_dims: [64, 128]
+    diffusion_step_embed_dim: 64

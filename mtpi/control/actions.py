@@ -1,0 +1,71 @@
+"""Executing end-effector action chunks (Diffusion Policy, ACT) with the same low-level control
+as motion tracks.
+
+An action policy predicts per stored frame (10 fps) a pose delta and a gripper command
+(``mtpi.data.actions``). ``ActionController.plan`` chains the deltas from the current pose into
+one target pose per frame, ``p_k = p_{k-1} + dp_k``, ``R_k = exp(r_k) R_{k-1}``; from there on
+it is ``TrackController``'s: per-control-step targets interpolated between frames, a
+proportional OSC_POSE command aiming ``lead_steps`` ahead, the gripper per frame. The whole chunk
+the policy returned is executed (the policy chooses how many of its predicted steps to return);
+the track-only options (rotation constraint, replan at gripper change) do not apply.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from mtpi.control.tracks_to_actions import Plan, TrackController, interpolate_targets
+from mtpi.geometry import axis_angle_to_matrix
+
+
+def chain_deltas(actions: np.ndarray, ee_pos: np.ndarray, ee_R: np.ndarray):
+    """(N, 7) actions from pose (3,), (3, 3) -> target positions (N, 3), rotations (N, 3, 3)."""
+    a = np.asarray(actions, np.float64)
+    pos = np.asarray(ee_pos, np.float64) + np.cumsum(a[:, :3], axis=0)
+    steps = axis_angle_to_matrix(a[:, 3:6])
+    rot, R = np.empty((len(a), 3, 3)), np.asarray(ee_R, np.float64)
+    for k in range(len(a)):
+        R = steps[k] @ R
+        rot[k] = R
+    return pos, rot
+
+
+class ActionController(TrackController):
+    """``plan(actions, ee_pos, ee_R)`` then ``act`` until ``done``, as ``TrackController``."""
+
+    @property
+    def n_steps(self) -> int:
+        if self.last_plan is None:
+            return 0
+        return len(self.last_plan.target_pos) * self.config.steps_per_track_step
+
+    def plan(self, actions, ee_pos, ee_R) -> Plan:  # noqa: D102 (see the class doc)
+        t0 = time.perf_counter()
+        a = np.asarray(actions, np.float64)
+        if a.ndim != 2 or a.shape[1] != 7 or not len(a):
+            raise ValueError(f"actions must be (N >= 1, 7), got {a.shape}")
+        tp, tR = chain_deltas(a, ee_pos, ee_R)
+        closed = a[:, 6] > 0
+        cpos, cR = interpolate_targets(ee_pos, ee_R, tp, tR, self.config.steps_per_track_step)
+        n = len(a)
+        self.timings = {"total": time.perf_counter() - t0}
+        self.last_plan = Plan(
+            current_3d=np.zeros((0, 3)),
+            points_3d=np.zeros((n, 0, 3)),
+            reproj_err=np.zeros((n, 0)),
+            used=np.zeros((n, 0), bool),
+            held=np.zeros(n, bool),
+            R=np.broadcast_to(np.eye(3), (n, 3, 3)),
+            t=tp - np.asarray(ee_pos),
+            target_pos=tp,
+            target_R=tR,
+            closed=closed,
+            ctrl_pos=cpos,
+            ctrl_R=cR,
+            timings=dict(self.timings),
+        )
+        self._closed_at_plan = self.gripper_closed
+        self._i = 0
+        return self.last_plan

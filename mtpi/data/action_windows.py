@@ -1,0 +1,97 @@
+"""Training samples for action policies (Diffusion Policy, ACT): robot episodes only.
+
+A sample is ``(episode, t)``: the images of the policy's cameras and the proprioception at the
+``obs_horizon`` frames ending at t (frame 0 repeated before an episode's start, as Diffusion
+Policy pads), and the actions at t .. t+H-1 (``mtpi.data.actions``; past the episode's end,
+zero motion with the last gripper command, marked in ``action_pad``).
+
+Shapes of one sample: ``images (T_obs, N, 3, S, S) uint8`` (N cameras), ``proprio (T_obs, 11)``,
+``actions (H, 7)``, ``action_pad (H,) bool``, ``embodiment ()`` 0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from mtpi.core import schema
+from mtpi.data.actions import eef_delta_actions, episode_proprio
+from mtpi.data.images import resize_frames
+from mtpi.data.store import EpisodeStore
+from mtpi.data.windows import BatchedDataset
+
+DEFAULT_CAMERAS = ("cam_left", "cam_right", "cam_wrist")
+
+
+class ActionWindowDataset(BatchedDataset):
+    """All ``(episode, t)`` samples of some robot episodes of one store, held in memory."""
+
+    def __init__(
+        self,
+        path: str,
+        episodes: list[int] | None = None,
+        horizon: int = 16,
+        image_size: int = 128,
+        cameras: tuple[str, ...] = DEFAULT_CAMERAS,
+        obs_horizon: int = 2,
+    ):
+        store = EpisodeStore.open(path)
+        if store.embodiment != "robot":
+            raise ValueError(
+                f"{path} holds {store.embodiment} episodes: they have no robot actions"
+            )
+        self.embodiment, self.horizon, self.obs_horizon = "robot", horizon, obs_horizon
+        self.cameras, self.image_size = tuple(cameras), image_size
+        episodes = store.episode_indices() if episodes is None else episodes
+        frames, proprio, actions, lengths = [], [], [], []
+        for ep in episodes:
+            views = []
+            for cam in self.cameras:  # a missing camera (record.camera.wrist=false): StoreError
+                rgb = resize_frames(
+                    np.asarray(store.read_array(ep, f"views/{cam}/rgb")), image_size
+                )
+                views.append(rgb.transpose(0, 3, 1, 2))  # (T, 3, S, S)
+            frames.append(np.stack(views, axis=1))  # (T, N, 3, S, S)
+            robot = {
+                k: np.asarray(store.read_array(ep, f"robot/{k}"))
+                for k in ("eef_pos", "eef_quat", "gripper_qpos", "actions")
+            }
+            pos, quat = robot["eef_pos"], robot["eef_quat"]
+            proprio.append(episode_proprio(pos, quat, robot["gripper_qpos"]))
+            actions.append(eef_delta_actions(pos, quat, robot["actions"][:, 6]))
+            lengths.append(len(views[0]))
+        self.seq_len = np.asarray(lengths, dtype=np.int64)
+        self.seq_start = np.concatenate([[0], np.cumsum(self.seq_len)[:-1]]).astype(np.int64)
+        self.seq_episode = np.asarray(episodes, dtype=np.int64)
+        self.index = np.asarray(
+            [(i, t) for i, n in enumerate(lengths) for t in range(n)], dtype=np.int64
+        ).reshape(-1, 2)
+        s, n = image_size, len(self.cameras)
+        self._frames = np.concatenate(frames) if frames else np.zeros((0, n, 3, s, s), np.uint8)
+        self._proprio = np.concatenate(proprio) if proprio else np.zeros((0, 11), np.float32)
+        self._actions = np.concatenate(actions) if actions else np.zeros((0, 7), np.float32)
+        self.embodiment_id = schema.EMBODIMENT_ID["robot"]
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def __getitems__(self, indices: list[int]) -> dict[str, torch.Tensor]:
+        """A whole batch at once, shapes as in the module doc + B."""
+        seq, t = self.index[np.asarray(indices, dtype=np.int64)].T
+        start, last = self.seq_start[seq], self.seq_len[seq] - 1
+        obs = start[:, None] + np.maximum(t[:, None] - np.arange(self.obs_horizon)[::-1], 0)
+        steps = t[:, None] + np.arange(self.horizon)
+        pad = steps > last[:, None]
+        act = self._actions[start[:, None] + np.minimum(steps, last[:, None])].copy()
+        act[..., :6][pad] = 0.0  # past the end: hold still (the last grip command stays)
+        return {
+            "images": torch.from_numpy(self._frames[obs]),
+            "proprio": torch.from_numpy(self._proprio[obs]),
+            "actions": torch.from_numpy(act),
+            "action_pad": torch.from_numpy(pad),
+            "embodiment": torch.full((len(t),), self.embodiment_id, dtype=torch.int64),
+        }
+
+    def normaliser_data(self) -> dict[str, np.ndarray]:
+        """What the policy's normalisers are fitted on: every action and proprio vector."""
+        return {"actions": self._actions, "proprio": self._proprio}

@@ -1,0 +1,122 @@
+"""Diffusion Policy (Chi et al. 2023) on end-effector deltas: the paper's baseline.
+
+As in its reference implementation (real-stanford/diffusion_policy, LeRobot's
+``policies/diffusion``): one image encoder per camera (ResNet-18 with GroupNorm and a spatial
+softmax at paper size), the features of ``obs_horizon`` observations and their proprioception
+concatenated into one global condition of a FiLM ``ConditionalUnet1D`` that denoises a chunk of
+``horizon`` actions; ``n_action_steps`` of them are executed before predicting again. Actions
+and proprioception are min-max normalised to [-1, 1] with statistics kept in the state dict.
+The denoiser, schedulers and sampling loop are MT-π's (``models/diffusion.py``).
+
+Actions (``mtpi.data.actions``): (H, 7) per stored frame, pose delta + gripper, starting at the
+current frame; the policy returns the first ``n_action_steps``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from torch import nn
+
+from mtpi.data.actions import ACTION_DIM, PROPRIO_DIM
+from mtpi.models.diffusion import diffusion_loss, diffusion_sample, make_schedulers
+from mtpi.policies.base import Observation, PolicySpec, Prediction
+from mtpi.policies.observations import Normaliser, stack_observations
+
+
+class DiffusionPolicy(nn.Module):
+    """Args:
+    encoder: a zero-argument factory of an image encoder with ``out_dim`` (a ``_partial_``
+        config), called once per camera.
+    backbone: ``(input_dim, cond_dim) -> module`` (a ``_partial_`` config), MT-π's U-Net.
+    cameras: stored views the policy sees (``cam_wrist`` is the wrist camera).
+    obs_horizon: observations per prediction (2 in the paper); horizon: predicted actions (16);
+    n_action_steps: actions executed per prediction (8).
+    image_size: S, pixels of the encoder's input images.
+    """
+
+    def __init__(
+        self,
+        encoder,
+        backbone,
+        cameras: tuple[str, ...] = ("cam_left", "cam_right", "cam_wrist"),
+        obs_horizon: int = 2,
+        horizon: int = 16,
+        n_action_steps: int = 8,
+        image_size: int = 96,
+        num_train_timesteps: int = 100,
+        num_inference_steps: int = 16,
+        prediction_type: str = "epsilon",
+    ):
+        super().__init__()
+        if not 1 <= n_action_steps <= horizon:
+            raise ValueError(
+                f"n_action_steps must be in 1..horizon={horizon}, got {n_action_steps}"
+            )
+        self.cameras, self.obs_horizon, self.horizon = tuple(cameras), obs_horizon, horizon
+        self.n_action_steps, self.image_size = n_action_steps, image_size
+        wrist = "cam_wrist" in self.cameras
+        self.spec = PolicySpec(
+            observes=("views", "proprio", *(("wrist",) if wrist else ())),
+            predicts="actions",
+            learns_from=("robot",),
+            obs_horizon=obs_horizon,
+        )
+        self.encoders = nn.ModuleList(encoder() for _ in self.cameras)
+        feat_dim = sum(e.out_dim for e in self.encoders) + PROPRIO_DIM
+        self.backbone = backbone(input_dim=ACTION_DIM, cond_dim=obs_horizon * feat_dim)
+        self.train_scheduler, self.infer_scheduler = make_schedulers(
+            num_train_timesteps, prediction_type
+        )
+        self.num_inference_steps = num_inference_steps
+        self.action_norm = Normaliser(ACTION_DIM, "minmax")
+        self.proprio_norm = Normaliser(PROPRIO_DIM, "minmax")
+        self._generator: torch.Generator | None = None
+
+    def fit_normaliser(self, actions: np.ndarray, proprio: np.ndarray) -> None:
+        """Min-max statistics of the training actions (N, 7) and proprioception (N, 11)."""
+        self.action_norm.fit(actions)
+        self.proprio_norm.fit(proprio)
+
+    def _condition(self, images: torch.Tensor, proprio: torch.Tensor) -> torch.Tensor:
+        """images (B, T, N, 3, S, S) uint8 or [0, 1] float, proprio (B, T, 11) -> (B, C)."""
+        b, t = images.shape[:2]
+        feats = [
+            enc(images[:, :, i].flatten(0, 1)).view(b, t, -1) for i, enc in enumerate(self.encoders)
+        ]
+        feats.append(self.proprio_norm(proprio.float()))
+        return torch.cat(feats, dim=-1).flatten(1)
+
+    def compute_loss(self, batch: dict[str, torch.Tensor], progress: float = 0.0) -> dict:
+        """Denoising loss on the normalised action chunk (padded steps count, as in DP)."""
+        cond = self._condition(batch["images"], batch["proprio"])
+        x0 = self.action_norm(batch["actions"].float())
+        loss = diffusion_loss(self.backbone, self.train_scheduler, x0, cond)
+        return {"diffusion": loss, "total": loss}
+
+    @torch.no_grad()
+    def sample_actions(self, images, proprio, generator=None) -> torch.Tensor:
+        """(B, T, N, 3, S, S), (B, T, 11) -> (B, H, 7) actions (the whole predicted chunk)."""
+        cond = self._condition(images, proprio)
+        x = diffusion_sample(
+            self.backbone,
+            self.infer_scheduler,
+            (len(cond), self.horizon, ACTION_DIM),
+            cond,
+            self.num_inference_steps,
+            generator,
+        )
+        return self.action_norm.inverse(x)
+
+    def reset(self, context) -> None:
+        """Start of an episode: the sampling noise is seeded by the scene seed (reproducible)."""
+        device = self.action_norm.shift.device
+        self._generator = torch.Generator(device).manual_seed(int(context.seed))
+
+    def predict(self, obs: Observation) -> Prediction:
+        images, proprio = stack_observations(obs, self.cameras, self.image_size)
+        device = self.action_norm.shift.device
+        chunk = self.sample_actions(
+            images[None].to(device), proprio[None].to(device), self._generator
+        )
+        return Prediction(actions=chunk[0, : self.n_action_steps].cpu().numpy())

@@ -1,0 +1,183 @@
+"""Action policies (Diffusion Policy, ACT) in the one trainer and evaluator, beside MT-π.
+
+Real data throughout: robot lift episodes recorded in the simulator with the wrist camera."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+from mtpi.config import register
+from mtpi.control import ActionController
+from mtpi.core.seeds import episode_seed
+from mtpi.data.action_windows import ActionWindowDataset
+from mtpi.data.actions import eef_delta_actions
+from mtpi.data.recorder import EmbodimentConfig, RecordConfig, Recorder
+from mtpi.policies.base import load_policy
+from mtpi.sim.config import TaskConfig
+from mtpi.training import pipeline
+from mtpi.training.validation import validate_actions
+
+ROOT = Path(__file__).resolve().parents[1]
+CONF = str(ROOT / "conf")
+register()
+
+# tiny sizes of each registered policy (built on 64 px images of the stores below)
+TINY = {
+    "mtpi": ["experiment=smoke"],
+    "dp": ["experiment=quickstart_dp", "policy.encoder.channels=[8,16]", "policy.encoder.out_dim=16",
+           "policy.backbone.down_dims=[16,32]", "policy.backbone.diffusion_step_embed_dim=16"],
+    "act": ["experiment=quickstart_act", "policy.encoder.channels=[8,16,16]",
+            "policy.d_model=32", "policy.dim_feedforward=64", "policy.n_heads=2",
+            "policy.n_encoder_layers=1", "policy.n_vae_layers=1"],
+}  # fmt: skip
+
+
+STORE_EPISODES = (4, 3)  # robot, human lift episodes of the `stores` fixture (conftest)
+
+
+def train_config(policy: str, stores: Path, out: Path, *overrides: str):
+    human = f"data.human_path={stores / 'human'}" if policy == "mtpi" else "data.human_path=null"
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        cfg = compose(
+            "train",
+            overrides=[
+                *TINY[policy],
+                f"data.robot_path={stores / 'robot'}",
+                human,
+                "data.image_size=64",
+                "data.val_fraction=0.25",
+                "data.val_samples=32",
+                "retarget.epochs=2",
+                "trainer.batch_size=8",
+                "trainer.warmup_steps=1",
+                "trainer.val_every=0",
+                "trainer.progress=false",
+                f"out={out}",
+                *overrides,
+            ],
+        )
+    return OmegaConf.to_object(cfg)
+
+
+def test_replaying_derived_actions_reproduces_the_episode():
+    """Actions derived from the stored end-effector poses and gripper commands, executed open
+    loop from the same initial state by the evaluator's controller, lift the cube again and put
+    it where the demonstration did."""
+    rec = Recorder(TaskConfig(name="lift"), EmbodimentConfig(name="robot"), RecordConfig())
+    cube = []
+    try:
+        seed = episode_seed(0, "robot", 0)
+        ep = rec.record(seed, on_frame=lambda env, r: cube.append(env.body_pos("cube")))
+        assert ep is not None
+        a = ep.arrays
+        actions = eef_delta_actions(
+            a["robot/eef_pos"], a["robot/eef_quat"], a["robot/actions"][:, 6]
+        )
+        env = rec.env
+        env.reset(seed=seed)
+        ctrl = ActionController()
+        ctrl.plan(actions, *env.eef_pose())
+        while not ctrl.done:
+            env.step(ctrl.act(*env.eef_pose()))
+        assert env._check_success()
+        assert np.linalg.norm(env.body_pos("cube") - cube[-1]) < 0.005  # metres
+    finally:
+        rec.close()
+
+
+def test_action_windows_match_the_store(stores):
+    ds = ActionWindowDataset(str(stores / "robot"), [0], horizon=16, image_size=32, obs_horizon=2)
+    b = ds.__getitems__([0, 5, len(ds) - 1])
+    assert b["images"].shape == (3, 2, 3, 3, 32, 32)  # B, T_obs, cameras, C, S, S
+    assert b["proprio"].shape == (3, 2, 11) and b["actions"].shape == (3, 16, 7)
+    # frame 0's history is frame 0 repeated; past the last frame the actions are padding
+    assert torch.equal(b["images"][0, 0], b["images"][0, 1])
+    assert (
+        b["action_pad"][2, 1:].all() and not b["action_pad"][2, 0] and not b["action_pad"][0].any()
+    )
+    assert torch.all(b["actions"][2, :, :6] == 0)
+
+
+@pytest.mark.parametrize("policy", sorted(TINY))
+def test_every_policy_trains_saves_and_reloads_to_identical_outputs(policy, stores, tmp_path):
+    cfg = train_config(policy, stores, tmp_path, "trainer.steps=1", "trainer.ckpt_every=1")
+    result = pipeline.train(cfg)
+    assert result["status"] == "ok" and result["steps"] == 1
+    assert np.isfinite(result["diagnostics"]["last_train_row"]["total"])
+    trainer = pipeline.setup(cfg, torch.load(result["checkpoint"], weights_only=False), {})
+    live, loaded = trainer.ema.module, load_policy(result["checkpoint"])  # EMA weights = saved
+    val = pipeline.load_windows(cfg, "robot", loaded)[1]
+    batch = val.__getitems__([0, 1])
+    if loaded.spec.predicts == "actions":
+        outs = [
+            p.eval().sample_actions(
+                batch["images"], batch["proprio"], torch.Generator().manual_seed(0)
+            )
+            for p in (live, loaded)
+        ]
+    else:
+        outs = [
+            p.eval().sample(batch["image"], batch["keypoints"], torch.Generator().manual_seed(0))[0]
+            for p in (live, loaded)
+        ]
+    assert torch.equal(outs[0], outs[1])
+
+
+@pytest.mark.parametrize("policy", ["dp", "act"])
+def test_baselines_learn_the_demonstrated_motion(policy, stores, tmp_path):
+    """Trained a few hundred steps on 3 episodes, the predicted end-effector path is far closer
+    to the demonstrated one than standing still is (held-out windows of a 4th episode)."""
+    cfg = train_config(policy, stores, tmp_path, "trainer.steps=300", "trainer.lr=2e-3")
+    pipeline.train(cfg)
+    policy_ = load_policy(str(tmp_path / "checkpoints" / "last.pt"))
+    val = pipeline.load_windows(cfg, "robot", policy_)[1]
+    m = validate_actions(policy_, val, max_samples=64)
+    assert m["action_pos_mm"] < 0.5 * m["no_motion_pos_mm"], m
+    assert m["grip_acc"] > 0.8, m
+
+
+@pytest.mark.parametrize(
+    "policy, ensemble, cycles", [("dp", None, 3), ("act", None, 3), ("act", 0.01, 20)]
+)
+def test_baseline_closed_loop_episode(policy, ensemble, cycles, stores, tmp_path):
+    """python -m mtpi.eval runs a trained action policy end to end: 40 control steps are 3 plans
+    of 8 frames (16 steps) each, or 20 one-frame plans with ACT's temporal ensembling."""
+    extra = [] if ensemble is None else [f"policy.temporal_ensemble_coeff={ensemble}"]
+    cfg = train_config(policy, stores, tmp_path / "train", "trainer.steps=2", *extra)
+    ckpt = pipeline.train(cfg)["checkpoint"]
+    run = tmp_path / "eval"
+    proc = subprocess.run(
+        [sys.executable, "-m", "mtpi.eval", f"checkpoint={ckpt}", "task=lift", "num_episodes=1",
+         "max_steps=40", "camera.width=64", "camera.height=64", "progress=false",
+         f"hydra.run.dir={run}"],
+        cwd=ROOT, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    m = json.loads((run / "results.json").read_text())["metrics"]
+    ep = m["episodes"][0]
+    assert ep["length_steps"] == 40 and ep["cycles"] == cycles
+    assert m["timing_ms_per_cycle"]["policy"] > 0
+
+
+def test_an_action_policy_refuses_human_demos(stores, tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "mtpi.train", "experiment=quickstart_dp",
+         f"data.robot_path={stores / 'robot'}", f"data.human_path={stores / 'human'}",
+         f"out={tmp_path}"],
+        cwd=ROOT, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        "error: DiffusionPolicy cannot learn from human demos (it learns from robot); set "
+        "data.human_path=null"
+    ]
+    assert not (tmp_path / "checkpoints").exists()
