@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import dataclasses
 import statistics
 import tempfile
 import time
@@ -47,7 +48,7 @@ def main(argv: list[str] | None = None) -> None:
     from omegaconf import OmegaConf
 
     from mtpi.config import register
-    from mtpi.data.augment import AugmentConfig, augment
+    from mtpi.data.augment import augment
     from mtpi.training import pipeline
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
@@ -72,11 +73,11 @@ def main(argv: list[str] | None = None) -> None:
                 f"out={tmp}",
             ],
         )
-    c = OmegaConf.to_container(cfg, resolve=True)
+    c = OmegaConf.to_object(cfg)
     first = pipeline.setup(c, None, {})
     first.logger.close()
     initial = copy.deepcopy(first.policy.state_dict())
-    aug = AugmentConfig(**c["data"]["augment"])
+    aug = c.data.augment
     first.sampler.set_epoch(0)
     order = list(iter(first.sampler))[:8]
     batches = [
@@ -84,19 +85,19 @@ def main(argv: list[str] | None = None) -> None:
         for b in order
     ]
     print(
-        f"bench.train: {c['policy']['encoder']['_target_'].split('.')[-1]} encoder, "
-        f"{c['data']['image_size']} px, batch {c['trainer']['batch_size']}, {args.steps} steps "
+        f"bench.train: {c.policy['encoder']['_target_'].split('.')[-1]} encoder, "
+        f"{c.data.image_size} px, batch {c.trainer.batch_size}, {args.steps} steps "
         f"per measure, device {first.device}, torch threads {torch.get_num_threads()}"
     )
     bare, full = [], []
     for r in range(args.rounds):
         first.policy.load_state_dict(initial)
-        bare.append(bare_rate(first.policy, batches, args.steps, c["trainer"]["lr"]))
-        run = pipeline.setup({**c, "out": f"{tmp}/round{r}"}, None, {})
+        bare.append(bare_rate(first.policy, batches, args.steps, c.trainer.lr))
+        run = pipeline.setup(dataclasses.replace(c, out=f"{tmp}/round{r}"), None, {})
         run.validate = None  # validation is not part of the training throughput
         t0 = time.perf_counter()
         run.fit()
-        full.append(args.steps * c["trainer"]["batch_size"] / (time.perf_counter() - t0))
+        full.append(args.steps * c.trainer.batch_size / (time.perf_counter() - t0))
         run.logger.close()
         print(f"  round {r}: bare model {bare[-1]:.0f} samples/s, trainer {full[-1]:.0f} samples/s")
     b, f = statistics.median(bare), statistics.median(full)
