@@ -181,3 +181,22 @@ def test_an_action_policy_refuses_human_demos(stores, tmp_path):
         "data.human_path=null"
     ]
     assert not (tmp_path / "checkpoints").exists()
+
+
+def test_action_chunks_keep_their_look_ahead_past_the_executed_frames():
+    """A steady 1 cm per frame motion: at the last executed control step of 8 frames the command
+    still aims ``lead_steps`` ahead when the policy returned its whole 16-frame chunk, and brakes
+    (aims at the chunk's end) when it returned only the 8 frames it executes."""
+    actions = np.zeros((16, 7))
+    actions[:, 0] = 0.01
+    commands = {}
+    for n, execute in ((16, 8), (8, None)):
+        ctrl = ActionController()
+        plan = ctrl.plan(actions[:n], np.zeros(3), np.eye(3), execute=execute)
+        while ctrl.step < ctrl.n_steps - 1:  # the robot exactly on its targets (ideal tracking)
+            ctrl.act(plan.ctrl_pos[ctrl.step], plan.ctrl_R[ctrl.step])
+        commands[n] = ctrl.act(plan.ctrl_pos[ctrl.step], plan.ctrl_R[ctrl.step])[0]
+        assert ctrl.done and ctrl.n_steps == 16
+    cfg = ActionController().config  # per control step 0.5 cm; lead 3 -> 4 steps ahead
+    assert commands[16] == pytest.approx(4 * 0.005 / cfg.pos_scale)
+    assert commands[8] == pytest.approx(1 * 0.005 / cfg.pos_scale)

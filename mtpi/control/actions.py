@@ -6,8 +6,10 @@ An action policy predicts per stored frame (10 fps) a pose delta and a gripper c
 one target pose per frame, ``p_k = p_{k-1} + dp_k``, ``R_k = exp(r_k) R_{k-1}``; from there on
 it is ``TrackController``'s: per-control-step targets interpolated between frames, a
 proportional OSC_POSE command aiming ``lead_steps`` ahead, the gripper per frame. The whole chunk
-the policy returned is executed (the policy chooses how many of its predicted steps to return);
-the track-only options (rotation constraint, replan at gripper change) do not apply.
+the first ``execute`` frames of the chunk are executed (a policy predicts more than it executes,
+as MT-π's tracks do: the later frames keep the command's look-ahead alive up to the last
+executed step instead of braking at the chunk's end); the track-only options (rotation
+constraint, replan at gripper change) do not apply.
 """
 
 from __future__ import annotations
@@ -39,13 +41,17 @@ class ActionController(TrackController):
     def n_steps(self) -> int:
         if self.last_plan is None:
             return 0
-        return len(self.last_plan.target_pos) * self.config.steps_per_track_step
+        return self._execute * self.config.steps_per_track_step
 
-    def plan(self, actions, ee_pos, ee_R) -> Plan:  # noqa: D102 (see the class doc)
+    def plan(self, actions, ee_pos, ee_R, execute: int | None = None) -> Plan:
+        """(N, 7) actions from the current pose; ``execute`` of them run (None: all N)."""
         t0 = time.perf_counter()
         a = np.asarray(actions, np.float64)
         if a.ndim != 2 or a.shape[1] != 7 or not len(a):
             raise ValueError(f"actions must be (N >= 1, 7), got {a.shape}")
+        self._execute = len(a) if execute is None else int(execute)
+        if not 1 <= self._execute <= len(a):
+            raise ValueError(f"execute must be in 1..{len(a)}, got {execute}")
         tp, tR = chain_deltas(a, ee_pos, ee_R)
         closed = a[:, 6] > 0
         cpos, cR = interpolate_targets(ee_pos, ee_R, tp, tR, self.config.steps_per_track_step)

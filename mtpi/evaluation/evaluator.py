@@ -96,7 +96,7 @@ class Evaluator:
                 pred.tracks, pred.grasp, self.cameras, obs.keypoints, *self.env.eef_pose()
             )
         else:
-            self.controller.plan(pred.actions, *self.env.eef_pose())
+            self.controller.plan(pred.actions, *self.env.eef_pose(), execute=pred.execute)
 
     def run_episode(self, index: int, seed: int, on_plan=None) -> dict:
         """One seeded episode; ``on_plan(images, keypoints, prediction)`` is called at each plan."""

@@ -9,7 +9,8 @@ linear head predicts the action chunk. Training is a conditional VAE: a transfor
 (unpadded) actions plus ``kl_weight`` x KL; at test time the latent is 0. Execution: the first
 ``n_action_steps`` of each chunk, or, with ``temporal_ensemble_coeff`` set, a query every frame
 and the exponentially weighted average (weights ``exp(-coeff * i)``, ``i = 0`` the oldest) of
-every chunk's prediction for that frame. Actions and proprioception are mean / std normalised.
+every chunk's prediction for that frame; the rest of the newest chunk is returned too, as the
+controller's look-ahead. Actions and proprioception are mean / std normalised.
 """
 
 from __future__ import annotations
@@ -179,11 +180,12 @@ class ACTPolicy(nn.Module):
         device = self.action_norm.shift.device
         chunk = self.sample_actions(images[None].to(device), proprio[None].to(device))[0]
         if self.ensemble_coeff is None:
-            return Prediction(actions=chunk[: self.n_action_steps].cpu().numpy())
+            return Prediction(actions=chunk.cpu().numpy(), execute=self.n_action_steps)
         self._ensemble = [(s, c) for s, c in self._ensemble if s + len(c) > self._frame]
         self._ensemble.append((self._frame, chunk))
         now = torch.stack([c[self._frame - s] for s, c in self._ensemble])  # oldest first
         w = torch.exp(-self.ensemble_coeff * torch.arange(len(now), dtype=now.dtype))
         self._frame += 1
-        action = (w[:, None] * now).sum(0) / w.sum()
-        return Prediction(actions=action[None].cpu().numpy())
+        chunk = chunk.clone()
+        chunk[0] = (w[:, None] * now).sum(0) / w.sum()  # executed; the newest chunk looks ahead
+        return Prediction(actions=chunk.cpu().numpy(), execute=1)

@@ -76,7 +76,8 @@ class Prediction:
 
     tracks: np.ndarray | None = None  # (V, H, K, 2) float pixels of future keypoints, t+1..t+H
     grasp: np.ndarray | None = None  # (V, H) in [0, 1]
-    actions: np.ndarray | None = None  # (N, 7) eef deltas + gripper to execute, one per frame
+    actions: np.ndarray | None = None  # (N, 7) eef deltas + gripper, one per frame from now
+    execute: int | None = None  # of the N actions, how many to execute (None: all)
 
 
 class Policy(Protocol):

@@ -9,7 +9,8 @@ and proprioception are min-max normalised to [-1, 1] with statistics kept in the
 The denoiser, schedulers and sampling loop are MT-π's (``models/diffusion.py``).
 
 Actions (``mtpi.data.actions``): (H, 7) per stored frame, pose delta + gripper, starting at the
-current frame; the policy returns the first ``n_action_steps``.
+current frame; the policy returns the whole chunk, of which the first ``n_action_steps`` are
+executed (the rest is the controller's look-ahead).
 """
 
 from __future__ import annotations
@@ -119,4 +120,4 @@ class DiffusionPolicy(nn.Module):
         chunk = self.sample_actions(
             images[None].to(device), proprio[None].to(device), self._generator
         )
-        return Prediction(actions=chunk[0, : self.n_action_steps].cpu().numpy())
+        return Prediction(actions=chunk[0].cpu().numpy(), execute=self.n_action_steps)
