@@ -5,11 +5,12 @@ An action policy predicts per stored frame (10 fps) a pose delta and a gripper c
 (``mtpi.data.actions``). ``ActionController.plan`` chains the deltas from the current pose into
 one target pose per frame, ``p_k = p_{k-1} + dp_k``, ``R_k = exp(r_k) R_{k-1}``; from there on
 it is ``TrackController``'s: per-control-step targets interpolated between frames, a
-proportional OSC_POSE command aiming ``lead_steps`` ahead, the gripper per frame. The whole chunk
-the first ``execute`` frames of the chunk are executed (a policy predicts more than it executes,
-as MT-π's tracks do: the later frames keep the command's look-ahead alive up to the last
-executed step instead of braking at the chunk's end); the track-only options (rotation
-constraint, replan at gripper change) do not apply.
+proportional OSC_POSE command aiming ``lead_steps`` ahead, the gripper per frame. The first
+``execute`` frames of the chunk are executed (default: all); frames after them only keep the
+command's look-ahead alive up to the last executed step instead of braking at the chunk's end.
+ACT's temporal ensembling uses that (one frame executed per query); DP and ACT's chunks return
+only what they execute (measured: DP serve 56% without, 24% with the look-ahead). The
+track-only options (rotation constraint, replan at gripper change) do not apply.
 """
 
 from __future__ import annotations

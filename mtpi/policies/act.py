@@ -180,7 +180,7 @@ class ACTPolicy(nn.Module):
         device = self.action_norm.shift.device
         chunk = self.sample_actions(images[None].to(device), proprio[None].to(device))[0]
         if self.ensemble_coeff is None:
-            return Prediction(actions=chunk.cpu().numpy(), execute=self.n_action_steps)
+            return Prediction(actions=chunk[: self.n_action_steps].cpu().numpy())
         self._ensemble = [(s, c) for s, c in self._ensemble if s + len(c) > self._frame]
         self._ensemble.append((self._frame, chunk))
         now = torch.stack([c[self._frame - s] for s, c in self._ensemble])  # oldest first

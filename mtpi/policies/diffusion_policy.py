@@ -9,8 +9,7 @@ and proprioception are min-max normalised to [-1, 1] with statistics kept in the
 The denoiser, schedulers and sampling loop are MT-π's (``models/diffusion.py``).
 
 Actions (``mtpi.data.actions``): (H, 7) per stored frame, pose delta + gripper, starting at the
-current frame; the policy returns the whole chunk, of which the first ``n_action_steps`` are
-executed (the rest is the controller's look-ahead).
+current frame; the policy returns the first ``n_action_steps``, all executed.
 """
 
 from __future__ import annotations
@@ -120,4 +119,6 @@ class DiffusionPolicy(nn.Module):
         chunk = self.sample_actions(
             images[None].to(device), proprio[None].to(device), self._generator
         )
-        return Prediction(actions=chunk[0].cpu().numpy(), execute=self.n_action_steps)
+        # only the executed frames: with the rest as the controller's look-ahead (as MT-π's tracks
+        # are), serve fell from 56% to 24% (same checkpoint, 50 scenes); lift stayed at 96%
+        return Prediction(actions=chunk[0, : self.n_action_steps].cpu().numpy())
