@@ -8,7 +8,7 @@ import re
 from mtpi.bench import control as bench_control
 from mtpi.bench import train as bench_train
 
-STORE_EPISODES = (2, 2)  # robot, human lift episodes of the `stores` fixture (conftest)
+STORE_EPISODES = (2, 3)  # robot, human lift episodes of the `stores` fixture (conftest)
 
 
 def test_bench_train_prints_both_rates_and_their_ratio(stores, capsys):
