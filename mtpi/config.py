@@ -74,10 +74,12 @@ class EvalConfig:
 class DataConfig:
     robot_path: str | None = None  # episode store of robot demos (at least one path is needed)
     human_path: str | None = None  # episode store of human-hand demos
-    robot_demos: int | None = None  # episodes kept: a seeded random subset (None = all)
+    # demos trained on: a seeded random subset, nested across counts (None = all but the
+    # validation pool); the store must hold robot_demos + val_demos episodes
+    robot_demos: int | None = None
     human_demos: int | None = None
     human_fraction: float = 0.5  # share of human samples in each batch
-    val_fraction: float = 0.1  # held-out episodes per embodiment (seeded split)
+    val_demos: int = 2  # per embodiment: the store's first episodes, never trained on
     val_samples: int = 256  # windows per embodiment scored at each validation
     image_size: int = 128  # images resized to S x S, keypoints scaled with them
     horizon: int = 16  # H future steps
@@ -90,9 +92,7 @@ class DataConfig:
             raise ValueError(f"data.horizon must be >= 1 track steps, got {self.horizon}")
         if not 0.0 <= self.human_fraction <= 1.0:
             raise ValueError(f"data.human_fraction must be in [0, 1], got {self.human_fraction}")
-        if not 0.0 <= self.val_fraction < 1.0:
-            raise ValueError(f"data.val_fraction must be in [0, 1), got {self.val_fraction}")
-        for name in ("robot_demos", "human_demos"):
+        for name in ("robot_demos", "human_demos", "val_demos"):
             n = getattr(self, name)
             if n is not None and n < 0:
                 raise ValueError(f"data.{name} must be >= 0 (or null for all), got {n}")

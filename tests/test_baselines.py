@@ -54,7 +54,7 @@ def train_config(policy: str, stores: Path, out: Path, *overrides: str):
                 f"data.robot_path={stores / 'robot'}",
                 human,
                 "data.image_size=64",
-                "data.val_fraction=0.25",
+                "data.val_demos=1",
                 "data.val_samples=32",
                 "retarget.epochs=2",
                 "trainer.batch_size=8",

@@ -37,6 +37,7 @@ def test_run_collects_trains_evaluates_and_reports(tmp_path):
         f"data.human_path={tmp_path / 'human'}",
         "collect.robot.num_episodes=3",
         "collect.human.num_episodes=3",
+        "data.val_demos=1",  # the retargeter trains on the other 2 human demos
         "collect.robot.record.camera.width=64",
         "collect.robot.record.camera.height=64",
         "trainer.steps=20",

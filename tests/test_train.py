@@ -55,7 +55,7 @@ def test_tiny_model_overfits_a_few_episodes(stores, tmp_path):
         stores,
         tmp_path,
         "trainer.steps=400",
-        "data.val_fraction=0",
+        "data.val_demos=0",
         "retarget=off",
         "trainer.lr=2e-3",
         "data.image_size=64",
@@ -163,13 +163,14 @@ def test_resume_refuses_a_different_config(stores, tmp_path, monkeypatch):
 
 def test_retargeter_report_and_data_selection(stores, tmp_path):
     result = pipeline.train(
-        config(stores, tmp_path, "trainer.steps=2", "data.human_demos=3", "data.robot_demos=2")
+        config(stores, tmp_path, "trainer.steps=2", "data.human_demos=2", "data.robot_demos=1")
     )
     r = result["retargeter"]
     assert r["val_denoised_px"] < r["val_noisy_px"]
-    human = result["data"]["human"]
-    assert len(human["train_episodes"]) + len(human["val_episodes"]) == 3
-    with pytest.raises(UserError, match="robot_demos=9 but"):
+    human, robot = result["data"]["human"], result["data"]["robot"]
+    assert human["val_episodes"] == robot["val_episodes"] == [0, 1]  # data.val_demos=2
+    assert len(human["train_episodes"]) == 2 and len(robot["train_episodes"]) == 1
+    with pytest.raises(UserError, match="robot_demos=9 with data.val_demos=2 needs 11"):
         pipeline.train(config(stores, tmp_path / "x", "data.robot_demos=9"))
     with pytest.raises(UserError, match="retarget=on needs human demos"):
         pipeline.train(config(stores, tmp_path / "y", "data.human_path=null"))

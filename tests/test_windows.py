@@ -7,7 +7,7 @@ from torch.utils.data import ConcatDataset
 
 from mtpi.core import schema
 from mtpi.data.store import EpisodeStore
-from mtpi.data.windows import MixedBatchSampler, WindowDataset, select_episodes, split_episodes
+from mtpi.data.windows import MixedBatchSampler, WindowDataset, split_demos
 from tests.test_store import make_episode
 
 
@@ -63,13 +63,23 @@ def test_human_windows_need_no_cameras(stores):
     assert len(ds) == 4 * 2 * 5 and int(ds[0]["embodiment"]) == 1
 
 
-def test_seeded_subsets_are_random_not_first_n():
-    picks = {tuple(select_episodes(list(range(100)), 10, seed)) for seed in range(5)}
-    assert len(picks) == 5 and (tuple(range(10)) not in picks)
-    assert select_episodes(list(range(100)), 10, 3) == select_episodes(list(range(100)), 10, 3)
-    train, val = split_episodes(list(range(20)), 0.1, seed=0)
-    assert len(val) == 2 and not set(train) & set(val) and sorted(train + val) == list(range(20))
-    assert split_episodes(list(range(20)), 0.1, seed=0) == (train, val)
+def test_demo_subsets_are_seeded_nested_and_apart_from_the_validation_pool():
+    store = list(range(52))
+    picks = {tuple(split_demos(store, 10, 2, seed)[0]) for seed in range(5)}
+    assert len(picks) == 5 and tuple(range(2, 12)) not in picks  # random, not the first n
+    for seed in range(5):
+        five, val = split_demos(store, 5, 2, seed)
+        ten, val10 = split_demos(store, 10, 2, seed)
+        fifty, _ = split_demos(store, 50, 2, seed)
+        assert val == val10 == [0, 1]  # one validation pool for every count and seed
+        assert set(five) < set(ten) < set(fifty) and len(five) == 5 and len(ten) == 10
+        assert not set(fifty) & set(val)
+    assert split_demos(store, 10, 2, 3) == split_demos(store, 10, 2, 3)
+    assert split_demos(store, None, 2, 0)[0] == list(range(2, 52))
+    # the validation pool does not move when the store grows
+    assert split_demos(list(range(30)), 5, 2, 0)[1] == [0, 1]
+    with pytest.raises(ValueError, match="12 episodes needed"):
+        split_demos(list(range(11)), 10, 2, 0)
 
 
 def test_mixed_batches_hold_the_human_fraction(stores):

@@ -65,6 +65,7 @@ def main(argv: list[str] | None = None) -> None:
                 "experiment=smoke",
                 "trainer.progress=false",
                 "trainer.val_every=0",
+                "data.val_demos=0",  # throughput only: every stored episode trains
                 f"trainer.ckpt_every={args.steps}",  # one checkpoint, at the end (not timed)
                 f"trainer.log_every={args.steps}",
                 f"trainer.steps={args.steps}",

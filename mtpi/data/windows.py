@@ -23,28 +23,25 @@ from mtpi.data.images import keypoint_scale, resize_frames
 from mtpi.data.store import EpisodeStore
 
 
-def select_episodes(indices: list[int], n: int | None, seed: int) -> list[int]:
-    """A seeded random subset of ``n`` episodes (all when ``n`` is None), sorted; not the first n."""
-    indices = sorted(indices)
-    if n is None or n >= len(indices):
-        return indices
-    if n < 0:
-        raise ValueError(f"cannot keep {n} episodes")
-    rng = np.random.default_rng(seed)
-    return sorted(rng.choice(indices, size=n, replace=False).tolist())
-
-
-def split_episodes(
-    indices: list[int], val_fraction: float, seed: int
+def split_demos(
+    indices: list[int], n: int | None, val_demos: int, seed: int
 ) -> tuple[list[int], list[int]]:
-    """Seeded split into (train, val) episodes; at least one validation episode if > 1 episode."""
+    """(train, val) episodes of a store: the validation pool is the store's first ``val_demos``
+    episodes (the same for every seed and demo count, so validation figures compare across a
+    sweep, and unchanged when the store grows); the ``n`` counted demos (all the rest when None)
+    are the first ``n`` of a ``seed`` permutation of the rest, so the subsets are nested: for
+    every seed the 5 demos are among the 10. Both sorted. Raises ValueError when the store is too
+    small."""
     indices = sorted(indices)
-    n_val = int(round(val_fraction * len(indices)))
-    if val_fraction > 0 and len(indices) > 1:
-        n_val = max(n_val, 1)
-    perm = np.random.default_rng(seed).permutation(len(indices))
-    val = sorted(indices[i] for i in perm[:n_val])
-    return sorted(set(indices) - set(val)), val
+    if val_demos < 0 or (n is not None and n < 0):
+        raise ValueError(f"cannot keep {n} demos and {val_demos} validation episodes")
+    need = val_demos + (n if n is not None else 1)
+    if len(indices) < need:
+        raise ValueError(f"{need} episodes needed ({n} demos + {val_demos} for validation)")
+    val, rest = indices[:val_demos], indices[val_demos:]
+    order = np.random.default_rng(seed).permutation(len(rest))
+    train = [rest[i] for i in order[: len(rest) if n is None else n]]
+    return sorted(train), val
 
 
 class BatchedDataset(Dataset):

@@ -35,8 +35,7 @@ from mtpi.data.windows import (
     MixedBatchSampler,
     MixedWindows,
     WindowDataset,
-    select_episodes,
-    split_episodes,
+    split_demos,
 )
 from mtpi.models.retargeter import spacing, train_retargeter
 from mtpi.training.checkpoint import checkpoint_path, load_checkpoint
@@ -122,15 +121,16 @@ def load_windows(
         )
     available = store.episode_indices()
     want = getattr(data, f"{embodiment}_demos")
-    if want is not None and want > len(available):
-        raise UserError(
-            f"data.{embodiment}_demos={want} but {path} holds {len(available)} episodes; "
-            f"collect more (python -m mtpi.collect ... num_episodes={want}) or ask for fewer"
-        )
     if want == 0:  # e.g. the robot-only column of a data-scaling sweep
         return None, None, {"train_episodes": [], "val_episodes": [], "train_windows": 0}
-    kept = select_episodes(available, want, cfg.seed)
-    train_eps, val_eps = split_episodes(kept, data.val_fraction, cfg.seed)
+    need = data.val_demos + (want or 1)
+    if need > len(available):
+        raise UserError(
+            f"data.{embodiment}_demos={want} with data.val_demos={data.val_demos} needs {need} "
+            f"episodes but {path} holds {len(available)}; collect more "
+            f"(python -m mtpi.collect ... num_episodes={need}) or ask for fewer"
+        )
+    train_eps, val_eps = split_demos(available, want, data.val_demos, cfg.seed)
     train, val = (
         make_windows(policy, path, train_eps, cfg),
         make_windows(policy, path, val_eps, cfg),
