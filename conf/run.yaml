@@ -18,9 +18,9 @@ defaults:
 
 out: ${hydra:runtime.output_dir}
 seed: 0
-data:
-  robot_path: data/${task.name}_robot
-  human_path: data/${task.name}_human
+data:  # one store per task + options, embodiment, recording, seed and count (mtpi/data/cache.py)
+  robot_path: ${mtpi.store:collect.robot}
+  human_path: ${mtpi.store:collect.human}
 
 # collect.robot / collect.human / evaluate are whole collect / eval configs (conf/collect.yaml,
 # conf/eval.yaml): the run points them at its task and stores; any of their fields can be set,

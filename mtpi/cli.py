@@ -9,16 +9,23 @@ import sys
 
 
 def one_line_errors(fn):
-    """Turn known user errors into ``error: ...`` on stderr and exit code 2."""
+    """Turn known user errors into ``error: ...`` on stderr and exit code 2. In a sweep the
+    error is printed the same way and re-raised, so that Hydra records the job as failed and
+    goes on with the next one (the sweep exits non-zero at its end)."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
+        from hydra.core.hydra_config import HydraConfig
+        from hydra.types import RunMode
+
         from mtpi.core.errors import UserError
 
         try:
             return fn(*args, **kwargs)
         except UserError as e:
             print(f"error: {e}", file=sys.stderr)
+            if HydraConfig.initialized() and HydraConfig.get().mode == RunMode.MULTIRUN:
+                raise
             sys.exit(2)
 
     return wrapper
@@ -31,10 +38,6 @@ def entry_point(config_name: str):
     def decorate(fn):
         import hydra
 
-        composed = hydra.main(config_path="../conf", config_name=config_name, version_base="1.3")(
-            one_line_errors(fn)
-        )
-
         @functools.wraps(fn)
         def main():
             from mtpi.config import register
@@ -42,9 +45,35 @@ def entry_point(config_name: str):
             register()
             return composed()
 
+        @functools.wraps(fn)
+        def job(cfg):
+            share_cores_with_parallel_jobs()
+            return fn(cfg)
+
+        composed = hydra.main(config_path="../conf", config_name=config_name, version_base="1.3")(
+            one_line_errors(job)
+        )
+
         return main
 
     return decorate
+
+
+def share_cores_with_parallel_jobs() -> None:
+    """In a sweep whose launcher runs ``n_jobs`` jobs side by side (``hydra/launcher=joblib``),
+    give this job its share of the cores: two torch processes that each use all of them slow
+    each other far more than 2x (measured on 2 cores: a training step 0.07 s -> 4.4 s)."""
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    from mtpi.core.parallel import available_cores, limit_cores
+
+    hc = HydraConfig.get()
+    n_jobs = hc.launcher.get("n_jobs") if hc.mode == RunMode.MULTIRUN else None
+    if n_jobs is None or n_jobs == 1:
+        return
+    cores = available_cores()
+    limit_cores(max(1, cores // n_jobs) if n_jobs > 0 else 1)  # joblib: -1 = a job per core
 
 
 def run_dir() -> str:

@@ -137,6 +137,7 @@ class RunConfig(TrainConfig):
 
     collect: RunCollectConfig = field(default_factory=RunCollectConfig)
     evaluate: EvalConfig = field(default_factory=EvalConfig)  # its checkpoint: the trained one
+    cache_dir: str = "data/cache"  # the stores ${mtpi.store:collect.robot} names (data/cache.py)
     progress: bool = True
 
 
@@ -157,6 +158,9 @@ def typed(cfg):
 
 
 def register() -> None:
+    from mtpi.data.cache import register_resolver
+
+    register_resolver()
     cs = ConfigStore.instance()
     cs.store(name="collect_schema", node=CollectConfig)
     cs.store(name="eval_schema", node=EvalConfig)

@@ -13,6 +13,8 @@ import json
 import time
 from pathlib import Path
 
+from hydra.utils import get_class
+
 from mtpi.config import RunConfig
 from mtpi.core.errors import UserError
 from mtpi.data.collection import collect, format_summary
@@ -26,7 +28,7 @@ def collect_missing(cfg: RunConfig) -> dict:
     the episodes each asks for."""
     summaries = {}
     for emb, ccfg in (("robot", cfg.collect.robot), ("human", cfg.collect.human)):
-        if ccfg.out is None or ccfg.num_episodes == 0:
+        if ccfg.out is None or ccfg.num_episodes == 0 or getattr(cfg.data, f"{emb}_demos") == 0:
             continue
         summaries[emb] = collect(ccfg)
         print(format_summary(summaries[emb]))
@@ -38,12 +40,40 @@ def collect_missing(cfg: RunConfig) -> dict:
 def run_experiment(
     cfg: RunConfig, overrides: list[str] | None = None, choices: dict[str, str] | None = None
 ) -> dict | None:
-    """Collect, train, evaluate and report; returns ``results.json`` (None: already finished)."""
+    """Collect, train, evaluate and report; returns ``results.json`` (None: already finished).
+    A run that fails still writes ``results.json`` (``status: failed`` and the error) before the
+    error propagates, so a sweep's tables show it."""
     out, choices = Path(cfg.out), choices or {}
     done = out / "results.json"
     if cfg.resume and done.exists() and json.loads(done.read_text()).get("status") == "ok":
         print(f"{out}: this run already finished (see {out / 'report.md'}); nothing to do")
         return None
+    learns_from = getattr(get_class(cfg.policy["_target_"]), "learns_from", ("robot", "human"))
+    if "human" not in learns_from and cfg.data.human_demos:
+        # a sweep's robot-only method (DP, ACT) in a human > 0 column: its human = 0 job is the
+        # cell, so nothing to train here
+        why = f"{cfg.policy['_target_']} learns from robot demos only"
+        out.mkdir(parents=True, exist_ok=True)
+        skipped = {"status": "skipped", "reason": why, "overrides": overrides, "choices": choices}
+        done.write_text(json.dumps(skipped, indent=2))
+        print(f"{out}: skipped (data.human_demos={cfg.data.human_demos}): {why}")
+        return None
+    try:
+        return _run(cfg, out, overrides, choices)
+    except Exception as e:
+        out.mkdir(parents=True, exist_ok=True)
+        failed = {
+            "status": "failed",
+            "error": f"{type(e).__name__}: {e}".splitlines()[0],
+            "overrides": overrides or [],
+            "choices": choices,
+            "task": cfg.task.name,
+        }
+        done.write_text(json.dumps(failed, indent=2))
+        raise
+
+
+def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) -> dict:
     wall, t0 = {}, time.time()
     collected = collect_missing(cfg)
     wall["collect"] = time.time() - t0
@@ -73,7 +103,7 @@ def run_experiment(
         "eval_results": str(out / "eval" / "results.json"),
         "wall_s": wall,
     }
-    done.write_text(json.dumps(result, indent=2))
+    (out / "results.json").write_text(json.dumps(result, indent=2))
     control = choices.get("control@evaluate.control", "custom")
     print(write_report(out, cfg, trained, evaluation, wall, control))
     print(f"report: {out / 'report.md'}")

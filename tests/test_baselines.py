@@ -45,7 +45,7 @@ STORE_EPISODES = (4, 3)  # robot, human lift episodes of the `stores` fixture (c
 
 
 def train_config(policy: str, stores: Path, out: Path, *overrides: str):
-    human = f"data.human_path={stores / 'human'}" if policy == "mtpi" else "data.human_path=null"
+    human = f"data.human_path={stores / 'human'}" if policy == "mtpi" else "data.human_demos=0"
     with initialize_config_dir(config_dir=CONF, version_base="1.3"):
         cfg = compose(
             "train",
@@ -172,13 +172,13 @@ def test_an_action_policy_refuses_human_demos(stores, tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "mtpi.train", "experiment=quickstart_dp",
          f"data.robot_path={stores / 'robot'}", f"data.human_path={stores / 'human'}",
-         f"out={tmp_path}"],
+         "data.human_demos=null", f"out={tmp_path}"],
         cwd=ROOT, capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines() == [
         "error: DiffusionPolicy cannot learn from human demos (it learns from robot); set "
-        "data.human_path=null"
+        "data.human_demos=0"
     ]
     assert not (tmp_path / "checkpoints").exists()
 

@@ -242,3 +242,59 @@ def test_workers_give_the_same_episodes(tmp_path):
     a1, a2 = EpisodeStore.open(tmp_path / "store_w1"), EpisodeStore.open(tmp_path / "store_w2")
     for i in (0, 1):
         assert a1.read_attrs(i) == a2.read_attrs(i)
+
+
+def test_two_processes_filling_one_store_collect_each_episode_once(tmp_path):
+    """Two jobs of a sweep asking for the same cached store at once: one collects, the other
+    waits on the lock and finds the episodes there."""
+    out = tmp_path / "shared"
+    args = ("task=lift", "embodiment=human", "num_episodes=2", "seed=5", f"out={out}")
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-m", "mtpi.collect", *args, f"hydra.run.dir={tmp_path / f'r{j}'}"],
+            cwd=tmp_path,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for j in (0, 1)
+    ]
+    for p in procs:
+        _, err = p.communicate(timeout=TIMEOUT_S)
+        assert p.returncode == 0, err[-2000:]
+    metrics = [
+        json.loads((tmp_path / f"r{j}" / "results.json").read_text())["metrics"] for j in (0, 1)
+    ]
+    assert sorted(m["collected"] for m in metrics) == [0, 2]  # collected once, found once
+    assert sorted(m["already_present"] for m in metrics) == [0, 2]
+    assert EpisodeStore.open(out).episode_indices() == [0, 1]
+
+
+def test_run_stores_are_keyed_by_what_they_hold():
+    from hydra import compose, initialize_config_dir
+
+    from mtpi.config import register
+
+    register()
+    conf = str(Path(__file__).resolve().parents[1] / "conf")
+
+    def paths(*overrides):
+        with initialize_config_dir(config_dir=conf, version_base="1.3"):
+            c = compose("run", overrides=["out=x", "task=drawer", *overrides])
+        assert c.collect.robot.out == c.data.robot_path  # what is collected is what trains
+        return c.data.robot_path, c.data.human_path
+
+    robot, human = paths()
+    assert robot.startswith("data/cache/drawer/robot_25x_seed0_") and "human_100x_seed0" in human
+    assert paths() == (robot, human)  # deterministic
+    right = paths("task.direction=right")  # both embodiments push right
+    assert right[0] != robot and right[1] != human
+    split = paths("task.direction=right", "collect.human.task.direction=both")  # generalization
+    assert split == (right[0], human)
+    assert paths("collect.robot.num_episodes=52")[0].startswith("data/cache/drawer/robot_52x")
+    assert paths("collect.robot.seed=1")[0] != robot
+    moved = paths("collect.robot.record.camera.width=64")  # the human store follows the robot's
+    assert moved[0] != robot and moved[1] != human
+    assert paths("cache_dir=/scratch/c")[0].startswith("/scratch/c/drawer/")

@@ -114,15 +114,37 @@ def test_every_collect_option_composes(task, embodiment):
     assert typed.task.name == task and typed.embodiment.name == embodiment
 
 
+def sweep_params(name: str) -> dict[str, list[str]]:
+    """A sweep file's sweeper params, over the sweep files it is built on (its defaults)."""
+    raw = OmegaConf.load(SWEEPS / f"{name}.yaml")
+    base = entry_point(name)
+    parent = raw.defaults[0]
+    params = sweep_params(parent) if (SWEEPS / f"{parent}.yaml").exists() else {}
+    params.update({k: str(v).split(",") for k, v in (raw.hydra.sweeper.params or {}).items()})
+    assert base in ("train", "run", "eval")
+    return params
+
+
+def entry_point(name: str) -> str:
+    """train, run or eval: the entry point a sweep file (or the one it extends) launches."""
+    parent = OmegaConf.load(SWEEPS / f"{name}.yaml").defaults[0]
+    return entry_point(parent) if (SWEEPS / f"{parent}.yaml").exists() else parent
+
+
 def sweep_jobs() -> list[tuple[str, list[str]]]:
-    """(sweep file, overrides of one job) for every job of every sweep in sweeps/."""
+    """(sweep file, overrides of one job) for the jobs of every sweep in sweeps/: all of them
+    up to 16, else every value of each parameter once (the others at their first value)."""
     jobs = []
     for path in sorted(SWEEPS.glob("*.yaml")):
-        raw = OmegaConf.load(path)
-        params = OmegaConf.select(raw, "hydra.sweeper.params") or {}
-        keys = list(params)
-        values = [str(params[k]).split(",") for k in keys]
-        for combo in itertools.product(*values):
+        params = sweep_params(path.stem)
+        keys, values = list(params), list(params.values())
+        combos = list(itertools.product(*values))
+        if len(combos) > 16:
+            firsts = [v[0] for v in values]
+            combos = {tuple(firsts)} | {
+                tuple(firsts[:i] + [x] + firsts[i + 1 :]) for i, v in enumerate(values) for x in v
+            }
+        for combo in sorted(combos):
             jobs.append((path.stem, [f"{k}={v}" for k, v in zip(keys, combo, strict=True)]))
     return jobs
 
@@ -131,8 +153,7 @@ def sweep_jobs() -> list[tuple[str, list[str]]]:
     "sweep, job", sweep_jobs(), ids=lambda x: x if isinstance(x, str) else ",".join(x)
 )
 def test_every_sweep_job_composes_and_builds(sweep, job):
-    entry = OmegaConf.load(SWEEPS / f"{sweep}.yaml").defaults[0]  # train, run or eval
-    cfg = composed(sweep, job + (OUT if entry in ("train", "run") else []), SWEEPS)
+    cfg = composed(sweep, job + (OUT if entry_point(sweep) in ("train", "run") else []), SWEEPS)
     if "trainer" in cfg:  # a training / mtpi.run sweep
         check_training(cfg)
     else:
@@ -141,7 +162,7 @@ def test_every_sweep_job_composes_and_builds(sweep, job):
 
 def test_sweep_files_are_found():
     names = {s for s, _ in sweep_jobs()}
-    assert {"oracle_noise", "quickstart_ablations", "quickstart_data_scaling"} <= names
+    assert {"oracle_noise", "quickstart_ablations", "heatmap", "heatmap_mini"} <= names
     assert len(sweep_jobs()) >= 8 * 2
 
 

@@ -7,7 +7,7 @@ defaults:
   - override /policy: act
   - override /encoder: small_cnn
 data:
-  human_path: null  # ACT learns from robot actions
+  human_demos: 0  # ACT learns from robot actions (in a sweep's human > 0 column: skipped)
 policy:
   d_model: 64
   n_heads: 4

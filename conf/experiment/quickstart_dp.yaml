@@ -7,7 +7,7 @@ defaults:
   - override /policy: dp
   - override /encoder: small_cnn
 data:
-  human_path: null  # DP learns from robot actions
+  human_demos: 0  # DP learns from robot actions (in a sweep's human > 0 column: skipped)
 policy:
   num_inference_steps: 8
   prediction_type: sample

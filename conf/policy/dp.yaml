@@ -1,6 +1,6 @@
 # Diffusion Policy (Chi et al.): an encoder per camera (two views + wrist), 2 observations with
 # proprioception, a U-Net denoising 16 end-effector actions, 8 executed. Paper sizes here (GPU);
-# experiment=quickstart_dp is the CPU preset. Learns from robot demos only (data.human_path=null).
+# experiment=quickstart_dp is the CPU preset. Learns from robot demos only (data.human_demos=0).
 defaults:
   - override /retarget@_global_.retarget: "off"  # no keypoints to retarget
 _target_: mtpi.policies.diffusion_policy.DiffusionPolicy

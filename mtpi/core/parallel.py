@@ -13,6 +13,24 @@ import sys
 from collections.abc import Callable, Sequence
 
 _STATE: dict = {}
+CORES_ENV = "MTPI_CORES"  # the cores this process may use (set for jobs launched side by side)
+
+
+def available_cores() -> int:
+    """Cores this process may use: ``$MTPI_CORES`` when a launcher gave it a share (see
+    ``limit_cores``), else the cores it may run on."""
+    if os.environ.get(CORES_ENV):
+        return max(1, int(os.environ[CORES_ENV]))
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def limit_cores(cores: int) -> None:
+    """Keep this process (torch's threads) and the workers it spawns within ``cores``."""
+    os.environ[CORES_ENV] = str(cores)
+    os.environ["OMP_NUM_THREADS"] = str(cores)
+    import torch
+
+    torch.set_num_threads(cores)
 
 
 def _init(make_worker: Callable, args: tuple, mujoco_gl: str, threads: int) -> None:
@@ -52,7 +70,7 @@ def run_jobs(
                 worker.close()
         else:
             gl = os.environ.get("MUJOCO_GL", "egl")
-            threads = max(1, (os.cpu_count() or 1) // workers)
+            threads = max(1, available_cores() // workers)
             init_args = (make_worker, args, gl, threads)
             with mp.get_context("spawn").Pool(workers, _init, init_args) as pool:
                 for r in pool.imap_unordered(_call, jobs):

@@ -8,8 +8,10 @@ fork). Episode ``i`` of embodiment ``e`` uses ``episode_seed(cfg.seed, e, i, att
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import numpy as np
+from filelock import FileLock
 
 from mtpi.config import CollectConfig
 from mtpi.core import schema
@@ -63,11 +65,19 @@ def _stats(index: int, ep: schema.Episode, failures: int, seconds: float) -> dic
 
 
 def collect(cfg: CollectConfig) -> dict:
-    """Fill the store at ``cfg.out`` up to ``cfg.num_episodes`` episodes; returns a summary."""
-    from mtpi.data.store import EpisodeStore
-
+    """Fill the store at ``cfg.out`` up to ``cfg.num_episodes`` episodes; returns a summary.
+    Holds ``{out}.lock`` meanwhile: a second process filling the same store waits, then finds
+    the episodes there (and no process reads a store while this one writes it)."""
     if cfg.out is None:
         raise UserError("out= is required: the episode store path, e.g. out=data/lift_robot")
+    Path(cfg.out).parent.mkdir(parents=True, exist_ok=True)
+    with FileLock(f"{cfg.out}.lock"):
+        return _fill(cfg)
+
+
+def _fill(cfg: CollectConfig) -> dict:
+    from mtpi.data.store import EpisodeStore
+
     task, embodiment, seed, workers = cfg.task, cfg.embodiment, cfg.seed, cfg.workers
     store = EpisodeStore.create_or_open(cfg.out, task.name, embodiment.name)
     have = set(store.episode_indices())

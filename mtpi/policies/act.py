@@ -49,6 +49,8 @@ class ACTPolicy(nn.Module):
     temporal_ensemble_coeff: None (execute chunks) or the ensembling weight (0.01 in the paper).
     """
 
+    learns_from = ("robot",)  # robot actions, no human demos (a class attribute: sweeps read it)
+
     def __init__(
         self,
         encoder,
@@ -85,7 +87,7 @@ class ACTPolicy(nn.Module):
         self.spec = PolicySpec(
             observes=("views", "proprio", *(("wrist",) if wrist else ())),
             predicts="actions",
-            learns_from=("robot",),
+            learns_from=self.learns_from,
             obs_horizon=1,
         )
         self.encoders = nn.ModuleList(encoder() for _ in self.cameras)

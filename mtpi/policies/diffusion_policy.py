@@ -35,6 +35,8 @@ class DiffusionPolicy(nn.Module):
     image_size: S, pixels of the encoder's input images.
     """
 
+    learns_from = ("robot",)  # robot actions, no human demos (a class attribute: sweeps read it)
+
     def __init__(
         self,
         encoder,
@@ -59,7 +61,7 @@ class DiffusionPolicy(nn.Module):
         self.spec = PolicySpec(
             observes=("views", "proprio", *(("wrist",) if wrist else ())),
             predicts="actions",
-            learns_from=("robot",),
+            learns_from=self.learns_from,
             obs_horizon=obs_horizon,
         )
         self.encoders = nn.ModuleList(encoder() for _ in self.cameras)

@@ -206,10 +206,11 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
     policy_cfg, policy = built
     out = Path(c.out)
     for emb in ("robot", "human"):
-        if getattr(c.data, f"{emb}_path") is not None and emb not in policy.spec.learns_from:
+        asked = getattr(c.data, f"{emb}_path") is not None and getattr(c.data, f"{emb}_demos") != 0
+        if asked and emb not in policy.spec.learns_from:
             raise UserError(
                 f"{type(policy).__name__} cannot learn from {emb} demos (it learns from "
-                f"{' and '.join(policy.spec.learns_from) or 'none'}); set data.{emb}_path=null"
+                f"{' and '.join(policy.spec.learns_from) or 'none'}); set data.{emb}_demos=0"
             )
     robot_train, robot_val, robot_info = load_windows(c, "robot", policy)
     human_train, human_val, human_info = load_windows(c, "human", policy)

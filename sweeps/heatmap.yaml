@@ -1,0 +1,44 @@
+# The paper's human-vs-robot data-scaling heatmap on serve: closed-loop success of MT-π in every
+# (robot demos, human demos) cell, of DP and ACT in the human = 0 column, 3 training seeds per
+# cell, 50 test scenes per job. Paper-sized models: one GPU per job (README "Sweeps on a Slurm
+# cluster"); heatmap_mini is the 2-core twin.
+#   python -m mtpi.run --config-dir sweeps --config-name heatmap [hydra/launcher=submitit_slurm]
+#   python -m mtpi.analysis.report multirun/heatmap
+# - DP and ACT learn from robot demos only: their jobs in a human > 0 column end at once with
+#   status "skipped" (their human = 0 job is the cell).
+# - The same command again finishes what is missing: finished jobs are kept (resume=true), an
+#   interrupted one continues from its last checkpoint. Job folders are named by their overrides.
+# - One robot store (52 = 50 counted + data.val_demos) and one human store (102) serve every
+#   job (data/cache, under a file lock); the demo subsets are nested (the 5 inside the 10).
+#   Every job is evaluated on the same 50 test scenes (evaluate.seed).
+defaults:
+  - run
+  - override /task: serve
+  - _self_
+
+resume: true
+progress: false
+trainer:
+  progress: false
+data:  # the cached stores, also under presets that name their own (cpu_budget)
+  robot_path: ${mtpi.store:collect.robot}
+  human_path: ${mtpi.store:collect.human}
+collect:
+  robot:
+    num_episodes: 52
+  human:
+    num_episodes: 102
+evaluate:
+  num_episodes: 50
+
+hydra:
+  mode: MULTIRUN
+  sweep:
+    dir: multirun/${hydra.job.config_name}
+    subdir: ${hydra.job.override_dirname}
+  sweeper:
+    params:
+      experiment: paper,paper_dp,paper_act
+      data.robot_demos: 5,10,25,50
+      data.human_demos: 0,25,50,100
+      seed: 0,1,2

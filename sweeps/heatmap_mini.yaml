@@ -1,0 +1,21 @@
+# heatmap on 2 CPU cores: the CPU presets (quickstart = MT-π, quickstart_dp = DP; the same 8000
+# steps of batch 32), robot {5, 10} x human {0, 50}, one training seed, 50 test scenes per job.
+#   python -m mtpi.run --config-dir sweeps --config-name heatmap_mini
+#   python -m mtpi.analysis.report multirun/heatmap_mini
+defaults:
+  - heatmap
+  - _self_
+
+collect:
+  robot:
+    num_episodes: 12  # 10 counted + data.val_demos
+  human:
+    num_episodes: 52
+
+hydra:
+  sweeper:
+    params:
+      experiment: quickstart,quickstart_dp
+      data.robot_demos: 5,10
+      data.human_demos: 0,50
+      seed: 0

@@ -1,0 +1,147 @@
+"""A real sweep, shrunk: ``heatmap_mini`` with tiny stores, 2 training steps and 1 short test
+episode per job, in a temp folder. It is killed with SIGKILL after its first job, relaunched with
+the same command (finishes the rest only; its failing job fails again, the sweep carries on and
+exits non-zero), then read back by ``mtpi.analysis`` (a row per job, the statuses, the report's
+heatmap). The same sweep through ``hydra/launcher=submitit_local`` runs each job in its own
+process."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from mtpi.analysis.report import write_report
+from mtpi.analysis.sweep import cell_summary, load_sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = [
+    "collect.robot.num_episodes=3",
+    "collect.human.num_episodes=3",
+    "collect.robot.record.camera.width=48",
+    "collect.robot.record.camera.height=48",
+    "data.val_demos=1",
+    "data.image_size=32",
+    "trainer.steps=2",
+    "trainer.val_every=0",
+    "trainer.ckpt_every=1",
+    "retarget.epochs=2",
+    "evaluate.num_episodes=1",
+    "evaluate.max_steps=16",
+    "evaluate.workers=1",
+]
+# MT-π and DP, robot demos 1 and 5 (5 > the 2 the store holds beside its validation episode:
+# those jobs fail), human demos 0 and 2 (DP skips its human > 0 jobs)
+GRID = ["experiment=quickstart,quickstart_dp", "data.robot_demos=1,5", "data.human_demos=0,2"]
+
+
+def sweep_command(sweep_dir: Path, *extra: str) -> list[str]:
+    return [
+        sys.executable, "-m", "mtpi.run", "--config-dir", str(ROOT / "sweeps"),
+        "--config-name", "heatmap_mini", *GRID, *TINY, f"cache_dir={sweep_dir.parent / 'cache'}",
+        f"hydra.sweep.dir={sweep_dir}", *extra,
+    ]  # fmt: skip
+
+
+def env() -> dict:
+    return dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    """The sweep, killed after its first finished job and relaunched; (folder, relaunch)."""
+    root = tmp_path_factory.mktemp("sweep")
+    sweep_dir = root / "heatmap_mini"
+    cmd = sweep_command(sweep_dir)
+    first = subprocess.Popen(
+        cmd, cwd=root, env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )  # fmt: skip
+    deadline = time.time() + 600
+    while not list(sweep_dir.glob("*/results.json")) and time.time() < deadline:
+        assert first.poll() is None, "the sweep ended before any job finished"
+        time.sleep(0.5)
+    os.killpg(first.pid, signal.SIGKILL)  # kill -9, mid-sweep
+    first.wait()
+    kept = {p.parent.name: p.stat().st_mtime_ns for p in sweep_dir.glob("*/results.json")}
+    relaunch = subprocess.run(cmd, cwd=root, env=env(), capture_output=True, text=True, timeout=900)
+    return sweep_dir, relaunch, kept
+
+
+def test_a_relaunched_sweep_finishes_the_missing_jobs_and_reports_failures(sweep):
+    sweep_dir, relaunch, kept = sweep
+    assert kept, "no job had finished when the sweep was killed"
+    assert relaunch.returncode != 0  # the failing jobs make the sweep exit non-zero ...
+    jobs = sorted(p.name for p in sweep_dir.iterdir() if (p / ".hydra").is_dir())
+    assert len(jobs) == 8  # ... after every job ran
+    status = {j: json.loads((sweep_dir / j / "results.json").read_text())["status"] for j in jobs}
+    for job, mtime in kept.items():  # finished before the kill: left alone
+        assert (sweep_dir / job / "results.json").stat().st_mtime_ns == mtime
+    expected = {}
+    for j in jobs:
+        dp, five, human = "quickstart_dp" in j, "robot_demos=5" in j, "human_demos=2" in j
+        expected[j] = "skipped" if dp and human else "failed" if five else "ok"
+    assert status == expected
+    assert relaunch.stdout.count("already finished") == len(kept)
+
+
+def test_the_sweep_loads_as_one_row_per_job_with_cells_and_a_report(sweep):
+    sweep_dir, _, _ = sweep
+    df = load_sweep(sweep_dir)
+    assert len(df) == 8 and set(df["method"]) == {"MT-π", "DP"}
+    ok = df[df["status"] == "ok"]
+    assert len(ok) == 3 and (ok["episodes"] == 1).all()
+    assert pd.api.types.is_integer_dtype(df["data.robot_demos"])
+    failed = df[df["status"] == "failed"]
+    assert failed["error"].str.contains("data.robot_demos=5 with data.val_demos=1 needs 6").all()
+    cells = cell_summary(df, ["method", "data.robot_demos", "data.human_demos"])
+    assert len(cells) == 6  # DP's skipped human = 2 jobs make no cell
+    one = cells[(cells["method"] == "MT-π") & (cells["data.robot_demos"] == 1)]
+    assert (one["episodes"] == 1).all() and (one["failed"] == 0).all()
+    assert (cells.loc[cells["data.robot_demos"] == 5, "failed"] == 1).all()
+    out = write_report(sweep_dir)
+    assert (out / "heatmap.png").stat().st_size > 10_000
+    summary = (out / "summary.md").read_text()
+    assert "3 failed, 3 ok, 2 skipped" in summary
+
+
+def test_submitit_local_runs_each_job_in_its_own_process(tmp_path):
+    sweep_dir = tmp_path / "submitit"
+    cmd = sweep_command(sweep_dir, "hydra/launcher=submitit_local")
+    cmd = [
+        c
+        for c in cmd
+        if not c.startswith(("experiment=", "data.robot_demos=", "data.human_demos="))
+    ]
+    cmd += ["experiment=quickstart", "data.robot_demos=1", "data.human_demos=0,2"]
+    proc = subprocess.run(cmd, cwd=tmp_path, env=env(), capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    df = load_sweep(sweep_dir)
+    assert sorted(df["status"]) == ["ok", "ok"]
+    logs = list(sweep_dir.rglob("*_log.out"))  # submitit's per-job logs: separate processes
+    assert len(logs) == 2
+
+
+@pytest.mark.parametrize(
+    "notebook", sorted((ROOT / "analysis").glob("*.ipynb")), ids=lambda p: p.stem
+)
+def test_each_analysis_notebook_runs_on_the_sweep(sweep, notebook, monkeypatch):
+    import nbformat
+    from nbclient import NotebookClient
+
+    sweep_dir, _, _ = sweep
+    monkeypatch.setenv("MTPI_SWEEP", str(sweep_dir))  # the kernel inherits it
+    nb = nbformat.read(notebook, as_version=4)
+    NotebookClient(
+        nb, timeout=300, resources={"metadata": {"path": str(notebook.parent)}}
+    ).execute()
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
+    assert not [o for o in outputs if o.get("output_type") == "error"]
+    assert any("image/png" in o.get("data", {}) for o in outputs)  # the figure was drawn
