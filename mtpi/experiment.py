@@ -98,7 +98,15 @@ def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) 
         "collect": collected,
         "train": {
             k: trained.get(k)
-            for k in ("steps", "checkpoint", "device", "data", "retargeter", "diagnostics")
+            for k in (
+                "steps",
+                "checkpoint",
+                "device",
+                "torch_threads",
+                "data",
+                "retargeter",
+                "diagnostics",
+            )
         },
         "eval_results": str(out / "eval" / "results.json"),
         "wall_s": wall,

@@ -112,21 +112,33 @@ def test_the_sweep_loads_as_one_row_per_job_with_cells_and_a_report(sweep):
     assert "3 failed, 3 ok, 2 skipped" in summary
 
 
-def test_submitit_local_runs_each_job_in_its_own_process(tmp_path):
-    sweep_dir = tmp_path / "submitit"
-    cmd = sweep_command(sweep_dir, "hydra/launcher=submitit_local")
-    cmd = [
-        c
-        for c in cmd
-        if not c.startswith(("experiment=", "data.robot_demos=", "data.human_demos="))
-    ]
+def two_job_sweep(sweep_dir: Path, *launcher: str) -> subprocess.CompletedProcess:
+    """MT-π at robot demos 1, human demos 0 and 2: two real jobs."""
+    cmd = [c for c in sweep_command(sweep_dir, *launcher) if c not in GRID]
     cmd += ["experiment=quickstart", "data.robot_demos=1", "data.human_demos=0,2"]
-    proc = subprocess.run(cmd, cwd=tmp_path, env=env(), capture_output=True, text=True, timeout=900)
+    sweep_dir.parent.mkdir(parents=True, exist_ok=True)
+    return subprocess.run(
+        cmd, cwd=sweep_dir.parent, env=env(), capture_output=True, text=True, timeout=900
+    )
+
+
+def test_submitit_local_runs_each_job_in_its_own_process(tmp_path):
+    proc = two_job_sweep(tmp_path / "submitit", "hydra/launcher=submitit_local")
     assert proc.returncode == 0, proc.stderr[-3000:]
-    df = load_sweep(sweep_dir)
+    df = load_sweep(tmp_path / "submitit")
     assert sorted(df["status"]) == ["ok", "ok"]
-    logs = list(sweep_dir.rglob("*_log.out"))  # submitit's per-job logs: separate processes
+    logs = list((tmp_path / "submitit").rglob("*_log.out"))  # submitit's log of each process
     assert len(logs) == 2
+
+
+def test_joblib_jobs_side_by_side_share_the_cores(tmp_path):
+    from mtpi.core.parallel import available_cores
+
+    proc = two_job_sweep(tmp_path / "joblib", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    df = load_sweep(tmp_path / "joblib")
+    assert sorted(df["status"]) == ["ok", "ok"]
+    assert (df["torch_threads"] == max(1, available_cores() // 2)).all()
 
 
 @pytest.mark.parametrize(

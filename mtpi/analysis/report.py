@@ -82,14 +82,22 @@ def write_report(root: str | Path, out: str | Path | None = None) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     df = load_sweep(root)
     keys = swept_keys(df)
-    cells = cell_summary(df, ["method", *keys])
     df.to_csv(out / "jobs.csv", index=False)
+    episodes = load_sweep(root, episodes=True)
+    split = "direction" in episodes and episodes["direction"].nunique() > 1  # the drawer's
+    cells = cell_summary(episodes, ["method", *keys, "direction"] if split else ["method", *keys])
     cells.to_csv(out / "cells.csv", index=False)
-    (out / "summary.md").write_text(summary_markdown(root, df, cells, keys))
-    if ROBOT in keys and HUMAN in keys:
+    (out / "summary.md").write_text(
+        summary_markdown(root, df, cells, [*keys, "direction"] if split else keys)
+    )
+    if ROBOT in keys and HUMAN in keys and not split:
         heatmap(cells).savefig(out / "heatmap.png", dpi=120)
-    elif keys:
-        bars(cells, keys[0], "method").savefig(out / "success.png", dpi=120)
+    elif keys or split:
+        label = cells["method"].astype(str)
+        for k in keys:
+            label += ", " + k.split(".")[-1] + "=" + cells[k].astype(str)
+        x = "direction" if split else keys[0]
+        bars(cells.assign(label=label), x, "label").savefig(out / "success.png", dpi=120)
     return out
 
 

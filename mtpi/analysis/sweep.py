@@ -5,13 +5,14 @@
 
 A job is a folder with ``.hydra/overrides.yaml`` (written by Hydra when the job starts), so a
 job that was killed, or is still running, is a row too (``status`` ``incomplete``). Columns:
-``job`` (folder), ``overridden`` (the job's override keys, comma-separated), ``status`` (``ok``, ``failed``, ``skipped``, ``incomplete``), ``error``, every
-override of the job (``data.robot_demos``, ``seed``, ...; numbers as numbers), every config
-group's choice (``policy``, ``loss``, ``experiment``, ...), ``method`` (the policy's short name,
-e.g. ``MT-π``, ``DP``), ``successes``, ``episodes``, ``success_rate``, ``ci_low`` / ``ci_high``
-(its 95% Wilson interval), validation metrics (``val/robot/track_px``, ...), wall times
-(``wall_train_s``, ``wall_eval_s``), per-cycle times (``policy_ms``, ``render_ms``) and the
-median training throughput (``samples_per_s``).
+``job`` (folder), ``overridden`` (its override keys, comma-separated), ``status`` (``ok``,
+``failed``, ``skipped``, ``incomplete``), ``error``, every override of the job
+(``data.robot_demos``, ``seed``, ...; numbers as numbers), every config group's choice
+(``policy``, ``loss``, ``experiment``, ...), ``method`` (the policy's short name, e.g. ``MT-π``,
+``DP``), ``successes``, ``episodes``, ``success_rate``, ``ci_low`` / ``ci_high`` (its 95% Wilson
+interval), validation metrics (``val/robot/track_px``, ...), wall times (``wall_train_s``,
+``wall_eval_s``), the training's ``torch_threads``, per-cycle times (``policy_ms``,
+``render_ms``) and the median training throughput (``samples_per_s``).
 """
 
 from __future__ import annotations
@@ -87,6 +88,7 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     row.update(policy_ms=timing.get("policy"), render_ms=timing.get("render"))
     wall = res.get("wall_s", {})
     row.update(wall_train_s=wall.get("train"), wall_eval_s=wall.get("eval"))
+    row["torch_threads"] = res.get("train", {}).get("torch_threads")
     row["samples_per_s"] = _median_samples_per_s(job / "train" / "metrics.jsonl")
     if not episodes:
         return row

@@ -333,6 +333,7 @@ def train(
             steps=trainer.step,
             checkpoint=str(trainer.ckpt_path),
             device=str(trainer.device),
+            torch_threads=torch.get_num_threads(),
             wall_s=round(time.time() - t_start, 1),
             diagnostics=diagnostics(trainer, result),
         )

@@ -1,0 +1,45 @@
+# The paper's drawer table: generalization to a motion seen only in human video. Robot demos push
+# the drawer's door one way (right), human demos push both ways; every job is evaluated on 100
+# test scenes of both directions (each scene's direction is recorded: the tables split by it, ~50
+# each). MT-π with human demos (H+R) and without (R: human_demos=0), DP and ACT; 3 training seeds.
+# Paper: pushing left (human-only) 18/20 with human data vs 0/10 for the others. Paper-sized
+# models (GPU jobs); generalization_mini is the 2-core twin.
+#   python -m mtpi.run --config-dir sweeps --config-name generalization
+#   python -m mtpi.analysis.report multirun/generalization
+# Resumes in place, caches its stores and skips DP / ACT at human > 0 as heatmap.yaml says.
+defaults:
+  - run
+  - override /task: drawer
+  - _self_
+
+resume: true
+progress: false
+trainer:
+  progress: false
+task:
+  direction: right  # the robot demos
+data:
+  robot_path: ${mtpi.store:collect.robot}
+  human_path: ${mtpi.store:collect.human}
+collect:
+  robot:
+    num_episodes: 27  # 25 counted + data.val_demos
+  human:
+    num_episodes: 102
+    task:
+      direction: both
+evaluate:
+  num_episodes: 100
+  task:
+    direction: both
+
+hydra:
+  mode: MULTIRUN
+  sweep:
+    dir: multirun/${hydra.job.config_name}
+    subdir: ${hydra.job.override_dirname}
+  sweeper:
+    params:
+      experiment: paper,paper_dp,paper_act
+      data.human_demos: 0,100
+      seed: 0,1,2

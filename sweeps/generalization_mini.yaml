@@ -1,0 +1,14 @@
+# generalization on 2 CPU cores: the CPU presets (quickstart = MT-π, quickstart_dp = DP), human
+# demos {0, 100}, one training seed, 100 test scenes of both directions per job.
+#   python -m mtpi.run --config-dir sweeps --config-name generalization_mini
+#   python -m mtpi.analysis.report multirun/generalization_mini
+defaults:
+  - generalization
+  - _self_
+
+hydra:
+  sweeper:
+    params:
+      experiment: quickstart,quickstart_dp
+      data.human_demos: 0,100
+      seed: 0
