@@ -16,6 +16,10 @@ resume: true
 progress: false
 trainer:
   progress: false
+logger:  # with logger=wandb: a group per sweep, a job's overrides as its name and tags
+  group: ${hydra:job.config_name}
+  run_name: ${hydra:job.override_dirname}
+  tags: ${hydra:overrides.task}
 task:
   direction: right  # the robot demos
 data:
@@ -37,7 +41,7 @@ hydra:
   mode: MULTIRUN
   sweep:
     dir: multirun/${hydra.job.config_name}
-    subdir: ${hydra.job.override_dirname}
+    subdir: ${mtpi.job_dir:${hydra.sweeper.params},${hydra.overrides.task}}  # mtpi/cli.py
   sweeper:
     params:
       experiment: paper,paper_dp,paper_act

@@ -20,6 +20,10 @@ resume: true
 progress: false
 trainer:
   progress: false
+logger:  # with logger=wandb: a group per sweep, a job's overrides as its name and tags
+  group: ${hydra:job.config_name}
+  run_name: ${hydra:job.override_dirname}
+  tags: ${hydra:overrides.task}
 data:  # the cached stores, also under presets that name their own (cpu_budget)
   robot_path: ${mtpi.store:collect.robot}
   human_path: ${mtpi.store:collect.human}
@@ -35,10 +39,10 @@ hydra:
   mode: MULTIRUN
   sweep:
     dir: multirun/${hydra.job.config_name}
-    subdir: ${hydra.job.override_dirname}
+    subdir: ${mtpi.job_dir:${hydra.sweeper.params},${hydra.overrides.task}}  # mtpi/cli.py
   sweeper:
-    params:
-      experiment: paper,paper_dp,paper_act
+    params:  # jobs run row by row: every method at 5 robot demos first
       data.robot_demos: 5,10,25,50
+      experiment: paper,paper_dp,paper_act
       data.human_demos: 0,25,50,100
       seed: 0,1,2

@@ -15,7 +15,7 @@ collect:
 hydra:
   sweeper:
     params:
-      experiment: quickstart,quickstart_dp
       data.robot_demos: 5,10
+      experiment: quickstart,quickstart_dp
       data.human_demos: 0,50
       seed: 0

@@ -69,6 +69,10 @@ def run_jobs(
             finally:
                 worker.close()
         else:
+            if mp.get_start_method(allow_none=True) not in (None, *mp.get_all_start_methods()):
+                # e.g. "loky" in a joblib launcher's job: a spawned child sets its parent's start
+                # method, cannot find that one and dies, and the pool waits for it forever
+                mp.set_start_method("spawn", force=True)
             gl = os.environ.get("MUJOCO_GL", "egl")
             threads = max(1, available_cores() // workers)
             init_args = (make_worker, args, gl, threads)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 
@@ -18,6 +18,8 @@ class LoggerConfig:
     entity: str | None = None
     mode: str = "offline"  # wandb mode: offline (default, no network) | online | disabled
     run_name: str | None = None
+    group: str | None = None  # wandb group: a sweep's runs (sweeps set it to the sweep's name)
+    tags: list[str] = field(default_factory=list)  # wandb tags: a sweep job's overrides (its cell)
 
 
 class RunLogger:
@@ -40,6 +42,8 @@ class RunLogger:
                 mode=cfg.mode,
                 dir=str(out_dir),
                 name=cfg.run_name,
+                group=cfg.group,
+                tags=[t[:64] for t in cfg.tags] or None,  # wandb's limit per tag
                 config=run_config,
                 id=run_id,
                 resume="allow" if run_id else None,

@@ -109,6 +109,9 @@ def load_windows(
     path = getattr(data, f"{embodiment}_path")
     if path is None:
         return None, None, {}
+    want = getattr(data, f"{embodiment}_demos")
+    if want == 0:  # e.g. the robot-only column of a data-scaling sweep (the store may not exist)
+        return None, None, {"train_episodes": [], "val_episodes": [], "train_windows": 0}
     try:
         store = EpisodeStore.open(path)
     except StoreError as e:
@@ -120,9 +123,6 @@ def load_windows(
             f"data.{embodiment}_path={path} holds task {store.task!r}, not {cfg.task.name!r}"
         )
     available = store.episode_indices()
-    want = getattr(data, f"{embodiment}_demos")
-    if want == 0:  # e.g. the robot-only column of a data-scaling sweep
-        return None, None, {"train_episodes": [], "val_episodes": [], "train_windows": 0}
     need = data.val_demos + (want or 1)
     if need > len(available):
         raise UserError(
