@@ -28,6 +28,8 @@ CONF, SWEEPS = ROOT / "conf", ROOT / "sweeps"
 GROUPS = {d.name: sorted(p.stem for p in d.glob("*.yaml")) for d in CONF.iterdir() if d.is_dir()}
 TRAINING_GROUPS = ("encoder", "backbone", "loss", "retarget", "logger", "task", "experiment")
 OUT = ["out=/tmp/mtpi-config-test"]  # ${hydra:runtime.output_dir} has no value outside a run
+# ... nor do the ${hydra:job...} names a sweep gives its wandb runs
+SWEEP_LOGGER = ["logger.group=test", "logger.run_name=test", "logger.tags=[test]"]
 
 register()
 
@@ -96,7 +98,8 @@ def test_every_training_option_composes_and_builds(group, option):
 def test_every_run_preset_composes_for_every_task(experiment, task):
     cfg = composed("run", [f"experiment={experiment}", f"task={task}", *OUT])
     check_training(cfg)
-    assert cfg.data.robot_path.endswith(f"{task}_robot")  # the preset's data follow the task
+    # the preset's data follow the task (the CPU presets' quickstart stores, else the cache's)
+    assert f"{task}_robot" in cfg.data.robot_path or f"cache/{task}/robot_" in cfg.data.robot_path
     assert OmegaConf.to_object(cfg).evaluate.control.rotation in ("full", "yaw", "none")
 
 
@@ -153,7 +156,8 @@ def sweep_jobs() -> list[tuple[str, list[str]]]:
     "sweep, job", sweep_jobs(), ids=lambda x: x if isinstance(x, str) else ",".join(x)
 )
 def test_every_sweep_job_composes_and_builds(sweep, job):
-    cfg = composed(sweep, job + (OUT if entry_point(sweep) in ("train", "run") else []), SWEEPS)
+    trains = entry_point(sweep) in ("train", "run")
+    cfg = composed(sweep, job + (OUT + SWEEP_LOGGER if trains else []), SWEEPS)
     if "trainer" in cfg:  # a training / mtpi.run sweep
         check_training(cfg)
     else:

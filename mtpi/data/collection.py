@@ -70,8 +70,16 @@ def collect(cfg: CollectConfig) -> dict:
     the episodes there (and no process reads a store while this one writes it)."""
     if cfg.out is None:
         raise UserError("out= is required: the episode store path, e.g. out=data/lift_robot")
-    Path(cfg.out).parent.mkdir(parents=True, exist_ok=True)
-    with FileLock(f"{cfg.out}.lock"):
+    from mtpi.data.store import StoreError
+
+    out = Path(cfg.out)
+    if out.exists() and not out.is_dir():  # refused before the lock file is written beside it
+        raise StoreError(
+            f"{out} is a file, not an episode store (pass the store directory, or choose "
+            f"another out= path)"
+        )
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with FileLock(f"{out}.lock"):
         return _fill(cfg)
 
 
