@@ -53,24 +53,23 @@ def run_experiment(
         # a sweep's robot-only method (DP, ACT) in a human > 0 column: its human = 0 job is the
         # cell, so nothing to train here
         why = f"{cfg.policy['_target_']} learns from robot demos only"
-        out.mkdir(parents=True, exist_ok=True)
-        skipped = {"status": "skipped", "reason": why, "overrides": overrides, "choices": choices}
-        done.write_text(json.dumps(skipped, indent=2))
+        _record_status(cfg, overrides, choices, status="skipped", reason=why)
         print(f"{out}: skipped (data.human_demos={cfg.data.human_demos}): {why}")
         return None
     try:
         return _run(cfg, out, overrides, choices)
     except Exception as e:
-        out.mkdir(parents=True, exist_ok=True)
-        failed = {
-            "status": "failed",
-            "error": f"{type(e).__name__}: {e}".splitlines()[0],
-            "overrides": overrides or [],
-            "choices": choices,
-            "task": cfg.task.name,
-        }
-        done.write_text(json.dumps(failed, indent=2))
+        error = f"{type(e).__name__}: {e}".splitlines()[0]
+        _record_status(cfg, overrides, choices, status="failed", error=error)
         raise
+
+
+def _record_status(cfg: RunConfig, overrides, choices, **fields) -> None:
+    """``results.json`` of a run that did not finish (skipped / failed), for the sweep tables."""
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    record = {**fields, "overrides": overrides or [], "choices": choices, "task": cfg.task.name}
+    (out / "results.json").write_text(json.dumps(record, indent=2))
 
 
 def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) -> dict:

@@ -70,14 +70,10 @@ def collect(cfg: CollectConfig) -> dict:
     the episodes there (and no process reads a store while this one writes it)."""
     if cfg.out is None:
         raise UserError("out= is required: the episode store path, e.g. out=data/lift_robot")
-    from mtpi.data.store import StoreError
+    from mtpi.data.store import refuse_a_file
 
     out = Path(cfg.out)
-    if out.exists() and not out.is_dir():  # refused before the lock file is written beside it
-        raise StoreError(
-            f"{out} is a file, not an episode store (pass the store directory, or choose "
-            f"another out= path)"
-        )
+    refuse_a_file(out)  # before the lock file is written beside it
     out.parent.mkdir(parents=True, exist_ok=True)
     with FileLock(f"{out}.lock"):
         return _fill(cfg)

@@ -48,6 +48,16 @@ _EPISODE_RE = re.compile(rf"^{re.escape(schema.EPISODE_PREFIX)}(\d{{6,}})$")
 _KEY_SEGMENT_RE = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$")
 _COLLECT_HINT = "run `python -m mtpi.collect ... out={path}` first, or check the path"
 
+
+def refuse_a_file(path: Path) -> None:
+    """StoreError if ``path`` is a file (a store is a directory); touches nothing."""
+    if Path(path).exists() and not Path(path).is_dir():
+        raise StoreError(
+            f"{path} is a file, not an episode store (pass the store directory, or choose "
+            f"another out= path)"
+        )
+
+
 # rgb: one chunk per frame, fast to decode; everything else: one chunk, a little stronger.
 RGB_COMPRESSOR = Blosc(cname="lz4", clevel=5, shuffle=Blosc.SHUFFLE)
 ARRAY_COMPRESSOR = Blosc(cname="zstd", clevel=3, shuffle=Blosc.SHUFFLE)
@@ -308,11 +318,7 @@ class EpisodeStore:
         """Validate the root marker without modifying anything; return the root attrs."""
         if not path.exists():
             raise StoreError(f"no episode store at {path} ({_COLLECT_HINT.format(path=path)})")
-        if not path.is_dir():
-            raise StoreError(
-                f"{path} is a file, not an episode store (pass the store directory, or choose "
-                f"another out= path)"
-            )
+        refuse_a_file(path)
         zgroup, zattrs = path / ".zgroup", path / ".zattrs"
         if not zgroup.is_file():
             what = "an empty directory" if not any(path.iterdir()) else "a directory"
