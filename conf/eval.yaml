@@ -5,6 +5,7 @@ defaults:
   - task: lift
   - optional policy: null
   - control: topdown  # the tasks here never tilt the gripper; control=sixdof: the paper's 6-DoF
+  - perturb: none  # perturb=cameras|lighting|appearance: seeded test-time changes (robustness)
   - _self_
 
 num_episodes: 50

@@ -13,6 +13,7 @@ defaults:
   - embodiment@collect.robot.embodiment: robot
   - embodiment@collect.human.embodiment: human
   - control@evaluate.control: topdown  # the tasks here never tilt the gripper; control=sixdof: the paper's 6-DoF
+  - perturb@evaluate.perturb: none  # perturb=cameras|lighting|appearance (conf/eval.yaml)
   - _self_
   - experiment: null
 

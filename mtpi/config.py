@@ -16,7 +16,7 @@ from mtpi.control import ControlConfig
 from mtpi.data.augment import AugmentConfig
 from mtpi.data.recorder import EmbodimentConfig, RecordConfig
 from mtpi.models.retargeter import RetargetConfig
-from mtpi.sim.config import CameraConfig, TaskConfig
+from mtpi.sim.config import CameraConfig, PerturbConfig, TaskConfig
 from mtpi.training.loggers import LoggerConfig
 from mtpi.training.trainer import TrainerConfig
 
@@ -45,12 +45,17 @@ class EvalConfig:
     checkpoint: str | None = None  # ... or a trained policy's checkpoint
     control: ControlConfig = field(default_factory=ControlConfig)
     camera: CameraConfig = field(default_factory=CameraConfig)
+    perturb: PerturbConfig = field(default_factory=PerturbConfig)  # conf/perturb: robustness
     num_episodes: int = 50
     episodes: list[int] | None = None  # only these test scenes (indices < num_episodes), e.g.
     # the failures of an earlier evaluation, again with video=true
     seed: int = 0
     workers: int = 1
     video: bool = False
+    resume: bool = False  # a run dir whose results.json says ok is not evaluated again (sweeps)
+    # paint the robot over in the views the policy sees; None: as the checkpoint was trained
+    # (its data.mask_embodiment)
+    mask_embodiment: bool | None = None
     max_steps: int | None = None  # control steps per episode; default 1.5x task.max_steps
     progress: bool = True
 
@@ -83,6 +88,9 @@ class DataConfig:
     val_samples: int = 256  # windows per embodiment scored at each validation
     image_size: int = 128  # images resized to S x S, keypoints scaled with them
     horizon: int = 16  # H future steps
+    # paint over the robot arm / human hand in the views (masks from FK + the robot model and
+    # from the tracked hand joints: data/embodiment_mask.py); evaluation paints the robot too
+    mask_embodiment: bool = False
     augment: AugmentConfig = field(default_factory=AugmentConfig)
 
     def __post_init__(self):

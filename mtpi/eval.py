@@ -21,9 +21,14 @@ from mtpi.cli import config_choices, entry_point, hydra_overrides, run_dir
 @entry_point("eval")
 def main(cfg: DictConfig) -> None:
     from mtpi.config import typed
+    from mtpi.core.status import finished
     from mtpi.evaluation.run import run_eval
 
-    run_eval(typed(cfg), Path(run_dir()), hydra_overrides(), config_choices())
+    ecfg, out = typed(cfg), Path(run_dir())
+    if ecfg.resume and finished(out):
+        print(f"{out}: this evaluation already finished (resume=true); nothing to do")
+        return
+    run_eval(ecfg, out, hydra_overrides(), config_choices())
 
 
 if __name__ == "__main__":

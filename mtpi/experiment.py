@@ -17,6 +17,7 @@ from hydra.utils import get_class
 
 from mtpi.config import RunConfig
 from mtpi.core.errors import UserError
+from mtpi.core.status import finished
 from mtpi.data.collection import collect, format_summary
 from mtpi.evaluation.run import run_eval
 from mtpi.report import write_report
@@ -44,8 +45,7 @@ def run_experiment(
     A run that fails still writes ``results.json`` (``status: failed`` and the error) before the
     error propagates, so a sweep's tables show it."""
     out, choices = Path(cfg.out), choices or {}
-    done = out / "results.json"
-    if cfg.resume and done.exists() and json.loads(done.read_text()).get("status") == "ok":
+    if cfg.resume and finished(out):
         print(f"{out}: this run already finished (see {out / 'report.md'}); nothing to do")
         return None
     learns_from = getattr(get_class(cfg.policy["_target_"]), "learns_from", ("robot", "human"))

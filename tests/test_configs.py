@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
@@ -123,7 +124,14 @@ def sweep_params(name: str) -> dict[str, list[str]]:
     base = entry_point(name)
     parent = raw.defaults[0]
     params = sweep_params(parent) if (SWEEPS / f"{parent}.yaml").exists() else {}
-    params.update({k: str(v).split(",") for k, v in (raw.hydra.sweeper.params or {}).items()})
+    for key, value in (raw.hydra.sweeper.params or {}).items():  # as Hydra parses them
+        (override,) = OverridesParser.create().parse_overrides([f"{key}={value}"])
+        values = (
+            override.sweep_string_iterator()
+            if override.is_sweep_override()
+            else [override.get_value_element_as_str()]
+        )
+        params[key] = list(map(str, values))  # quoted where the value has commas
     assert base in ("train", "run", "eval")
     return params
 
@@ -166,7 +174,7 @@ def test_every_sweep_job_composes_and_builds(sweep, job):
 
 def test_sweep_files_are_found():
     names = {s for s, _ in sweep_jobs()}
-    assert {"oracle_noise", "quickstart_ablations", "heatmap", "heatmap_mini"} <= names
+    assert {"oracle_noise", "heatmap", "heatmap_mini", "ablations_mini", "robustness"} <= names
     assert len(sweep_jobs()) >= 8 * 2
 
 

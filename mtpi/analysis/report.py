@@ -22,9 +22,18 @@ NOT_CELL = {"seed", "experiment", "policy"}  # seeds pool into a cell; the metho
 
 
 def swept_keys(df: pd.DataFrame) -> list[str]:
-    """The overrides that vary across the jobs: a cell's coordinates besides its method."""
+    """The overrides that vary across the jobs: a cell's coordinates besides its method. A key
+    that each method has one value of (the checkpoint of each method under test) names no more
+    than the method does."""
     keys = dict.fromkeys(k for ks in df["overridden"].dropna() for k in ks.split(",") if k)
-    return [k for k in keys if k not in NOT_CELL and df[k].nunique(dropna=False) > 1]
+    by_method = df.groupby("method", dropna=False)
+    return [
+        k
+        for k in keys
+        if k not in NOT_CELL
+        and df[k].nunique(dropna=False) > 1
+        and by_method[k].nunique(dropna=False).max() > 1
+    ]
 
 
 def markdown_table(frame: pd.DataFrame) -> str:

@@ -26,7 +26,15 @@ import yaml
 
 from mtpi.analysis.results import wilson_interval
 
-METHODS = {"mtpi": "MT-π", "dp": "DP", "act": "ACT", "oracle": "oracle"}
+
+def method_label(target: str | None) -> str | None:
+    """A policy class's name in tables (its ``label``: ``MT-π``, ``DP``, ...)."""
+    if not target:
+        return None
+    from hydra.utils import get_class
+
+    cls = get_class(target)
+    return getattr(cls, "label", cls.__name__)
 
 
 def _value(text: str):
@@ -71,8 +79,10 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
         row[key] = _value(value)
     row["overridden"] = ",".join(row)[len("job,") :]
     row.update({k: v for k, v in choices.items() if v is not None and not k.startswith("hydra")})
-    row["method"] = METHODS.get(choices.get("policy"), choices.get("policy"))
     res = _read_json(job / "results.json")
+    composed = yaml.safe_load((job / ".hydra" / "config.yaml").read_text()) or {}
+    target = ((composed.get("policy") or {}).get("_target_")) or (res or {}).get("policy")
+    row["method"] = method_label(target)  # a checkpoint's policy: in results.json (mtpi.eval)
     row["status"] = res.get("status", "incomplete") if res else "incomplete"
     row["error"] = (res or {}).get("error") or (res or {}).get("reason")
     if row["status"] != "ok":

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-STREAMS = {"robot": 1, "human": 2, "eval": 3}
+STREAMS = {"robot": 1, "human": 2, "eval": 3, "perturb": 4}  # perturb: test-time scene changes
 
 
 def episode_seed(seed: int, stream: str, index: int, attempt: int = 0) -> int:

@@ -16,6 +16,7 @@ import torch
 
 from mtpi.core import schema
 from mtpi.data.actions import eef_delta_actions, episode_proprio
+from mtpi.data.embodiment_mask import masked_frames
 from mtpi.data.images import resize_frames
 from mtpi.data.store import EpisodeStore
 from mtpi.data.windows import BatchedDataset
@@ -34,6 +35,7 @@ class ActionWindowDataset(BatchedDataset):
         image_size: int = 128,
         cameras: tuple[str, ...] = DEFAULT_CAMERAS,
         obs_horizon: int = 2,
+        mask_embodiment: bool = False,
     ):
         store = EpisodeStore.open(path)
         if store.embodiment != "robot":
@@ -47,9 +49,10 @@ class ActionWindowDataset(BatchedDataset):
         for ep in episodes:
             views = []
             for cam in self.cameras:  # a missing camera (record.camera.wrist=false): StoreError
-                rgb = resize_frames(
-                    np.asarray(store.read_array(ep, f"views/{cam}/rgb")), image_size
-                )
+                rgb = np.asarray(store.read_array(ep, f"views/{cam}/rgb"))
+                if mask_embodiment and cam in store.read_attrs(ep).views:  # not the wrist's
+                    rgb = masked_frames(store, ep, cam, rgb)
+                rgb = resize_frames(rgb, image_size)
                 views.append(rgb.transpose(0, 3, 1, 2))  # (T, 3, S, S)
             frames.append(np.stack(views, axis=1))  # (T, N, 3, S, S)
             robot = {

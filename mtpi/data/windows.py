@@ -19,6 +19,7 @@ import torch
 from torch.utils.data import Dataset, Sampler
 
 from mtpi.core import schema
+from mtpi.data.embodiment_mask import masked_frames
 from mtpi.data.images import keypoint_scale, resize_frames
 from mtpi.data.store import EpisodeStore
 
@@ -64,7 +65,12 @@ class WindowDataset(BatchedDataset):
     """
 
     def __init__(
-        self, path: str, episodes: list[int] | None = None, horizon: int = 16, image_size: int = 128
+        self,
+        path: str,
+        episodes: list[int] | None = None,
+        horizon: int = 16,
+        image_size: int = 128,
+        mask_embodiment: bool = False,
     ):
         store = EpisodeStore.open(path)
         self.embodiment = store.embodiment
@@ -74,6 +80,8 @@ class WindowDataset(BatchedDataset):
         for ep in episodes:
             for v in store.read_attrs(ep).views:
                 rgb = np.asarray(store.read_array(ep, f"views/{v}/rgb"))
+                if mask_embodiment:  # the arm / hand painted over (data/embodiment_mask.py)
+                    rgb = masked_frames(store, ep, v, rgb)
                 kp = np.asarray(store.read_array(ep, f"views/{v}/keypoints"), dtype=np.float32)
                 kp = kp * keypoint_scale(*rgb.shape[1:3], image_size)
                 rgb = resize_frames(rgb, image_size)

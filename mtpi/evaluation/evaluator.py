@@ -3,7 +3,9 @@
 Each cycle: render both calibrated views, compute the robot's current keypoints from forward
 kinematics and the cameras, ask the policy for tracks per view, turn them into OSC_POSE actions
 (``mtpi.control.TrackController``) and execute ``action_horizon`` track steps. Test scenes come
-from the ``eval`` seed stream, disjoint from every training stream (``episode_seed``).
+from the ``eval`` seed stream, disjoint from every training stream (``episode_seed``). With
+``perturb`` (``conf/perturb``) each test scene is also changed, from the ``perturb`` stream
+(``mtpi.sim.perturb``: cameras moved and re-calibrated, lighting, appearance).
 
     metrics = evaluate(cfg, policy_factory)   # cfg: an EvalConfig; the policy built per worker
 """
@@ -39,7 +41,6 @@ class Evaluator:
     """
 
     def __init__(self, cfg: EvalConfig, policy, video_dir: str | None = None):
-        from mtpi.sim.cameras import camera_params
         from mtpi.sim.rendering import FastRenderer
         from mtpi.sim.tasks import DEFAULT_CAMERAS, make_env
 
@@ -51,21 +52,51 @@ class Evaluator:
         self.renderer = FastRenderer(self.env.mj_model, w, h)
         self.views = [c.name for c in DEFAULT_CAMERAS]
         self.env.reset(seed=0)
-        m, d = self.env.mj_model, self.env.mj_data
-        self.cameras = [camera_params(m, d, v, w, h) for v in self.views]
+        self.cameras = self.calibrate()
+        self.masker = None  # paints the robot over, as the policy was trained (mask_embodiment)
+        if cfg.mask_embodiment:
+            from mtpi.data.embodiment_mask import RobotMasker
+
+            self.masker = RobotMasker(self.task, w, h)
+        self.perturbation = None
+        if cfg.perturb.active:
+            from mtpi.sim.perturb import ScenePerturbation
+
+            self.perturbation = ScenePerturbation(self.env, cfg.perturb)
         self.spec = policy.spec
         tracks = self.spec.predicts == "tracks"
         self.controller = (TrackController if tracks else ActionController)(cfg.control)
 
+    def calibrate(self) -> list:
+        """The calibration of the views as they are now (``CameraParams`` per view)."""
+        from mtpi.sim.cameras import camera_params
+
+        m, d, c = self.env.mj_model, self.env.mj_data, self.cfg.camera
+        return [camera_params(m, d, v, c.width, c.height) for v in self.views]
+
     def close(self) -> None:
         self.renderer.close()
+        if self.masker is not None:
+            self.masker.close()
         self.env.close()
         if hasattr(self.policy, "close"):
             self.policy.close()
 
     def render_views(self) -> np.ndarray:
-        """(V, H, W, 3) uint8 images of the calibrated views."""
-        return np.stack([self.renderer.rgb(self.env.mj_data, v) for v in self.views])
+        """(V, H, W, 3) uint8 images of the calibrated views (the robot painted over with
+        ``mask_embodiment``: FK + the robot model through the calibration, as in training)."""
+        d = self.env.mj_data
+        images = np.stack([self.renderer.rgb(d, v) for v in self.views])
+        if self.masker is not None:
+            from mtpi.data.embodiment_mask import paint
+
+            robot = self.env.robots[0]
+            q = d.qpos[robot._ref_joint_pos_indexes]
+            masks = np.stack(
+                [self.masker.mask(q, self.env.gripper_qpos(), c) for c in self.cameras]
+            )
+            images = paint(images, masks)
+        return images
 
     def current_keypoints(self) -> np.ndarray:
         """(V, K, 2) pixels of the robot keypoints in each view (FK + calibrated cameras)."""
@@ -102,6 +133,10 @@ class Evaluator:
         """One seeded episode; ``on_plan(images, keypoints, prediction)`` is called at each plan."""
         env, ctrl, clock = self.env, self.controller, {k: 0.0 for k in STAGES}
         env.reset(seed=seed)
+        perturbed = {}
+        if self.perturbation is not None:  # the same change for every policy: seeded by the scene
+            perturbed = self.perturbation.apply(episode_seed(self.cfg.seed, "perturb", index))
+            self.cameras = self.calibrate()  # the controller knows where the cameras went
         self.policy.reset(EpisodeContext(self.task, seed, dict(self.task_options)))
         ctrl.reset()
         outcome = outcome_tracker(self.task)
@@ -157,6 +192,7 @@ class Evaluator:
             "length_steps": step,
             "cycles": cycles,
             "task_info": dict(env.episode_info),
+            "perturbation": perturbed,
             "seconds": clock,
         }
 

@@ -3,6 +3,7 @@ the test scenes, write ``results.json`` (and videos, a picture of the plans) int
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import traceback
@@ -14,8 +15,10 @@ from mtpi.evaluation.evaluator import evaluate
 from mtpi.evaluation.summary import summary
 
 
-def policy_factory(cfg: EvalConfig):
-    """A picklable zero-argument builder of the policy (each worker builds its own)."""
+def prepare(cfg: EvalConfig):
+    """``(cfg, factory, target)``: the config with ``mask_embodiment`` decided (None: as the
+    checkpoint was trained), a picklable zero-argument builder of the policy (each worker builds
+    its own) and the policy's class (``_target_``)."""
     from hydra.utils import instantiate
 
     from mtpi.policies.base import load_policy, read_checkpoint
@@ -27,10 +30,16 @@ def policy_factory(cfg: EvalConfig):
                 f"checkpoint {cfg.checkpoint} was trained on task {ckpt['task']!r}, "
                 f"not {cfg.task.name!r}"
             )
-        return functools.partial(load_policy, cfg.checkpoint)
-    if cfg.policy is None:
+        factory = functools.partial(load_policy, cfg.checkpoint)
+        target = ckpt["policy_config"]["_target_"]
+        trained_masked = ckpt.get("config", {}).get("data", {}).get("mask_embodiment", False)
+    elif cfg.policy is not None:
+        factory = functools.partial(instantiate, cfg.policy)
+        target, trained_masked = cfg.policy["_target_"], False
+    else:
         raise UserError("give a policy: checkpoint=PATH or policy=oracle")
-    return functools.partial(instantiate, cfg.policy)
+    mask = trained_masked if cfg.mask_embodiment is None else cfg.mask_embodiment
+    return dataclasses.replace(cfg, mask_embodiment=bool(mask)), factory, target
 
 
 def run_eval(
@@ -42,11 +51,17 @@ def run_eval(
 ) -> dict:
     """Evaluate; writes ``results.json`` (``video``: ``videos/``; ``picture``: ``plans.png``, the
     predicted tracks at successive plans of the first scene) into ``run_dir``."""
-    factory = policy_factory(cfg)
+    cfg, factory, target = prepare(cfg)
     run_dir.mkdir(parents=True, exist_ok=True)
     video_dir = str(run_dir / "videos") if cfg.video else None
     picture_path = str(run_dir / "plans.png") if picture else None
-    result = {"status": "failed", "overrides": overrides or [], "choices": choices or {}}
+    result = {
+        "status": "failed",
+        "overrides": overrides or [],
+        "choices": choices or {},
+        "policy": target,
+        "mask_embodiment": cfg.mask_embodiment,
+    }
     try:
         metrics = evaluate(cfg, factory, video_dir, picture_path)
         result.update(status="ok", metrics=metrics)

@@ -49,6 +49,7 @@ class ACTPolicy(nn.Module):
     temporal_ensemble_coeff: None (execute chunks) or the ensembling weight (0.01 in the paper).
     """
 
+    label = "ACT"  # in tables and figures
     learns_from = ("robot",)  # robot actions, no human demos (a class attribute: sweeps read it)
 
     def __init__(

@@ -35,6 +35,7 @@ class DiffusionPolicy(nn.Module):
     image_size: S, pixels of the encoder's input images.
     """
 
+    label = "DP"  # in tables and figures
     learns_from = ("robot",)  # robot actions, no human demos (a class attribute: sweeps read it)
 
     def __init__(

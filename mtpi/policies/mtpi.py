@@ -50,6 +50,8 @@ class MTPiPolicy(nn.Module):
     prediction_type: what the backbone predicts, ``epsilon`` (the paper's) or ``sample`` (x0).
     """
 
+    label = "MT-π"  # in tables and figures
+
     spec = PolicySpec(observes=("views", "keypoints"), predicts="tracks")
 
     def __init__(

@@ -17,6 +17,7 @@ from mtpi.policies.base import EpisodeContext, Observation, PolicySpec, Predicti
 
 
 class OraclePolicy:
+    label = "oracle"  # in tables and figures
     spec = PolicySpec(observes=("keypoints",), predicts="tracks", learns_from=())
 
     def __init__(

@@ -21,6 +21,32 @@ class CameraConfig:
 
 
 @dataclass
+class PerturbConfig:
+    """Seeded test-time changes of the scene (``conf/perturb``, the ``robustness`` sweep); all 0:
+    the scenes as in training. Drawn per test scene, the same for every policy evaluated."""
+
+    camera_eye_m: float = 0.0  # each calibrated camera's eye moved up to this far per axis
+    camera_target_m: float = 0.0  # ... and the point it looks at (calibration re-read)
+    light: float = (
+        0.0  # light intensities scaled by a factor in [1 - light, 1 + light], light moved
+    )
+    appearance: float = (
+        0.0  # object RGB shifted up to this per channel, table / floor tinted 1 ± this
+    )
+
+    def __post_init__(self):
+        for name in ("camera_eye_m", "camera_target_m", "light", "appearance"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"perturb.{name} must be >= 0, got {getattr(self, name)}")
+        if self.light >= 1:
+            raise ValueError(f"perturb.light must be < 1 (a factor 1 ± light), got {self.light}")
+
+    @property
+    def active(self) -> bool:
+        return any((self.camera_eye_m, self.camera_target_m, self.light, self.appearance))
+
+
+@dataclass
 class TaskConfig:
     name: str = "???"
     direction: str = "both"  # drawer only: left | right | both

@@ -93,7 +93,11 @@ def config_record(cfg: TrainConfig) -> dict:
 def make_windows(policy, path: str, episodes: list[int], cfg: TrainConfig):
     """The samples the policy's spec asks for: track windows of every view, or action windows
     of its cameras with its observation horizon."""
-    kw = dict(horizon=cfg.data.horizon, image_size=cfg.data.image_size)
+    kw = dict(
+        horizon=cfg.data.horizon,
+        image_size=cfg.data.image_size,
+        mask_embodiment=cfg.data.mask_embodiment,
+    )
     if policy.spec.predicts == "tracks":
         return WindowDataset(path, episodes, **kw)
     return ActionWindowDataset(
