@@ -58,7 +58,7 @@ def item_above(env, body: str, metres: float) -> bool:
 def test_demonstrator_episode_is_a_success(envs, task):
     r = drive(envs(task, **({"direction": "left"} if task == "drawer" else {})), seed=3)
     assert r["outcome"] == "success"
-    assert not r["stuck"]
+    assert not r["stuck"] and r["first_stuck_step"] is None  # it never stands still for 3 s
     # the demonstrators keep the gripper vertical; pushing the door tips it ~11 degrees
     assert r["max_tilt_deg"] < (12.0 if task == "drawer" else 5.0)
     if task != "drawer":  # the demonstrator closes on the item's centre
@@ -70,6 +70,8 @@ def test_an_idle_arm_never_grasps_and_is_stuck(envs, task):
     r = drive(envs(task), seed=3, until=lambda env: True, then=still(-1), then_steps=80)
     assert r["outcome"] == "never_grasped"
     assert r["stuck"] and r["max_carried_cm"] == 0.0
+    # still from the first step: stuck once the window is full, give or take OSC settling
+    assert STUCK_WINDOW_STEPS <= r["first_stuck_step"] < STUCK_WINDOW_STEPS + 20
 
 
 def test_an_idle_arm_never_touches_the_door(envs):

@@ -3,7 +3,8 @@ episode per job, in a temp folder. It is killed with SIGKILL after its first job
 the same command (finishes the rest only; its failing job fails again, the sweep carries on and
 exits non-zero), then read back by ``mtpi.analysis`` (a row per job, the statuses, the report's
 heatmap). The same sweep through ``hydra/launcher=submitit_local`` runs each job in its own
-process."""
+process. Tiny twins of generalization_mini, ablations_mini and robustness_mini (on the heatmap
+sweep's checkpoints) feed the analysis notebooks, each executed on its sweep."""
 
 from __future__ import annotations
 
@@ -42,10 +43,10 @@ TINY = [
 GRID = ["experiment=quickstart,quickstart_dp", "data.robot_demos=1,5", "data.human_demos=0,2"]
 
 
-def sweep_command(sweep_dir: Path, *extra: str) -> list[str]:
+def sweep_command(sweep_dir: Path, *extra: str, name: str = "heatmap_mini", grid=GRID) -> list[str]:
     return [
         sys.executable, "-m", "mtpi.run", "--config-dir", str(ROOT / "sweeps"),
-        "--config-name", "heatmap_mini", *GRID, *TINY, f"cache_dir={sweep_dir.parent / 'cache'}",
+        "--config-name", name, *grid, *TINY, f"cache_dir={sweep_dir.parent / 'cache'}",
         f"hydra.sweep.dir={sweep_dir}", *extra,
     ]  # fmt: skip
 
@@ -141,15 +142,94 @@ def test_joblib_jobs_side_by_side_share_the_cores(tmp_path):
     assert (df["torch_threads"] == max(1, available_cores() // 2)).all()
 
 
-@pytest.mark.parametrize(
-    "notebook", sorted((ROOT / "analysis").glob("*.ipynb")), ids=lambda p: p.stem
-)
-def test_each_analysis_notebook_runs_on_the_sweep(sweep, notebook, monkeypatch):
+def run_tiny(sweep_dir: Path, cmd: list[str]) -> Path:
+    sweep_dir.parent.mkdir(parents=True, exist_ok=True)
+    proc = subprocess.run(
+        cmd, cwd=sweep_dir.parent, env=env(), capture_output=True, text=True, timeout=900
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return sweep_dir
+
+
+@pytest.fixture(scope="module")
+def generalization_sweep(tmp_path_factory):
+    """generalization_mini, tiny: MT-π at human demos 0 and 2, DP (its human = 2 job skipped);
+    robot demos push right, human demos both ways, 4 test scenes of both directions."""
+    d = tmp_path_factory.mktemp("generalization") / "generalization_mini"
+    grid = ["experiment=quickstart,quickstart_dp", "data.human_demos=0,2", "data.robot_demos=1"]
+    cmd = sweep_command(d, "evaluate.num_episodes=4", name="generalization_mini", grid=grid)
+    return run_tiny(d, cmd)
+
+
+@pytest.fixture(scope="module")
+def ablations_sweep(tmp_path_factory):
+    """ablations_mini, tiny: retargeting off, the embodiment mask off and on."""
+    d = tmp_path_factory.mktemp("ablations") / "ablations_mini"
+    grid = ["loss=diffusion", "retarget=off", "data.mask_embodiment=false,true"]
+    cmd = sweep_command(d, "data.robot_demos=1", "data.human_demos=2", "evaluate.num_episodes=4",
+                        name="ablations_mini", grid=grid)  # fmt: skip
+    return run_tiny(d, cmd)
+
+
+@pytest.fixture(scope="module")
+def robustness_sweep(sweep):
+    """robustness_mini, tiny: the heatmap sweep's MT-π and DP checkpoints (1 robot demo, no
+    human demos), unchanged and with the cameras moved, 2 test scenes each."""
+    sweep_dir, _, _ = sweep
+    ckpts = sorted(
+        sweep_dir.glob("data.human_demos=0,data.robot_demos=1,*/train/checkpoints/last.pt")
+    )
+    assert len(ckpts) == 2
+    d = sweep_dir.parent / "robustness_mini"
+    cmd = [
+        sys.executable, "-m", "mtpi.eval", "--config-dir", str(ROOT / "sweeps"),
+        "--config-name", "robustness_mini", "checkpoint=" + ",".join(f"'{c}'" for c in ckpts),
+        "perturb=none,cameras", "num_episodes=2", "max_steps=16", "workers=1",
+        "camera.width=48", "camera.height=48", f"hydra.sweep.dir={d}",
+    ]  # fmt: skip
+    return run_tiny(d, cmd)
+
+
+def test_robustness_jobs_evaluate_each_checkpoint_under_each_perturbation(robustness_sweep):
+    df = load_sweep(robustness_sweep, episodes=True)
+    assert sorted(set(zip(df["method"], df["perturb"], strict=True))) == [
+        ("DP", "cameras"), ("DP", "none"), ("MT-π", "cameras"), ("MT-π", "none"),
+    ]  # fmt: skip
+    moved = df[df["perturb"] == "cameras"]
+    assert (moved["cam_left_eye_shift_m"] > 0).all()
+    # every policy meets the same perturbed scenes
+    by_method = moved.groupby("method")["cam_left_eye_shift_m"].apply(tuple)
+    assert by_method["DP"] == by_method["MT-π"]
+
+
+def test_generalization_splits_the_test_scenes_by_direction(generalization_sweep):
+    df = load_sweep(generalization_sweep, episodes=True)
+    ok = df[df["status"] == "ok"]
+    assert set(ok["direction"]) == {"left", "right"}
+    assert sorted(df["status"]) == ["ok", "ok", "ok", "skipped"]
+
+
+NOTEBOOK_SWEEPS = {
+    "heatmap": "sweep",
+    "generalization": "generalization_sweep",
+    "ablations": "ablations_sweep",
+    "robustness": "robustness_sweep",
+}
+
+
+def test_every_notebook_has_its_sweep():
+    assert {p.stem for p in (ROOT / "analysis").glob("*.ipynb")} == set(NOTEBOOK_SWEEPS)
+
+
+@pytest.mark.parametrize("notebook", sorted(NOTEBOOK_SWEEPS))
+def test_each_analysis_notebook_runs_on_its_sweep(request, notebook, monkeypatch):
     import nbformat
     from nbclient import NotebookClient
 
-    sweep_dir, _, _ = sweep
+    made = request.getfixturevalue(NOTEBOOK_SWEEPS[notebook])
+    sweep_dir = made[0] if isinstance(made, tuple) else made
     monkeypatch.setenv("MTPI_SWEEP", str(sweep_dir))  # the kernel inherits it
+    notebook = ROOT / "analysis" / f"{notebook}.ipynb"
     nb = nbformat.read(notebook, as_version=4)
     NotebookClient(
         nb, timeout=300, resources={"metadata": {"path": str(notebook.parent)}}

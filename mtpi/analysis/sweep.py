@@ -8,7 +8,7 @@ job that was killed, or is still running, is a row too (``status`` ``incomplete`
 ``job`` (folder), ``overridden`` (its override keys, comma-separated), ``status`` (``ok``,
 ``failed``, ``skipped``, ``incomplete``), ``error``, every override of the job
 (``data.robot_demos``, ``seed``, ...; numbers as numbers), every config group's choice
-(``policy``, ``loss``, ``experiment``, ...), ``method`` (the policy's short name, e.g. ``MT-π``,
+(``policy``, ``loss``, ``experiment``, ...), ``method`` (the policy's ``label``, e.g. ``MT-π``,
 ``DP``), ``successes``, ``episodes``, ``success_rate``, ``ci_low`` / ``ci_high`` (its 95% Wilson
 interval), validation metrics (``val/robot/track_px``, ...), wall times (``wall_train_s``,
 ``wall_eval_s``), the training's ``torch_threads``, per-cycle times (``policy_ms``,
@@ -106,6 +106,7 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
         {
             **row,
             **e.get("task_info", {}),
+            **e.get("perturbation", {}),  # what a perturbed test scene drew (perturb=...)
             "episode": e["index"],
             "outcome": e.get("outcome"),
             "successes": int(e["success"]),
@@ -126,6 +127,14 @@ def load_sweep(root: str | Path, episodes: bool = False) -> pd.DataFrame:
     if not episodes:
         return pd.DataFrame([load_job(j) for j in jobs])
     return pd.DataFrame([r for j in jobs for r in load_job(j, episodes=True)])
+
+
+def variant(row) -> str:
+    """A cell's method with its data: ``MT-π (H+R)`` with human demos, ``MT-π (R)`` without,
+    the robot-only baselines by name."""
+    if row["method"] != "MT-π" or "data.human_demos" not in row:
+        return row["method"]
+    return f"{row['method']} ({'H+R' if row['data.human_demos'] else 'R'})"
 
 
 def cell_summary(df: pd.DataFrame, cell: list[str], seed: str = "seed") -> pd.DataFrame:

@@ -253,6 +253,11 @@ def evaluate(
         "success_rate": float(np.mean([r["success"] for r in results])) if results else 0.0,
         "outcomes": outcome_counts(cfg.task.name, results),
         "stuck_at_end": sum(r["stuck"] for r in results),
+        # successes that had stood still for a window before (0 everywhere: stopping an episode
+        # once its arm stands still would not change the success rate, only the wall time)
+        "stuck_then_succeeded": sum(
+            r["success"] and r["first_stuck_step"] is not None for r in results
+        ),
         "episodes": results,
         "seeds": [r["seed"] for r in results],
         "timing_ms_per_cycle": {

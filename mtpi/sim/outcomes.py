@@ -31,25 +31,32 @@ class OutcomeTracker:
         self._eef = deque(maxlen=STUCK_WINDOW_STEPS)
         self._axis0: np.ndarray | None = None
         self.max_tilt_deg = 0.0
+        self.steps = 0
+        # the first step at which the arm had stood still for a window (None: never), so the
+        # evaluations tell whether a still arm ever goes on to succeed (an early stop's evidence)
+        self.first_stuck_step: int | None = None
+
+    def _still(self) -> bool:
+        full = len(self._eef) == self._eef.maxlen
+        return full and float(np.ptp(np.asarray(self._eef), axis=0).max()) < STUCK_M
 
     def update(self, env, action: np.ndarray | None = None) -> None:
         """After a control step; ``action`` (7,) the robot command of that step (+1 = close)."""
         pos, R = env.eef_pose()
         self._eef.append(pos)
+        self.steps += 1
+        if self.first_stuck_step is None and self._still():
+            self.first_stuck_step = self.steps
         if self._axis0 is None:
             self._axis0 = R[:, 2]
         tilt = np.degrees(np.arccos(np.clip(R[:, 2] @ self._axis0, -1.0, 1.0)))
         self.max_tilt_deg = max(self.max_tilt_deg, float(tilt))
 
     def result(self, env, success: bool) -> dict:
-        stuck = (
-            not success
-            and len(self._eef) == self._eef.maxlen
-            and float(np.ptp(np.asarray(self._eef), axis=0).max()) < STUCK_M
-        )
         return {
             "outcome": "success" if success else self.failure(env),
-            "stuck": bool(stuck),
+            "stuck": bool(not success and self._still()),
+            "first_stuck_step": self.first_stuck_step,
             "max_tilt_deg": round(self.max_tilt_deg, 1),
         }
 
