@@ -206,7 +206,8 @@ def test_generalization_splits_the_test_scenes_by_direction(generalization_sweep
     df = load_sweep(generalization_sweep, episodes=True)
     ok = df[df["status"] == "ok"]
     assert set(ok["direction"]) == {"left", "right"}
-    assert sorted(df["status"]) == ["ok", "ok", "ok", "skipped"]
+    jobs = load_sweep(generalization_sweep)
+    assert sorted(jobs["status"]) == ["ok", "ok", "ok", "skipped"]
 
 
 NOTEBOOK_SWEEPS = {

@@ -102,10 +102,11 @@ def write_report(root: str | Path, out: str | Path | None = None) -> Path:
     if ROBOT in keys and HUMAN in keys and not split:
         heatmap(cells).savefig(out / "heatmap.png", dpi=120)
     elif keys or split:
+        x = "direction" if split else keys[0]  # the bars' groups; a bar per method and the rest
         label = cells["method"].astype(str)
         for k in keys:
-            label += ", " + k.split(".")[-1] + "=" + cells[k].astype(str)
-        x = "direction" if split else keys[0]
+            if k != x:
+                label += ", " + k.split(".")[-1] + "=" + cells[k].astype(str)
         bars(cells.assign(label=label), x, "label").savefig(out / "success.png", dpi=120)
     return out
 
