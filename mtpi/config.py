@@ -166,9 +166,11 @@ def typed(cfg):
 
 
 def register() -> None:
-    from mtpi.data.cache import register_resolver
+    """The schemas in Hydra's ConfigStore, and the ``${mtpi.*:...}`` resolvers (one place:
+    ``mtpi.cli.register_resolvers``)."""
+    from mtpi.cli import register_resolvers
 
-    register_resolver()
+    register_resolvers()
     cs = ConfigStore.instance()
     cs.store(name="collect_schema", node=CollectConfig)
     cs.store(name="eval_schema", node=EvalConfig)

@@ -24,6 +24,12 @@ from mtpi.data.images import keypoint_scale, resize_frames
 from mtpi.data.store import EpisodeStore
 
 
+def episodes_needed(n: int | None, val_demos: int) -> int:
+    """Episodes a store must hold to train on ``n`` demos (None: all, at least one) beside its
+    validation pool."""
+    return val_demos + (n if n is not None else 1)
+
+
 def split_demos(
     indices: list[int], n: int | None, val_demos: int, seed: int
 ) -> tuple[list[int], list[int]]:
@@ -36,7 +42,7 @@ def split_demos(
     indices = sorted(indices)
     if val_demos < 0 or (n is not None and n < 0):
         raise ValueError(f"cannot keep {n} demos and {val_demos} validation episodes")
-    need = val_demos + (n if n is not None else 1)
+    need = episodes_needed(n, val_demos)
     if len(indices) < need:
         raise ValueError(f"{need} episodes needed ({n} demos + {val_demos} for validation)")
     val, rest = indices[:val_demos], indices[val_demos:]

@@ -35,6 +35,7 @@ from mtpi.data.windows import (
     MixedBatchSampler,
     MixedWindows,
     WindowDataset,
+    episodes_needed,
     split_demos,
 )
 from mtpi.models.retargeter import spacing, train_retargeter
@@ -127,7 +128,7 @@ def load_windows(
             f"data.{embodiment}_path={path} holds task {store.task!r}, not {cfg.task.name!r}"
         )
     available = store.episode_indices()
-    need = data.val_demos + (want or 1)
+    need = episodes_needed(want, data.val_demos)
     if need > len(available):
         raise UserError(
             f"data.{embodiment}_demos={want} with data.val_demos={data.val_demos} needs {need} "
