@@ -47,10 +47,10 @@ class ActionWindowDataset(BatchedDataset):
         episodes = store.episode_indices() if episodes is None else episodes
         frames, proprio, actions, lengths = [], [], [], []
         for ep in episodes:
-            views = []
+            views, stored = [], store.read_attrs(ep).views if mask_embodiment else ()
             for cam in self.cameras:  # a missing camera (record.camera.wrist=false): StoreError
                 rgb = np.asarray(store.read_array(ep, f"views/{cam}/rgb"))
-                if mask_embodiment and cam in store.read_attrs(ep).views:  # not the wrist's
+                if cam in stored:  # masked (not the wrist's view)
                     rgb = masked_frames(store, ep, cam, rgb)
                 rgb = resize_frames(rgb, image_size)
                 views.append(rgb.transpose(0, 3, 1, 2))  # (T, 3, S, S)

@@ -138,7 +138,7 @@ class Recorder:
         return {
             "eef_pos": env.mj_data.site_xpos[sid].copy(),
             "eef_quat": Rotation.from_matrix(env.mj_data.site_xmat[sid].reshape(3, 3)).as_quat(),
-            "joint_pos": env.sim.data.qpos[robot._ref_joint_pos_indexes].copy(),
+            "joint_pos": env.joint_pos(),
             "gripper_qpos": env.gripper_qpos(),
             "action": np.zeros(env.action_dim),
         }

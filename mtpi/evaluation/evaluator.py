@@ -90,11 +90,8 @@ class Evaluator:
         if self.masker is not None:
             from mtpi.data.embodiment_mask import paint
 
-            robot = self.env.robots[0]
-            q = d.qpos[robot._ref_joint_pos_indexes]
-            masks = np.stack(
-                [self.masker.mask(q, self.env.gripper_qpos(), c) for c in self.cameras]
-            )
+            q, g = self.env.joint_pos(), self.env.gripper_qpos()
+            masks = np.stack([self.masker.mask(q, g, c) for c in self.cameras])
             images = paint(images, masks)
         return images
 

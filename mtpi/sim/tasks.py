@@ -285,6 +285,10 @@ class MtpiEnv(ManipulationEnv):
         sid = self.robots[0].eef_site_id["right"]
         return self.mj_data.site_xpos[sid].copy(), self.mj_data.site_xmat[sid].reshape(3, 3).copy()
 
+    def joint_pos(self) -> np.ndarray:
+        """(7,) arm joint positions of the robot, radians."""
+        return self.sim.data.qpos[self.robots[0]._ref_joint_pos_indexes].copy()
+
     def gripper_qpos(self) -> np.ndarray:
         """(2,) finger joint positions of the robot's gripper, metres."""
         return self.sim.data.qpos[self.robots[0]._ref_gripper_joint_pos_indexes["right"]].copy()
