@@ -1,5 +1,6 @@
-# generalization on 2 CPU cores: the CPU presets (quickstart = MT-π, quickstart_dp = DP), human
-# demos {0, 100}, one training seed, 100 test scenes of both directions per job.
+# generalization on 2 CPU cores: the CPU presets (quickstart = MT-π, quickstart_dp = DP,
+# quickstart_act = ACT), human demos {0, 100}, one training seed, 100 test scenes of both
+# directions per job (DP / ACT at human 100: skipped).
 #   python -m mtpi.run --config-dir sweeps --config-name generalization_mini
 #   python -m mtpi.analysis.report multirun/generalization_mini
 defaults:
@@ -9,6 +10,6 @@ defaults:
 hydra:
   sweeper:
     params:
-      experiment: quickstart,quickstart_dp
+      experiment: quickstart,quickstart_dp,quickstart_act
       data.human_demos: 0,100
       seed: 0

@@ -1,5 +1,6 @@
-# heatmap on 2 CPU cores: the CPU presets (quickstart = MT-π, quickstart_dp = DP; the same 8000
-# steps of batch 32), robot {5, 10} x human {0, 50}, one training seed, 50 test scenes per job.
+# heatmap on 2 CPU cores: the CPU presets (quickstart = MT-π, quickstart_dp = DP, quickstart_act =
+# ACT; the same 8000 steps of batch 32), robot {5, 10} x human {0, 50}, one training seed, 50 test
+# scenes per job (DP / ACT at human 50: skipped).
 #   python -m mtpi.run --config-dir sweeps --config-name heatmap_mini
 #   python -m mtpi.analysis.report multirun/heatmap_mini
 defaults:
@@ -16,6 +17,6 @@ hydra:
   sweeper:
     params:
       data.robot_demos: 5,10
-      experiment: quickstart,quickstart_dp
+      experiment: quickstart,quickstart_dp,quickstart_act
       data.human_demos: 0,50
       seed: 0
