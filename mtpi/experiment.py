@@ -107,7 +107,7 @@ def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) 
                 "diagnostics",
             )
         },
-        "eval_results": str(out / "eval" / "results.json"),
+        "eval_results": "eval/results.json",  # relative to the job's folder (a sweep can move)
         "wall_s": wall,
     }
     (out / "results.json").write_text(json.dumps(result, indent=2))

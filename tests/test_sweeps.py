@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -111,6 +112,19 @@ def test_the_sweep_loads_as_one_row_per_job_with_cells_and_a_report(sweep):
     assert (out / "heatmap.png").stat().st_size > 10_000
     summary = (out / "summary.md").read_text()
     assert "3 failed, 3 ok, 2 skipped" in summary
+
+
+def test_a_moved_sweep_folder_reads_its_own_files(sweep, tmp_path):
+    """Copied to another machine for the notebooks: each job reads its own evaluation."""
+    sweep_dir, _, _ = sweep
+    moved = tmp_path / "elsewhere" / sweep_dir.name
+    shutil.copytree(sweep_dir, moved, ignore=shutil.ignore_patterns("*.pt"))
+    job = next(p.parent for p in sorted(moved.glob("*/eval/results.json")))
+    evaluation = json.loads((job / "eval" / "results.json").read_text())
+    evaluation["metrics"]["episodes"] *= 3  # the copy differs from the original
+    (job / "eval" / "results.json").write_text(json.dumps(evaluation))
+    df = load_sweep(moved).set_index("job")
+    assert df.loc[str(job), "episodes"] == 3
 
 
 def two_job_sweep(sweep_dir: Path, *launcher: str) -> subprocess.CompletedProcess:

@@ -87,7 +87,7 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     row["error"] = (res or {}).get("error") or (res or {}).get("reason")
     if row["status"] != "ok":
         return [row] if episodes else row
-    evaluation = _read_json(Path(res["eval_results"])) if "eval_results" in res else res
+    evaluation = _read_json(job / res["eval_results"]) if "eval_results" in res else res
     metrics = evaluation["metrics"]
     k = sum(bool(e["success"]) for e in metrics["episodes"])
     n = len(metrics["episodes"])
