@@ -44,10 +44,13 @@ TINY = [
 GRID = ["experiment=quickstart,quickstart_dp", "data.robot_demos=1,5", "data.human_demos=0,2"]
 
 
-def sweep_command(sweep_dir: Path, *extra: str, name: str = "heatmap_mini", grid=GRID) -> list[str]:
+def sweep_command(
+    sweep_dir: Path, *extra: str, name: str = "heatmap_mini", grid=GRID, cache: Path | None = None
+) -> list[str]:
+    cache = cache or sweep_dir.parent / "cache"
     return [
         sys.executable, "-m", "mtpi.run", "--config-dir", str(ROOT / "sweeps"),
-        "--config-name", name, *grid, *TINY, f"cache_dir={sweep_dir.parent / 'cache'}",
+        "--config-name", name, *grid, *TINY, f"cache_dir={cache}",
         f"hydra.sweep.dir={sweep_dir}", *extra,
     ]  # fmt: skip
 
@@ -166,22 +169,30 @@ def run_tiny(sweep_dir: Path, cmd: list[str]) -> Path:
 
 
 @pytest.fixture(scope="module")
-def generalization_sweep(tmp_path_factory):
+def drawer_cache(tmp_path_factory) -> Path:
+    """One data cache for the drawer sweeps (the same tiny stores: collected once)."""
+    return tmp_path_factory.mktemp("drawer_cache")
+
+
+@pytest.fixture(scope="module")
+def generalization_sweep(tmp_path_factory, drawer_cache):
     """generalization_mini, tiny: MT-π at human demos 0 and 2, DP (its human = 2 job skipped);
     robot demos push right, human demos both ways, 4 test scenes of both directions."""
     d = tmp_path_factory.mktemp("generalization") / "generalization_mini"
     grid = ["experiment=quickstart,quickstart_dp", "data.human_demos=0,2", "data.robot_demos=1"]
-    cmd = sweep_command(d, "evaluate.num_episodes=4", name="generalization_mini", grid=grid)
+    cmd = sweep_command(
+        d, "evaluate.num_episodes=4", name="generalization_mini", grid=grid, cache=drawer_cache
+    )
     return run_tiny(d, cmd)
 
 
 @pytest.fixture(scope="module")
-def ablations_sweep(tmp_path_factory):
+def ablations_sweep(tmp_path_factory, drawer_cache):
     """ablations_mini, tiny: retargeting off, the embodiment mask off and on."""
     d = tmp_path_factory.mktemp("ablations") / "ablations_mini"
     grid = ["loss=diffusion", "retarget=off", "data.mask_embodiment=false,true"]
     cmd = sweep_command(d, "data.robot_demos=1", "data.human_demos=2", "evaluate.num_episodes=4",
-                        name="ablations_mini", grid=grid)  # fmt: skip
+                        name="ablations_mini", grid=grid, cache=drawer_cache)  # fmt: skip
     return run_tiny(d, cmd)
 
 
