@@ -57,6 +57,10 @@ class EvalConfig:
     # (its data.mask_embodiment)
     mask_embodiment: bool | None = None
     max_steps: int | None = None  # control steps per episode; default 1.5x task.max_steps
+    # end a failing episode once the arm has stood still for 3 s (sim/outcomes.py's window)
+    # instead of at max_steps: ~40% fewer evaluated steps; off by default (measured: none of 140
+    # such episodes went on to succeed, so the success rate should not change, but it may)
+    stop_when_stuck: bool = False
     progress: bool = True
 
     @property

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -43,7 +44,13 @@ def test_oracle_without_its_tracks_fails(lift_evaluator):
 
     still = Evaluator(EvalConfig(task=TaskConfig(name="lift"), max_steps=120), Still())
     try:
-        assert not still.run_episode(0, episode_seed(0, "eval", 0))["success"]
+        r = still.run_episode(0, episode_seed(0, "eval", 0))
+        assert not r["success"] and r["length_steps"] == 120 and not r["stopped_stuck"]
+        # with stop_when_stuck the same episode ends once the arm has stood still for a window
+        still.cfg = dataclasses.replace(still.cfg, stop_when_stuck=True)
+        early = still.run_episode(0, episode_seed(0, "eval", 0))
+        assert early["stopped_stuck"] and early["outcome"] == r["outcome"]
+        assert early["length_steps"] == early["first_stuck_step"] < 120
     finally:
         still.close()
 

@@ -140,8 +140,8 @@ class Evaluator:
         writer = VideoWriter(self.video_dir, index) if self.video_dir else None
         s, n_hist = self.cfg.control.steps_per_track_step, self.spec.obs_horizon - 1
         history: deque[Observation] = deque(maxlen=n_hist)
-        step, cycles, success = 0, 0, False
-        while step < self.max_steps and not success:
+        step, cycles, success, stopped = 0, 0, False, False
+        while step < self.max_steps and not success and not stopped:
             t0 = time.perf_counter()
             obs = self.observe(step, views=writer is not None or on_plan is not None)
             while len(history) < n_hist:  # an episode's start: the first observation repeated
@@ -175,6 +175,9 @@ class Evaluator:
                 if env._check_success():
                     success = True
                     break
+                if self.cfg.stop_when_stuck and outcome.first_stuck_step is not None:
+                    stopped = True  # the arm stood still for a window: ended early
+                    break
                 if frame and n_hist and ctrl.n_steps - ctrl.step <= n_hist * s:
                     t6 = time.perf_counter()  # an earlier observation for the next plan
                     history.append(self.observe(step))
@@ -187,6 +190,7 @@ class Evaluator:
             "success": bool(success),
             **outcome.result(env, success),
             "length_steps": step,
+            "stopped_stuck": stopped,
             "cycles": cycles,
             "task_info": dict(env.episode_info),
             "perturbation": perturbed,
@@ -255,6 +259,7 @@ def evaluate(
         "stuck_then_succeeded": sum(
             r["success"] and r["first_stuck_step"] is not None for r in results
         ),
+        "stopped_stuck": sum(r["stopped_stuck"] for r in results),  # with stop_when_stuck
         "episodes": results,
         "seeds": [r["seed"] for r in results],
         "timing_ms_per_cycle": {
