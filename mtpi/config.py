@@ -61,6 +61,9 @@ class EvalConfig:
     # instead of at max_steps: ~40% fewer evaluated steps; off by default (measured: none of 140
     # such episodes went on to succeed, so the success rate should not change, but it may)
     stop_when_stuck: bool = False
+    # each episode records its plans (``trace``): the step, the grip site, where the plan's
+    # executed part ends and where its last target is, the gripper, the task object (metres)
+    trace: bool = False
     progress: bool = True
 
     @property

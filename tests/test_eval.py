@@ -55,6 +55,28 @@ def test_oracle_without_its_tracks_fails(lift_evaluator):
         still.close()
 
 
+def test_a_trace_records_what_each_plan_meant_to_do(lift_evaluator):
+    """trace=true: one point per plan; the oracle's first plan heads for the cube, and the arm
+    gets where each plan's executed part ends (OSC lag aside)."""
+    ev = lift_evaluator
+    ev.cfg = dataclasses.replace(ev.cfg, trace=True)
+    try:
+        r = ev.run_episode(0, episode_seed(0, "eval", 0))
+    finally:
+        ev.cfg = dataclasses.replace(ev.cfg, trace=False)
+    trace = [{k: np.asarray(v) for k, v in p.items()} for p in r["trace"]]
+    assert len(trace) == r["cycles"] and trace[0]["step"] == 0
+    first = trace[0]
+    to_cube = [np.linalg.norm(first[k] - first["object_pos"]) for k in ("grip_pos", "executed_to")]
+    assert to_cube[1] < to_cube[0] - 0.02
+    gaps = [
+        np.linalg.norm(b["grip_pos"] - a["executed_to"])
+        for a, b in zip(trace[:-1], trace[1:], strict=True)
+    ]
+    assert np.median(gaps) < 0.01
+    assert "trace" not in ev.run_episode(1, episode_seed(0, "eval", 1))  # off: not recorded
+
+
 def test_oracle_tracks_match_projection_and_noise(lift_evaluator):
     ev = lift_evaluator
     ev.env.reset(seed=11)

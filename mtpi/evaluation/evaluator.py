@@ -140,7 +140,7 @@ class Evaluator:
         writer = VideoWriter(self.video_dir, index) if self.video_dir else None
         s, n_hist = self.cfg.control.steps_per_track_step, self.spec.obs_horizon - 1
         history: deque[Observation] = deque(maxlen=n_hist)
-        step, cycles, success, stopped = 0, 0, False, False
+        step, cycles, success, stopped, trace = 0, 0, False, False, []
         while step < self.max_steps and not success and not stopped:
             t0 = time.perf_counter()
             obs = self.observe(step, views=writer is not None or on_plan is not None)
@@ -159,6 +159,8 @@ class Evaluator:
                 writer.add(obs.images, obs.keypoints, pred.tracks)
             if on_plan is not None:
                 on_plan(obs.images, obs.keypoints, pred)
+            if self.cfg.trace:
+                trace.append(self._trace_point(step))
             cycles += 1
             while not ctrl.done and step < self.max_steps:
                 t4 = time.perf_counter()
@@ -195,7 +197,27 @@ class Evaluator:
             "task_info": dict(env.episode_info),
             "perturbation": perturbed,
             "seconds": clock,
+            **({"trace": trace} if self.cfg.trace else {}),
         }
+
+    def _trace_point(self, step: int) -> dict:
+        """What the plan just made means to do (``trace=true``), world metres, 4 decimals."""
+        plan, (pos, _) = self.controller.last_plan, self.env.eef_pose()
+        done = min(self.controller.n_steps, len(plan.ctrl_pos) - 1)  # executed before replanning
+
+        def r(x):
+            return [round(float(v), 4) for v in np.asarray(x).ravel()]
+
+        point = {
+            "step": step,
+            "grip_pos": r(pos),
+            "executed_to": r(plan.ctrl_pos[done]),
+            "last_target": r(plan.target_pos[-1]),
+            "closed": bool(plan.closed[0]),
+        }
+        if self.env.task_object:
+            point["object_pos"] = r(self.env.body_pos(self.env.task_object))
+        return point
 
 
 # ---- running many episodes ------------------------------------------------------------
