@@ -62,7 +62,8 @@ class EvalConfig:
     # such episodes went on to succeed, so the success rate should not change, but it may)
     stop_when_stuck: bool = False
     # each episode records its plans (``trace``): the step, the grip site, where the plan's
-    # executed part ends and where its last target is, the gripper, the task object (metres)
+    # executed part ends and where its last target is, the gripper, the task object (metres),
+    # how many predicted steps the track gates held
     trace: bool = False
     progress: bool = True
 

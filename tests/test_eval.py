@@ -74,6 +74,7 @@ def test_a_trace_records_what_each_plan_meant_to_do(lift_evaluator):
         for a, b in zip(trace[:-1], trace[1:], strict=True)
     ]
     assert np.median(gaps) < 0.01
+    assert sum(p["held_steps"] for p in trace) == 0  # exact tracks: no step is rejected
     assert "trace" not in ev.run_episode(1, episode_seed(0, "eval", 1))  # off: not recorded
 
 

@@ -214,6 +214,8 @@ class Evaluator:
             "executed_to": r(plan.ctrl_pos[done]),
             "last_target": r(plan.target_pos[-1]),
             "closed": bool(plan.closed[0]),
+            # predicted steps whose points the gates all rejected (views disagree, jumps): held
+            "held_steps": int(np.sum(plan.held)),
         }
         if self.env.task_object:
             point["object_pos"] = r(self.env.body_pos(self.env.task_object))
