@@ -58,8 +58,8 @@ class EvalConfig:
     mask_embodiment: bool | None = None
     max_steps: int | None = None  # control steps per episode; default 1.5x task.max_steps
     # end a failing episode once the arm has stood still for 3 s (sim/outcomes.py's window)
-    # instead of at max_steps: ~40% fewer evaluated steps; off by default (measured: none of 140
-    # such episodes went on to succeed, so the success rate should not change, but it may)
+    # instead of at max_steps: ~40% fewer evaluated steps; off by default (measured: 2 of 376
+    # episodes that stood still went on to succeed, 2 of 189 successes)
     stop_when_stuck: bool = False
     # each episode records its plans (``trace``): the step, the grip site, where the plan's
     # executed part ends and where its last target is, the gripper, the task object (metres),
