@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from mtpi.analysis.results import load_episodes, load_runs, main, wilson_interval
+from mtpi.analysis.sweep import paired_change
 
 
 def test_wilson_interval_matches_the_formula():
@@ -64,3 +65,25 @@ def test_tables_group_by_choices_and_count_each_run_once(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "90% [60, 98] (9/10)" in out and "50% [24, 76] (5/10)" in out
     assert "1.5" in out and "2.5" in out
+
+
+def test_paired_change_counts_the_scenes_a_setting_lost_and_gained():
+    """The same 50 scenes: 15 successes unchanged, 11 of them lost and 1 scene gained under
+    appearance -> exact McNemar p = P(X <= 1 or X >= 11 | 12, 1/2) = 26 / 4096."""
+    import pandas as pd
+
+    base = [i < 15 for i in range(50)]
+    moved = [(i < 15 and i >= 11) or i == 20 for i in range(50)]
+    rows = [
+        {"method": "MT-π", "checkpoint": "a", "perturb": p, "episode": i, "successes": int(s),
+         "status": "ok"}
+        for p, successes in (("none", base), ("appearance", moved)) for i, s in enumerate(successes)
+    ]  # fmt: skip
+    rows += [{**r, "checkpoint": "b", "successes": 1} for r in rows]  # a second model, no change
+    rows += [{"method": "MT-π", "checkpoint": "c", "perturb": "none", "episode": 0,
+              "successes": 0, "status": "failed"}]  # fmt: skip
+    table = paired_change(pd.DataFrame(rows), "perturb", "none").set_index("perturb")
+    row = table.loc["appearance"]
+    assert (row["pairs"], row["lost"], row["gained"]) == (100, 11, 1)
+    assert row["change"] == pytest.approx(-10.0)
+    assert row["p"] == pytest.approx(26 / 4096)

@@ -170,6 +170,44 @@ def cell_summary(df: pd.DataFrame, cell: list[str], seed: str = "seed") -> pd.Da
     return pd.DataFrame(rows)
 
 
+def paired_change(
+    episodes: pd.DataFrame, factor: str, base, group: list[str] | None = None
+) -> pd.DataFrame:
+    """Each setting of ``factor`` against ``base`` on the same test scenes: episode rows
+    (``load_sweep(..., episodes=True)``) paired by ``episode`` (and ``seed`` / ``checkpoint``,
+    so a pair is one model on one scene) within each
+    ``group`` (default ``method``). Per group and setting: ``pairs``, ``lost`` (success at
+    ``base``, failure here), ``gained``, ``change`` (success-rate difference, points) and ``p``,
+    the exact McNemar test (two-sided binomial on the discordant pairs). Same scenes, so this
+    sees changes that two overlapping Wilson intervals hide."""
+    from scipy.stats import binomtest
+
+    group = ["method"] if group is None else group
+    ok = episodes[episodes["status"] == "ok"]
+    pair = ["episode"] + [c for c in ("seed", "checkpoint") if c in ok]  # the same model too
+    rows = []
+    for key, g in ok.groupby(group, sort=True):
+        success = g.pivot_table(index=pair, columns=factor, values="successes", aggfunc="first")
+        if base not in success:
+            continue
+        for setting in [c for c in success.columns if c != base]:
+            both = success[[base, setting]].dropna().astype(bool)
+            lost = int((both[base] & ~both[setting]).sum())
+            gained = int((~both[base] & both[setting]).sum())
+            rows.append(
+                {
+                    **dict(zip(group, key if isinstance(key, tuple) else (key,), strict=True)),
+                    factor: setting,
+                    "pairs": len(both),
+                    "lost": lost,
+                    "gained": gained,
+                    "change": 100 * (gained - lost) / len(both) if len(both) else np.nan,
+                    "p": binomtest(lost, lost + gained).pvalue if lost + gained else 1.0,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
 def format_rate(row) -> str:
     """``62% [48, 74] (31/50)``, or ``-`` for a cell without a finished job."""
     if not row["episodes"]:
