@@ -12,4 +12,5 @@ hydra:
     params:
       experiment: quickstart
       loss: diffusion,kl_da
+      data.mask_embodiment: true,false  # masked first: its no-mask twin is generalization_mini's H+R
       seed: 0
