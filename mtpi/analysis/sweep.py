@@ -173,13 +173,13 @@ def cell_summary(df: pd.DataFrame, cell: list[str], seed: str = "seed") -> pd.Da
 def paired_change(
     episodes: pd.DataFrame, factor: str, base, group: list[str] | None = None
 ) -> pd.DataFrame:
-    """Each setting of ``factor`` against ``base`` on the same test scenes: episode rows
-    (``load_sweep(..., episodes=True)``) paired by ``episode`` (and ``seed`` / ``checkpoint``,
-    so a pair is one model on one scene) within each
-    ``group`` (default ``method``). Per group and setting: ``pairs``, ``lost`` (success at
-    ``base``, failure here), ``gained``, ``change`` (success-rate difference, points) and ``p``,
-    the exact McNemar test (two-sided binomial on the discordant pairs). Same scenes, so this
-    sees changes that two overlapping Wilson intervals hide."""
+    """Each setting of ``factor`` against ``base`` on the same test scenes. Episode rows
+    (``load_sweep(..., episodes=True)``) are paired by ``episode`` (and ``seed`` /
+    ``checkpoint``: a pair is one model on one scene) within each ``group`` (default
+    ``method``). Per group and setting: ``pairs``, ``lost`` (success at ``base``, failure
+    here), ``gained``, ``change`` (success-rate difference, points) and ``p``, the exact McNemar
+    test (two-sided binomial on the discordant pairs): it sees changes that two overlapping
+    Wilson intervals hide."""
     from scipy.stats import binomtest
 
     group = ["method"] if group is None else group
