@@ -122,7 +122,7 @@ def test_a_moved_sweep_folder_reads_its_own_files(sweep, tmp_path):
     sweep_dir, _, _ = sweep
     moved = tmp_path / "elsewhere" / sweep_dir.name
     shutil.copytree(sweep_dir, moved, ignore=shutil.ignore_patterns("*.pt"))
-    job = next(p.parent for p in sorted(moved.glob("*/eval/results.json")))
+    job = next(p.parent.parent for p in sorted(moved.glob("*/eval/results.json")))
     evaluation = json.loads((job / "eval" / "results.json").read_text())
     evaluation["metrics"]["episodes"] *= 3  # the copy differs from the original
     (job / "eval" / "results.json").write_text(json.dumps(evaluation))
