@@ -278,8 +278,8 @@ def evaluate(
         "success_rate": float(np.mean([r["success"] for r in results])) if results else 0.0,
         "outcomes": outcome_counts(cfg.task.name, results),
         "stuck_at_end": sum(r["stuck"] for r in results),
-        # successes that had stood still for a window before (0 everywhere: stopping an episode
-        # once its arm stands still would not change the success rate, only the wall time)
+        # successes that had stood still for a window before: what stop_when_stuck would have
+        # cost (2 of 189 successes over the mini sweeps' 700 episodes that record it)
         "stuck_then_succeeded": sum(
             r["success"] and r["first_stuck_step"] is not None for r in results
         ),
