@@ -391,6 +391,24 @@ def test_smoothing_after_outlier_gates():
     assert np.abs(plan.t - t_gt).max() < 2e-3
 
 
+def test_smoothing_holds_a_gated_tail_instead_of_extrapolating():
+    """Predictions that leave the jump gate from step ``cut`` on (both views): the plan follows
+    the kept steps and then holds the last of them; the smoothing polynomial is not run past
+    its data (it used to put those targets a median 0.67 m, at worst 18 m, away)."""
+    kp, R_gt, t_gt, fut = _smooth_scene(np.random.default_rng(0))
+    pos_gt, _ = ee_targets(R_gt, t_gt, EE_POS, EE_R)
+    noise = np.random.default_rng(1)
+    for cut in (5, 8, 11):
+        tracks = project_views(fut) + noise.normal(size=(2, 16, 5, 2))
+        tracks[:, cut:] += 500.0
+        plan = TrackController(ControlConfig()).plan(
+            tracks, None, CAMS, project_views(kp), EE_POS, EE_R
+        )
+        assert plan.held[cut:].all() and not plan.held[:cut].any()
+        assert np.abs(plan.target_pos[cut:] - plan.target_pos[cut - 1]).max() < 1e-9
+        assert np.linalg.norm(plan.target_pos[:cut] - pos_gt[:cut], axis=-1).max() < 0.01
+
+
 # ----------------------------------------------------------------------------- timing
 
 
