@@ -20,6 +20,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from mtpi.analysis.archive import archive_sweep, sweep_folder
 from mtpi.analysis.report import write_report
 from mtpi.analysis.sweep import cell_summary, load_sweep
 
@@ -128,6 +129,28 @@ def test_a_moved_sweep_folder_reads_its_own_files(sweep, tmp_path):
     (job / "eval" / "results.json").write_text(json.dumps(evaluation))
     df = load_sweep(moved).set_index("job")
     assert df.loc[str(job), "episodes"] == 3
+
+
+def test_an_archived_sweep_reads_like_the_sweep_and_notebooks_find_it(sweep, tmp_path, monkeypatch):
+    """The committed record of a sweep (no checkpoints) loads to the same rows; a notebook
+    reads the sweep where it ran, else the record."""
+    sweep_dir, _, _ = sweep
+    name = sweep_dir.name
+    record = tmp_path / "analysis" / "results" / name
+    archive_sweep(sweep_dir, record)
+    assert list(sweep_dir.rglob("*.pt")) and not list(record.rglob("*.pt"))
+    for episodes in (False, True):
+        ran = load_sweep(sweep_dir, episodes=episodes).drop(columns="job")
+        kept = load_sweep(record, episodes=episodes).drop(columns="job")
+        pd.testing.assert_frame_equal(ran, kept)
+    monkeypatch.delenv("MTPI_SWEEP", raising=False)
+    assert sweep_folder(name, tmp_path) == record
+    shutil.copytree(sweep_dir, tmp_path / "multirun" / name, ignore=shutil.ignore_patterns("*.pt"))
+    assert sweep_folder(name, tmp_path) == tmp_path / "multirun" / name
+    monkeypatch.setenv("MTPI_SWEEP", str(record))
+    assert sweep_folder(name, tmp_path) == record
+    with pytest.raises(ValueError, match="inside the sweep"):
+        archive_sweep(sweep_dir, sweep_dir / "record")
 
 
 def two_job_sweep(sweep_dir: Path, *launcher: str) -> subprocess.CompletedProcess:

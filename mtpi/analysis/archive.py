@@ -1,0 +1,81 @@
+"""A sweep's measured results, small enough to commit beside the notebooks: the files
+``sweep.load_sweep`` reads, without checkpoints, stores or logs.
+
+    python -m mtpi.analysis.archive multirun/ablations_mini analysis/results/ablations_mini
+
+Per job: ``.hydra/{overrides,hydra,config}.yaml``, ``results.json``, the evaluation it names
+(``eval/results.json``) and ``train/metrics.jsonl`` (samples/s). Jobs already in ``OUT`` are
+replaced by the sweep's, others kept (so a sweep finished in two sittings archives in two).
+The notebooks read ``multirun/NAME`` where a sweep ran, else this record (``sweep_folder``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+from pathlib import Path
+
+HYDRA_FILES = ("overrides.yaml", "hydra.yaml", "config.yaml")
+RECORD = Path("analysis") / "results"  # the committed records, relative to the repository
+
+
+def _jobs(root: Path) -> list[Path]:
+    return sorted(p.parent.parent for p in root.rglob(".hydra/overrides.yaml"))
+
+
+def archive_sweep(sweep: str | Path, out: str | Path) -> list[Path]:
+    """Copy each job's results below ``sweep`` to the same place below ``out``; returns the
+    archived job folders (under ``out``)."""
+    sweep, out = Path(sweep), Path(out)
+    jobs = _jobs(sweep)
+    if not jobs:
+        raise FileNotFoundError(f"no Hydra job (.hydra/overrides.yaml) below {sweep}")
+    if out.resolve().is_relative_to(sweep.resolve()):
+        raise ValueError(f"the archive {out} must not lie inside the sweep {sweep}")
+    done = []
+    for job in jobs:
+        files = [Path(".hydra") / f for f in HYDRA_FILES]
+        results = job / "results.json"
+        if results.exists():
+            files.append(Path("results.json"))
+            named = json.loads(results.read_text()).get("eval_results")
+            if named and not Path(named).is_absolute():
+                files.append(Path(named))
+        files.append(Path("train") / "metrics.jsonl")
+        dst = out / job.relative_to(sweep)
+        if dst.exists():
+            shutil.rmtree(dst)
+        for rel in files:
+            if (job / rel).exists():
+                (dst / rel).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(job / rel, dst / rel)
+        done.append(dst)
+    return done
+
+
+def sweep_folder(name: str, repo: str | Path = "..") -> Path:
+    """The sweep folder a notebook reads: ``$MTPI_SWEEP`` if set, else ``repo/multirun/NAME``
+    where that sweep ran, else the committed record ``repo/analysis/results/NAME``."""
+    if os.environ.get("MTPI_SWEEP"):
+        return Path(os.environ["MTPI_SWEEP"])
+    ran = Path(repo) / "multirun" / name
+    return ran if _jobs(ran) else Path(repo) / RECORD / name
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("sweep", help="a sweep folder (multirun/NAME)")
+    p.add_argument("out", help="where the record goes (analysis/results/NAME)")
+    a = p.parse_args(argv)
+    try:
+        jobs = archive_sweep(a.sweep, a.out)
+    except (FileNotFoundError, ValueError) as e:
+        raise SystemExit(f"error: {e}") from None
+    size = sum(f.stat().st_size for j in jobs for f in j.rglob("*") if f.is_file())
+    print(f"archived {len(jobs)} jobs of {a.sweep} into {a.out} ({size / 1e6:.1f} MB)")
+
+
+if __name__ == "__main__":
+    main()
