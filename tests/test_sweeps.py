@@ -144,6 +144,8 @@ def test_an_archived_sweep_reads_like_the_sweep_and_notebooks_find_it(sweep, tmp
         kept = load_sweep(record, episodes=episodes).drop(columns="job")
         pd.testing.assert_frame_equal(ran, kept)
     monkeypatch.delenv("MTPI_SWEEP", raising=False)
+    with pytest.raises(FileNotFoundError, match="run `python -m mtpi.run"):
+        sweep_folder("not_run", tmp_path)
     assert sweep_folder(name, tmp_path) == record
     shutil.copytree(sweep_dir, tmp_path / "multirun" / name, ignore=shutil.ignore_patterns("*.pt"))
     assert sweep_folder(name, tmp_path) == tmp_path / "multirun" / name

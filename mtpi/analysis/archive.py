@@ -60,8 +60,14 @@ def sweep_folder(name: str, repo: str | Path = "..") -> Path:
     where that sweep ran, else the committed record ``repo/analysis/results/NAME``."""
     if os.environ.get("MTPI_SWEEP"):
         return Path(os.environ["MTPI_SWEEP"])
-    ran = Path(repo) / "multirun" / name
-    return ran if _jobs(ran) else Path(repo) / RECORD / name
+    for folder in (Path(repo) / "multirun" / name, Path(repo) / RECORD / name):
+        if _jobs(folder):
+            return folder
+    raise FileNotFoundError(
+        f"no sweep {name} in {Path(repo) / 'multirun'} nor a record of it in {Path(repo) / RECORD}:"
+        f" run `python -m mtpi.run --config-dir sweeps --config-name {name}` (or mtpi.eval for"
+        " robustness) first, or set MTPI_SWEEP to a sweep folder"
+    )
 
 
 def main(argv=None) -> None:
