@@ -102,6 +102,8 @@ def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) 
                 "checkpoint",
                 "device",
                 "torch_threads",
+                "torch_version",
+                "cpu_capability",
                 "data",
                 "retargeter",
                 "diagnostics",

@@ -99,6 +99,7 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     wall = res.get("wall_s", {})
     row.update(wall_train_s=wall.get("train"), wall_eval_s=wall.get("eval"))
     row["torch_threads"] = res.get("train", {}).get("torch_threads")
+    row["cpu_capability"] = res.get("train", {}).get("cpu_capability")
     row["samples_per_s"] = _median_samples_per_s(job / "train" / "metrics.jsonl")
     if not episodes:
         return row

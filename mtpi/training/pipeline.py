@@ -339,6 +339,10 @@ def train(
             checkpoint=str(trainer.ckpt_path),
             device=str(trainer.device),
             torch_threads=torch.get_num_threads(),
+            # the same config and seed give the same run on one machine, not across CPUs
+            # (kernels differ by instruction set): what a non-reproduction should check first
+            torch_version=torch.__version__,
+            cpu_capability=torch.backends.cpu.get_cpu_capability(),
             wall_s=round(time.time() - t_start, 1),
             diagnostics=diagnostics(trainer, result),
         )
