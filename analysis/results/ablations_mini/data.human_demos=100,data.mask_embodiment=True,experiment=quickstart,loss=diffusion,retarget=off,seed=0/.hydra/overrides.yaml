@@ -1,0 +1,6 @@
+- experiment=quickstart
+- data.human_demos=100
+- seed=0
+- loss=diffusion
+- retarget=off
+- data.mask_embodiment=True
