@@ -129,7 +129,12 @@ def test_every_policy_trains_saves_and_reloads_to_identical_outputs(policy, stor
             p.eval().sample(batch["image"], batch["keypoints"], torch.Generator().manual_seed(0))[0]
             for p in (live, loaded)
         ]
-    assert torch.equal(outs[0], outs[1])
+    saved, kept = loaded.state_dict(), live.state_dict()
+    assert saved.keys() == kept.keys()
+    assert all(torch.equal(saved[k], kept[k]) for k in saved)  # the EMA weights, bit for bit
+    # same weights, same noise: the same outputs up to float rounding (in the 2026-12-17 CI
+    # run, on an AVX2 CPU, ACT's two copies differed in the last bits; torch.equal failed)
+    torch.testing.assert_close(outs[0], outs[1], rtol=1e-5, atol=1e-6)
 
 
 @pytest.mark.parametrize("policy", ["dp", "act"])
