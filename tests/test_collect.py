@@ -211,6 +211,7 @@ def test_missing_out_fails(tmp_path):
     assert not (tmp_path / "run" / "results.json").exists()
 
 
+@pytest.mark.slow  # 15-70 s each; the fast suite must stay under 15 min on 2 cores
 def test_workers_give_the_same_episodes(tmp_path):
     stores = {}
     for workers in (1, 2):
@@ -244,6 +245,7 @@ def test_workers_give_the_same_episodes(tmp_path):
         assert a1.read_attrs(i) == a2.read_attrs(i)
 
 
+@pytest.mark.slow  # 15-70 s each; the fast suite must stay under 15 min on 2 cores
 def test_two_processes_filling_one_store_collect_each_episode_once(tmp_path):
     """Two jobs of a sweep asking for the same cached store at once: one collects, the other
     waits on the lock and finds the episodes there."""

@@ -105,6 +105,7 @@ def _eval(tmp_path, *overrides):
     return subprocess.run([*cmd, *overrides], capture_output=True, text=True, cwd=tmp_path)
 
 
+@pytest.mark.slow  # 15-70 s each; the fast suite must stay under 15 min on 2 cores
 def test_eval_cli_writes_results_and_videos(tmp_path):
     r = _eval(tmp_path, "policy=oracle", "task=lift", "num_episodes=2", "video=true")
     assert r.returncode == 0, r.stderr[-2000:]

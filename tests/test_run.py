@@ -26,6 +26,7 @@ def cli(module: str, cwd: Path, *overrides: str) -> subprocess.CompletedProcess:
     )
 
 
+@pytest.mark.slow  # 15-70 s each; the fast suite must stay under 15 min on 2 cores
 def test_run_collects_trains_evaluates_and_reports(tmp_path):
     out = tmp_path / "run"
     proc = cli(

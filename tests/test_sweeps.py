@@ -165,6 +165,7 @@ def two_job_sweep(sweep_dir: Path, *launcher: str) -> subprocess.CompletedProces
     )
 
 
+@pytest.mark.slow  # 15-70 s each; the fast suite must stay under 15 min on 2 cores
 def test_submitit_local_runs_each_job_in_its_own_process(tmp_path):
     proc = two_job_sweep(tmp_path / "submitit", "hydra/launcher=submitit_local")
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -174,6 +175,7 @@ def test_submitit_local_runs_each_job_in_its_own_process(tmp_path):
     assert len(logs) == 2
 
 
+@pytest.mark.slow  # 15-70 s each; the fast suite must stay under 15 min on 2 cores
 def test_joblib_jobs_side_by_side_share_the_cores(tmp_path):
     from mtpi.core.parallel import available_cores
 
