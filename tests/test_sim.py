@@ -233,6 +233,7 @@ def assert_episodes_equal(a: schema.Episode, b: schema.Episode) -> None:
     assert a.attrs == b.attrs
 
 
+@pytest.mark.slow  # ~20-30 s; the fast suite must stay under 15 min on 2 cores
 @pytest.mark.parametrize("embodiment", ["robot", "human"])
 def test_recording_is_deterministic(recorder, recorded, embodiment):
     s0 = episode_seed(SEED, embodiment, 0)

@@ -50,6 +50,7 @@ def digest(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+@pytest.mark.slow  # ~20-30 s; the fast suite must stay under 15 min on 2 cores
 def test_tiny_model_overfits_a_few_episodes(stores, tmp_path):
     cfg = config(
         stores,
