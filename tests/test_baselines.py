@@ -113,6 +113,9 @@ def test_every_policy_trains_saves_and_reloads_to_identical_outputs(policy, stor
     result = pipeline.train(cfg)
     assert result["status"] == "ok" and result["steps"] == 1
     assert np.isfinite(result["diagnostics"]["last_train_row"]["total"])
+    # where it ran, for comparing runs across machines
+    assert result["cpu_capability"] == torch.backends.cpu.get_cpu_capability()
+    assert result["torch_version"] == torch.__version__
     trainer = pipeline.setup(cfg, torch.load(result["checkpoint"], weights_only=False), {})
     live, loaded = trainer.ema.module, load_policy(result["checkpoint"])  # EMA weights = saved
     val = pipeline.load_windows(cfg, "robot", loaded)[1]

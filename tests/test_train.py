@@ -64,9 +64,6 @@ def test_tiny_model_overfits_a_few_episodes(stores, tmp_path):
     )
     result = pipeline.train(cfg)
     assert result["status"] == "ok" and result["steps"] == 400
-    # where it ran, for comparing runs across machines
-    assert result["cpu_capability"] == torch.backends.cpu.get_cpu_capability()
-    assert result["torch_version"] == torch.__version__
     policy = load_policy(result["checkpoint"])
     for emb in ("robot", "human"):
         m = validate_tracks(policy, WindowDataset(stores / emb, horizon=16, image_size=64), 128)

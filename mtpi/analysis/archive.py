@@ -17,19 +17,17 @@ import os
 import shutil
 from pathlib import Path
 
+from mtpi.analysis.sweep import job_folders
+
 HYDRA_FILES = ("overrides.yaml", "hydra.yaml", "config.yaml")
 RECORD = Path("analysis") / "results"  # the committed records, relative to the repository
-
-
-def _jobs(root: Path) -> list[Path]:
-    return sorted(p.parent.parent for p in root.rglob(".hydra/overrides.yaml"))
 
 
 def archive_sweep(sweep: str | Path, out: str | Path) -> list[Path]:
     """Copy each job's results below ``sweep`` to the same place below ``out``; returns the
     archived job folders (under ``out``)."""
     sweep, out = Path(sweep), Path(out)
-    jobs = _jobs(sweep)
+    jobs = job_folders(sweep)
     if not jobs:
         raise FileNotFoundError(f"no Hydra job (.hydra/overrides.yaml) below {sweep}")
     if out.resolve().is_relative_to(sweep.resolve()):
@@ -61,7 +59,7 @@ def sweep_folder(name: str, repo: str | Path = "..") -> Path:
     if os.environ.get("MTPI_SWEEP"):
         return Path(os.environ["MTPI_SWEEP"])
     for folder in (Path(repo) / "multirun" / name, Path(repo) / RECORD / name):
-        if _jobs(folder):
+        if job_folders(folder):
             return folder
     raise FileNotFoundError(
         f"no sweep {name} in {Path(repo) / 'multirun'} nor a record of it in {Path(repo) / RECORD}:"

@@ -118,11 +118,16 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     ]
 
 
+def job_folders(root: str | Path) -> list[Path]:
+    """The Hydra job folders below ``root`` (each has ``.hydra/overrides.yaml``), sorted."""
+    return sorted(p.parent.parent for p in Path(root).rglob(".hydra/overrides.yaml"))
+
+
 def load_sweep(root: str | Path, episodes: bool = False) -> pd.DataFrame:
     """Every job below ``root`` (a sweep folder, or a folder of sweeps), one row each; with
     ``episodes``, one row per test episode (e.g. to split the drawer's two directions), a
     row per job that did not finish. ``cell_summary`` takes either."""
-    jobs = sorted(p.parent.parent for p in Path(root).rglob(".hydra/overrides.yaml"))
+    jobs = job_folders(root)
     if not jobs:
         raise FileNotFoundError(f"no Hydra job (.hydra/overrides.yaml) below {root}")
     if not episodes:
