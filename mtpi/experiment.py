@@ -104,6 +104,7 @@ def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) 
                 "torch_threads",
                 "torch_version",
                 "cpu_capability",
+                "code",
                 "data",
                 "retargeter",
                 "diagnostics",

@@ -6,12 +6,14 @@ import dataclasses
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
 import torch
 
+import mtpi
 from mtpi.config import EvalConfig
 from mtpi.core.seeds import episode_seed
 from mtpi.evaluation.evaluator import Evaluator
@@ -130,8 +132,10 @@ def test_eval_listed_episodes_are_those_test_scenes_again(tmp_path):
     """episodes=[1] re-runs test scene 1 alone: its seed, and the oracle's very same episode."""
     r = _eval(tmp_path, "policy=oracle", "task=lift", "episodes=[1]")
     assert r.returncode == 0, r.stderr[-2000:]
-    m = json.loads((tmp_path / "run" / "results.json").read_text())["metrics"]
+    res = json.loads((tmp_path / "run" / "results.json").read_text())
+    m = res["metrics"]
     assert m["num_episodes"] == 1 and m["seeds"] == [episode_seed(0, "eval", 1)]
+    assert res["code"]["path"] == str(Path(mtpi.__file__).resolve().parent)  # the code that ran
     assert m["episodes"][0]["index"] == 1 and m["episodes"][0]["outcome"] == "success"
 
 

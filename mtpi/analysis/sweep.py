@@ -100,6 +100,7 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     row.update(wall_train_s=wall.get("train"), wall_eval_s=wall.get("eval"))
     row["torch_threads"] = res.get("train", {}).get("torch_threads")
     row["cpu_capability"] = res.get("train", {}).get("cpu_capability")
+    row["eval_commit"] = (evaluation.get("code") or {}).get("commit")  # None: before it was kept
     row["samples_per_s"] = _median_samples_per_s(job / "train" / "metrics.jsonl")
     if not episodes:
         return row

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from mtpi.config import EvalConfig
 from mtpi.core.errors import UserError
+from mtpi.core.provenance import code_version
 from mtpi.evaluation.evaluator import evaluate
 from mtpi.evaluation.summary import summary
 
@@ -61,6 +62,7 @@ def run_eval(
         "choices": choices or {},
         "policy": target,
         "mask_embodiment": cfg.mask_embodiment,
+        "code": code_version(),  # the checkout that evaluated (its controller, its gates)
     }
     try:
         metrics = evaluate(cfg, factory, video_dir, picture_path)

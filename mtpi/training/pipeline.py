@@ -28,6 +28,7 @@ from omegaconf import DictConfig
 
 from mtpi.config import TrainConfig, typed
 from mtpi.core.errors import UserError
+from mtpi.core.provenance import code_version
 from mtpi.data.action_windows import ActionWindowDataset
 from mtpi.data.augment import augment
 from mtpi.data.store import EpisodeStore, StoreError
@@ -343,6 +344,7 @@ def train(
             # (kernels differ by instruction set): what a non-reproduction should check first
             torch_version=torch.__version__,
             cpu_capability=torch.backends.cpu.get_cpu_capability(),
+            code=code_version(),
             wall_s=round(time.time() - t_start, 1),
             diagnostics=diagnostics(trainer, result),
         )

@@ -1,0 +1,36 @@
+"""Which mtpi code produced a result: the checkout the *imported* package lives in, its commit,
+and whether its files differ from that commit. Written into every ``results.json``, so two runs
+that disagree can be told apart by their code (``python -m`` imports the package under the
+working directory before ``PYTHONPATH``: a run can use another checkout than the one meant)."""
+
+from __future__ import annotations
+
+import functools
+import subprocess
+from pathlib import Path
+
+import mtpi
+
+
+def _git(root: Path, *args: str) -> str | None:
+    try:
+        done = subprocess.run(
+            ["git", "-C", str(root), *args], capture_output=True, text=True, timeout=10
+        )
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    return done.stdout.strip() if done.returncode == 0 else None
+
+
+@functools.cache
+def code_version() -> dict:
+    """``{"path": the imported mtpi package's folder, "commit": its checkout's HEAD (None outside
+    a git checkout), "dirty": whether mtpi/ has uncommitted changes (None without a commit)}``."""
+    package = Path(mtpi.__file__).resolve().parent
+    commit = _git(package, "rev-parse", "HEAD")
+    status = _git(package, "status", "--porcelain", "--", ".") if commit else None
+    return {
+        "path": str(package),
+        "commit": commit,
+        "dirty": None if status is None else bool(status),
+    }
