@@ -7,6 +7,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import sys
+from pathlib import Path
 
 from omegaconf import OmegaConf
 
@@ -81,7 +82,9 @@ def entry_point(config_name: str):
             share_cores_with_parallel_jobs()
             return fn(cfg)
 
-        composed = hydra.main(config_path="../conf", config_name=config_name, version_base="1.3")(
+        # an absolute path: the same tree whether run as ``python -m`` or called in-process
+        conf = str(Path(__file__).resolve().parents[1] / "conf")
+        composed = hydra.main(config_path=conf, config_name=config_name, version_base="1.3")(
             one_line_errors(job)
         )
 

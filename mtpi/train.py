@@ -4,7 +4,7 @@
     python -m mtpi.train experiment=smoke
     python -m mtpi.train ... out=runs/lift resume=true
 
-Writes ``checkpoints/last.pt`` (EMA weights; evaluate with ``python -m mtpi.eval checkpoint=...``),
+Writes ``checkpoints/last.safetensors`` (EMA weights; evaluate with ``python -m mtpi.eval checkpoint=...``),
 ``metrics.jsonl`` and ``results.json`` into ``out`` (default: the Hydra run dir). The work is
 ``mtpi.training.pipeline.train``.
 """

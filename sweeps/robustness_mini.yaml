@@ -11,5 +11,5 @@ hydra:
   sweeper:
     params:
       checkpoint: >-
-        'multirun/heatmap_mini/data.human_demos=50,data.robot_demos=10,experiment=quickstart,seed=0/train/checkpoints/last.pt',
-        'multirun/heatmap_mini/data.human_demos=0,data.robot_demos=10,experiment=quickstart_dp,seed=0/train/checkpoints/last.pt'
+        'multirun/heatmap_mini/data.human_demos=50,data.robot_demos=10,experiment=quickstart,seed=0/train/checkpoints/last.safetensors',
+        'multirun/heatmap_mini/data.human_demos=0,data.robot_demos=10,experiment=quickstart_dp,seed=0/train/checkpoints/last.safetensors'

@@ -17,6 +17,7 @@ from omegaconf import OmegaConf
 
 from mtpi.config import register
 from mtpi.control import ActionController
+from mtpi.core.checkpoint import checkpoint_path, read_checkpoint
 from mtpi.core.seeds import episode_seed
 from mtpi.data.action_windows import ActionWindowDataset
 from mtpi.data.actions import eef_delta_actions
@@ -116,7 +117,7 @@ def test_every_policy_trains_saves_and_reloads_to_identical_outputs(policy, stor
     # where it ran, for comparing runs across machines
     assert result["cpu_capability"] == torch.backends.cpu.get_cpu_capability()
     assert result["torch_version"] == torch.__version__
-    trainer = pipeline.setup(cfg, torch.load(result["checkpoint"], weights_only=False), {})
+    trainer = pipeline.setup(cfg, read_checkpoint(result["checkpoint"]), {})
     live, loaded = trainer.ema.module, load_policy(result["checkpoint"])  # EMA weights = saved
     val = pipeline.load_windows(cfg, "robot", loaded)[1]
     batch = val.__getitems__([0, 1])
@@ -148,7 +149,7 @@ def test_baselines_learn_the_demonstrated_motion(policy, stores, tmp_path):
     still, while they give 9-14 mm — and 3 scenes are no basis to generalise from.)"""
     cfg = train_config(policy, stores, tmp_path, "trainer.steps=300", "trainer.lr=2e-3")
     pipeline.train(cfg)
-    policy_ = load_policy(str(tmp_path / "checkpoints" / "last.pt"))
+    policy_ = load_policy(str(checkpoint_path(tmp_path)))
     train = pipeline.load_windows(cfg, "robot", policy_)[0]
     m = validate_actions(policy_, train, max_samples=64)
     assert m["action_pos_mm"] < 0.5 * m["no_motion_pos_mm"], m

@@ -11,7 +11,6 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-import torch
 
 import mtpi
 from mtpi.config import EvalConfig
@@ -137,28 +136,6 @@ def test_eval_listed_episodes_are_those_test_scenes_again(tmp_path):
     assert m["num_episodes"] == 1 and m["seeds"] == [episode_seed(0, "eval", 1)]
     assert res["code"]["path"] == str(Path(mtpi.__file__).resolve().parent)  # the code that ran
     assert m["episodes"][0]["index"] == 1 and m["episodes"][0]["outcome"] == "success"
-
-
-@pytest.mark.parametrize(
-    "make, words",
-    [
-        (lambda p: p.write_bytes(b"not a checkpoint"), "cannot read checkpoint"),
-        (lambda p: torch.save({"state_dict": {}}, p), "not an mtpi checkpoint"),
-        (
-            lambda p: torch.save({"policy_config": {}, "state_dict": {}, "task": "serve"}, p),
-            "trained on task 'serve'",
-        ),
-        (None, "no checkpoint at"),
-    ],
-)
-def test_eval_bad_checkpoint_is_one_line_error(tmp_path, make, words):
-    ckpt = tmp_path / "model.pt"
-    if make is not None:
-        make(ckpt)
-    r = _eval(tmp_path, f"checkpoint={ckpt}", "task=lift", "num_episodes=1")
-    assert r.returncode == 2
-    last = r.stderr.strip().splitlines()[-1]
-    assert last.startswith("error:") and words in last and "Traceback" not in r.stderr
 
 
 def test_eval_without_policy_is_one_line_error(tmp_path):

@@ -122,7 +122,7 @@ def test_a_moved_sweep_folder_reads_its_own_files(sweep, tmp_path):
     """Copied to another machine for the notebooks: each job reads its own evaluation."""
     sweep_dir, _, _ = sweep
     moved = tmp_path / "elsewhere" / sweep_dir.name
-    shutil.copytree(sweep_dir, moved, ignore=shutil.ignore_patterns("*.pt"))
+    shutil.copytree(sweep_dir, moved, ignore=shutil.ignore_patterns("*.safetensors"))
     job = next(p.parent.parent for p in sorted(moved.glob("*/eval/results.json")))
     evaluation = json.loads((job / "eval" / "results.json").read_text())
     evaluation["metrics"]["episodes"] *= 3  # the copy differs from the original
@@ -138,7 +138,7 @@ def test_an_archived_sweep_reads_like_the_sweep_and_notebooks_find_it(sweep, tmp
     name = sweep_dir.name
     record = tmp_path / "analysis" / "results" / name
     archive_sweep(sweep_dir, record)
-    assert list(sweep_dir.rglob("*.pt")) and not list(record.rglob("*.pt"))
+    assert list(sweep_dir.rglob("*.safetensors")) and not list(record.rglob("*.safetensors"))
     for episodes in (False, True):
         ran = load_sweep(sweep_dir, episodes=episodes).drop(columns="job")
         kept = load_sweep(record, episodes=episodes).drop(columns="job")
@@ -147,7 +147,9 @@ def test_an_archived_sweep_reads_like_the_sweep_and_notebooks_find_it(sweep, tmp
     with pytest.raises(FileNotFoundError, match="run `python -m mtpi.run"):
         sweep_folder("not_run", tmp_path)
     assert sweep_folder(name, tmp_path) == record
-    shutil.copytree(sweep_dir, tmp_path / "multirun" / name, ignore=shutil.ignore_patterns("*.pt"))
+    shutil.copytree(
+        sweep_dir, tmp_path / "multirun" / name, ignore=shutil.ignore_patterns("*.safetensors")
+    )
     assert sweep_folder(name, tmp_path) == tmp_path / "multirun" / name
     monkeypatch.setenv("MTPI_SWEEP", str(record))
     assert sweep_folder(name, tmp_path) == record
@@ -229,7 +231,7 @@ def robustness_sweep(sweep):
     human demos), unchanged and with the cameras moved, 2 test scenes each."""
     sweep_dir, _, _ = sweep
     ckpts = sorted(
-        sweep_dir.glob("data.human_demos=0,data.robot_demos=1,*/train/checkpoints/last.pt")
+        sweep_dir.glob("data.human_demos=0,data.robot_demos=1,*/train/checkpoints/last.safetensors")
     )
     assert len(ckpts) == 2
     d = sweep_dir.parent / "robustness_mini"

@@ -13,6 +13,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from mtpi.config import register
+from mtpi.core.checkpoint import checkpoint_path, read_checkpoint
 from mtpi.core.errors import UserError
 from mtpi.data.windows import WindowDataset
 from mtpi.policies.base import load_policy
@@ -76,7 +77,7 @@ def test_tiny_model_overfits_a_few_episodes(stores, tmp_path):
 
 def test_checkpoint_holds_ema_weights_and_reloads_identically(stores, tmp_path):
     result = pipeline.train(config(stores, tmp_path, "trainer.steps=30"))
-    ckpt = torch.load(result["checkpoint"], weights_only=False)
+    ckpt = read_checkpoint(result["checkpoint"])
     online, ema = ckpt["train_state"]["model"], ckpt["state_dict"]
     assert any(not torch.equal(online[k], ema[k]) for k in ema)  # EMA, not the online weights
     policy = load_policy(result["checkpoint"])
@@ -117,8 +118,7 @@ def test_resume_continues_where_the_run_stopped(stores, tmp_path, monkeypatch, p
     with pytest.raises(UserError, match="resume=true"):  # an unfinished run is not replaced
         pipeline.train(config(stores, tmp_path / "b", *steps))
     resumed = pipeline.train(config(stores, tmp_path / "b", *steps, "resume=true"))
-    a = torch.load(straight["checkpoint"], weights_only=False)
-    b = torch.load(resumed["checkpoint"], weights_only=False)
+    a, b = read_checkpoint(straight["checkpoint"]), read_checkpoint(resumed["checkpoint"])
     assert b["train_state"]["step"] == 24 and b["finished"]
     for k, v in a["train_state"]["model"].items():
         assert torch.equal(v, b["train_state"]["model"][k]), k
@@ -134,7 +134,7 @@ def test_resume_continues_where_the_run_stopped(stores, tmp_path, monkeypatch, p
 
 def test_finished_run_is_not_overwritten_unless_asked(stores, tmp_path):
     pipeline.train(config(stores, tmp_path, "trainer.steps=4"))
-    ckpt = tmp_path / "checkpoints" / "last.pt"
+    ckpt = checkpoint_path(tmp_path)
     before = digest(ckpt)
     with pytest.raises(UserError, match="finished run"):
         pipeline.train(config(stores, tmp_path, "trainer.steps=4"))

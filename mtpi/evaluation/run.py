@@ -22,10 +22,13 @@ def prepare(cfg: EvalConfig):
     its own) and the policy's class (``_target_``)."""
     from hydra.utils import instantiate
 
-    from mtpi.policies.base import load_policy, read_checkpoint
+    from mtpi.core.checkpoint import read_checkpoint_info
+    from mtpi.policies.base import load_policy
+    from mtpi.policies.registry import check_policy_config
 
     if cfg.checkpoint is not None:
-        ckpt = read_checkpoint(cfg.checkpoint)  # fail here, once, with a one-line error
+        ckpt = read_checkpoint_info(cfg.checkpoint)  # fail here, once, with a one-line error
+        check_policy_config(ckpt["policy_config"], f"checkpoint {cfg.checkpoint}")
         if ckpt["task"] != cfg.task.name:
             raise UserError(
                 f"checkpoint {cfg.checkpoint} was trained on task {ckpt['task']!r}, "

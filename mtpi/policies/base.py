@@ -88,38 +88,14 @@ class Policy(Protocol):
     def predict(self, obs: Observation) -> Prediction: ...
 
 
-CHECKPOINT_KEYS = ("policy_config", "state_dict", "task")
-
-
-def read_checkpoint(path: str) -> dict:
-    """Read an mtpi checkpoint (a torch file with ``CHECKPOINT_KEYS``); one-line errors."""
-    from pathlib import Path
-
-    import torch
-
-    from mtpi.core.errors import UserError
-
-    p = Path(path)
-    if not p.is_file():
-        raise UserError(f"no checkpoint at {path} (train one with python -m mtpi.train ...)")
-    try:
-        ckpt = torch.load(p, map_location="cpu", weights_only=False)
-    except Exception as e:  # any unpickling failure means the same thing to the user
-        raise UserError(
-            f"cannot read checkpoint {path}: {type(e).__name__}; is it an mtpi checkpoint?"
-        ) from e
-    missing = [k for k in CHECKPOINT_KEYS if not isinstance(ckpt, dict) or k not in ckpt]
-    if missing:
-        raise UserError(f"{path} is not an mtpi checkpoint (missing {', '.join(missing)})")
-    return ckpt
-
-
 def load_policy(path: str):
-    """Rebuild the policy stored in a checkpoint (config + weights), in eval mode."""
-    from hydra.utils import instantiate
+    """Rebuild the policy stored in a checkpoint (config + weights), in eval mode. Only a
+    registered policy is built (``mtpi.policies.registry``); reading builds no other object."""
+    from mtpi.core.checkpoint import read_checkpoint
+    from mtpi.policies.registry import build_policy
 
     ckpt = read_checkpoint(path)
-    policy = instantiate(ckpt["policy_config"])
+    policy = build_policy(ckpt["policy_config"], f"checkpoint {path}")
     policy.load_state_dict(ckpt["state_dict"])
     if hasattr(policy, "eval"):
         policy.eval()

@@ -6,7 +6,7 @@ Data: per embodiment, a seeded random subset of episodes (``data.robot_demos`` /
 ``data.human_demos``), split by episode into train / val; windows of both views. The retargeter
 (``retarget=on``) is trained on the human training keypoints, frozen and stored in the policy.
 The normaliser is fitted on the training offsets of both embodiments. Writes into ``cfg.out``:
-``checkpoints/last.pt``, ``metrics.jsonl`` and ``results.json``.
+``checkpoints/last.safetensors``, ``metrics.jsonl`` and ``results.json``.
 """
 
 from __future__ import annotations
@@ -27,6 +27,12 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from mtpi.config import TrainConfig, typed
+from mtpi.core.checkpoint import (
+    checkpoint_path,
+    legacy_checkpoint_path,
+    read_checkpoint,
+    upgrade_hint,
+)
 from mtpi.core.errors import UserError
 from mtpi.core.provenance import code_version
 from mtpi.data.action_windows import ActionWindowDataset
@@ -40,7 +46,6 @@ from mtpi.data.windows import (
     split_demos,
 )
 from mtpi.models.retargeter import spacing, train_retargeter
-from mtpi.training.checkpoint import checkpoint_path, load_checkpoint
 from mtpi.training.domain_probe import domain_probe, keypoint_probe
 from mtpi.training.loggers import RunLogger
 from mtpi.training.trainer import Trainer
@@ -61,15 +66,20 @@ def prepare_run_dir(cfg: TrainConfig) -> dict | None:
     out = Path(cfg.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"out={out} is a file; give a directory for the run")
-    ckpt_path = checkpoint_path(out)
-    if not ckpt_path.exists():
+    ckpt_path, legacy = checkpoint_path(out), legacy_checkpoint_path(out)
+    if not ckpt_path.exists() and not legacy.exists():
         return None
     if cfg.overwrite:
         shutil.rmtree(ckpt_path.parent)
         for name in ("metrics.jsonl", "results.json", "wandb_id"):
             (out / name).unlink(missing_ok=True)
         return None
-    ckpt = load_checkpoint(ckpt_path)
+    if not ckpt_path.exists():
+        raise UserError(
+            f"{out} holds a checkpoint of mtpi 0.1 ({legacy}); {upgrade_hint(legacy)} to resume "
+            "it, or pass overwrite=true to replace it"
+        )
+    ckpt = read_checkpoint(ckpt_path)
     step, total = ckpt["train_state"]["step"], ckpt["config"]["trainer"]["steps"]
     if not cfg.resume:
         state = "a finished run" if ckpt["finished"] else f"an unfinished run (step {step}/{total})"

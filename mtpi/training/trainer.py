@@ -24,11 +24,12 @@ from diffusers.optimization import get_cosine_schedule_with_warmup
 from torch.utils.data import DataLoader
 from tqdm import tqdm
 
+from mtpi.core.checkpoint import checkpoint_path, save_checkpoint
 from mtpi.data.windows import keep_batch
-from mtpi.training.checkpoint import checkpoint_path, rng_state, save_checkpoint, set_rng_state
 from mtpi.training.diagnostics import FeatureAlarm, term_grad_norms
 from mtpi.training.ema import EMA
 from mtpi.training.loggers import RunLogger
+from mtpi.training.rng import rng_state, set_rng_state
 
 
 @dataclass

@@ -1,0 +1,111 @@
+"""Which classes a policy config read from a file may build: the policy registry.
+
+A policy is one of the ``_target_``s of ``conf/policy/`` (``policy=mtpi|dp|act|oracle``); its
+parts (``encoder``, ``backbone``, the retargeter of ``retarget``) are ``_target_``s of those groups.
+A class of your own is registered by a yaml in the group (``conf/policy/mine.yaml``) or, from
+Python, by ``register_policy("mypkg.MyPolicy")`` / ``register_component("mypkg.MyEncoder")``.
+
+    check_policy_config(cfg, source)   # one-line UserError for anything else
+    policy = build_policy(cfg, source) # checked, then hydra.utils.instantiate
+
+A checkpoint's ``policy_config`` is built only through ``build_policy``: a ``_target_`` outside
+the registry (``os.system``, ``shutil.rmtree``, ...) is refused before anything is instantiated.
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import yaml
+
+from mtpi.core.errors import UserError
+
+CONF = Path(__file__).resolve().parents[2] / "conf"  # the config tree mtpi's commands compose
+POLICY_GROUP = "policy"
+COMPONENT_GROUPS = ("encoder", "backbone", "retarget")
+_registered: dict[str, set[str]] = {"policy": set(), "component": set()}
+
+
+def register_policy(target: str) -> None:
+    """Allow ``target`` (``"package.module.Class"``) as the policy a checkpoint builds."""
+    _registered["policy"].add(target)
+
+
+def register_component(target: str) -> None:
+    """Allow ``target`` as a part inside a policy config (an encoder, a backbone, ...)."""
+    _registered["component"].add(target)
+
+
+def _targets(node) -> list[str]:
+    if isinstance(node, dict):
+        own = [node["_target_"]] if isinstance(node.get("_target_"), str) else []
+        return own + [t for v in node.values() for t in _targets(v)]
+    if isinstance(node, list):
+        return [t for v in node for t in _targets(v)]
+    return []
+
+
+@functools.cache
+def _group_targets(group: str) -> frozenset[str]:
+    """Every ``_target_`` in the yaml files of ``conf/<group>/``."""
+    found = set()
+    for f in sorted((CONF / group).glob("*.yaml")):
+        found.update(_targets(yaml.safe_load(f.read_text()) or {}))
+    return frozenset(found)
+
+
+def policy_targets() -> frozenset[str]:
+    return _group_targets(POLICY_GROUP) | _registered["policy"]
+
+
+def component_targets() -> frozenset[str]:
+    parts = (_group_targets(g) for g in COMPONENT_GROUPS)
+    return frozenset().union(*parts) | _registered["component"] | policy_targets()
+
+
+def _walk(node, path: str):
+    """``(path, key, value)`` of every dict entry and list item below ``node``."""
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield path, k, v
+            yield from _walk(v, f"{path}.{k}" if path else str(k))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield path, i, v
+            yield from _walk(v, f"{path}[{i}]")
+
+
+def check_policy_config(cfg, source: str) -> None:
+    """Refuse (one-line ``UserError``) a policy config whose ``_target_`` is not a registered
+    policy, any part of which names an unregistered class, or which holds an interpolation."""
+    allowed = (
+        "the policies of conf/policy/ or those given to mtpi.policies.registry.register_policy"
+    )
+    if not isinstance(cfg, dict) or cfg.get("_target_") not in policy_targets():
+        target = cfg.get("_target_") if isinstance(cfg, dict) else None
+        raise UserError(
+            f"{source} names policy {target!r}, which is not a registered policy ({allowed}); "
+            "nothing was built"
+        )
+    parts = component_targets()
+    for path, key, value in _walk(cfg, "policy"):
+        if key == "_target_" and value not in parts:
+            raise UserError(
+                f"{source} names {value!r} at {path}, which is not a registered policy part "
+                f"(the classes of conf/{{{','.join(COMPONENT_GROUPS)}}}/ or those given to "
+                "mtpi.policies.registry.register_component); nothing was built"
+            )
+        if isinstance(value, str) and "${" in value:
+            raise UserError(
+                f"{source} holds an interpolation at {path}.{key} ({value!r}); a stored policy "
+                "config is plain values only; nothing was built"
+            )
+
+
+def build_policy(cfg: dict, source: str):
+    """The policy of a config read from a file (``source`` names it in errors), checked first."""
+    from hydra.utils import instantiate
+
+    check_policy_config(cfg, source)
+    return instantiate(cfg)
