@@ -5,8 +5,6 @@ Real data throughout: robot lift episodes recorded in the simulator with the wri
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +24,7 @@ from mtpi.policies.base import load_policy
 from mtpi.sim.config import TaskConfig
 from mtpi.training import pipeline
 from mtpi.training.validation import validate_actions
+from tests.cli import run_cli
 
 ROOT = Path(__file__).resolve().parents[1]
 CONF = str(ROOT / "conf")
@@ -166,11 +165,9 @@ def test_baseline_closed_loop_episode(policy, ensemble, cycles, stores, tmp_path
     cfg = train_config(policy, stores, tmp_path / "train", "trainer.steps=2", *extra)
     ckpt = pipeline.train(cfg)["checkpoint"]
     run = tmp_path / "eval"
-    proc = subprocess.run(
-        [sys.executable, "-m", "mtpi.eval", f"checkpoint={ckpt}", "task=lift", "num_episodes=1",
-         "max_steps=40", "camera.width=64", "camera.height=64", "progress=false",
-         f"hydra.run.dir={run}"],
-        cwd=ROOT, capture_output=True, text=True, timeout=600,
+    proc = run_cli(
+        "mtpi.eval", f"checkpoint={ckpt}", "task=lift", "num_episodes=1", "max_steps=40",
+        "camera.width=64", "camera.height=64", "progress=false", f"hydra.run.dir={run}",
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr[-2000:]
     m = json.loads((run / "results.json").read_text())["metrics"]
@@ -180,11 +177,9 @@ def test_baseline_closed_loop_episode(policy, ensemble, cycles, stores, tmp_path
 
 
 def test_an_action_policy_refuses_human_demos(stores, tmp_path):
-    proc = subprocess.run(
-        [sys.executable, "-m", "mtpi.train", "experiment=quickstart_dp",
-         f"data.robot_path={stores / 'robot'}", f"data.human_path={stores / 'human'}",
-         "data.human_demos=null", f"out={tmp_path}"],
-        cwd=ROOT, capture_output=True, text=True, timeout=300,
+    proc = run_cli(
+        "mtpi.train", "experiment=quickstart_dp", f"data.robot_path={stores / 'robot'}",
+        f"data.human_path={stores / 'human'}", "data.human_demos=null", f"out={tmp_path}",
     )  # fmt: skip
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines() == [

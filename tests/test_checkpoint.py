@@ -7,7 +7,6 @@ import os
 import pickle
 import random
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +28,7 @@ from mtpi.policies import registry
 from mtpi.policies.base import load_policy
 from mtpi.training import pipeline
 from mtpi.training.rng import rng_state
+from tests.cli import run_cli
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 register()
@@ -235,22 +235,7 @@ def test_an_old_checkpoint_converts_without_running_code(tmp_path, capsys):
     assert not marker.exists()
 
 
-def run_entry_point(module, argv, capsys) -> tuple[int, list[str]]:
-    """``python -m mtpi.<module> ARGV`` in this process: (exit code, stderr lines)."""
-    entry = __import__(f"mtpi.{module}", fromlist=["main"]).main
-    old = sys.argv
-    sys.argv = [module, *argv]
-    try:
-        entry()
-        code = 0
-    except SystemExit as e:
-        code = e.code
-    finally:
-        sys.argv = old
-    return code, capsys.readouterr().err.strip().splitlines()
-
-
-def test_the_commands_refuse_malicious_checkpoints_without_running_them(tmp_path, capsys):
+def test_the_commands_refuse_malicious_checkpoints_without_running_them(tmp_path):
     """mtpi.eval and mtpi.train resume=true: exit 2, one line, and the payload never ran."""
     marker = tmp_path / "MARKER"
     run = [f"hydra.run.dir={tmp_path / 'hydra'}"]
@@ -259,13 +244,15 @@ def test_the_commands_refuse_malicious_checkpoints_without_running_them(tmp_path
         (unregistered(tmp_path / "named.safetensors", marker), "not a registered policy"),
     ]:
         args = [f"checkpoint={ckpt}", "task=lift", "num_episodes=1", *run]
-        code, err = run_entry_point("eval", args, capsys)
+        proc = run_cli("mtpi.eval", *args)
+        code, err = proc.returncode, proc.stderr.strip().splitlines()
         assert code == 2 and len(err) == 1 and words in err[0], err
     for name, words in [("last.safetensors", "pickled torch file"), ("last.pt", "mtpi 0.1")]:
         out = tmp_path / name.replace(".", "_")
         checkpoint_path(out).parent.mkdir(parents=True)
         evil_pickle(checkpoint_path(out).with_name(name), marker)
         args = ["experiment=smoke", "data.robot_path=unused", f"out={out}", "resume=true", *run]
-        code, err = run_entry_point("train", args, capsys)
+        proc = run_cli("mtpi.train", *args)
+        code, err = proc.returncode, proc.stderr.strip().splitlines()
         assert code == 2 and len(err) == 1 and words in err[0], err
     assert not marker.exists()

@@ -19,6 +19,7 @@ import pytest
 
 from mtpi.core.seeds import episode_seed
 from mtpi.data.store import EpisodeStore
+from tests.cli import run_cli
 
 TIMEOUT_S = 300
 
@@ -34,6 +35,11 @@ def run_collect(cwd: Path, run_dir: Path, *overrides: str) -> subprocess.Complet
         env=env,
         timeout=TIMEOUT_S,
     )
+
+
+def collect_here(cwd: Path, run_dir: Path, *overrides: str):
+    """``run_collect`` in this process (the slow multi-process tests keep the subprocess)."""
+    return run_cli("mtpi.collect", *overrides, f"hydra.run.dir={run_dir}", cwd=cwd)
 
 
 def tree_checksum(path: Path) -> str:
@@ -63,7 +69,7 @@ def read_all(path: Path) -> dict[int, dict[str, np.ndarray]]:
 def base(tmp_path_factory):
     """A lift/robot store with 2 episodes, collected by the CLI."""
     root = tmp_path_factory.mktemp("collect_base")
-    proc = run_collect(
+    proc = collect_here(
         root,
         root / "run",
         "task=lift",
@@ -120,7 +126,7 @@ def test_collect_creates_store(base):
 
 def test_collect_resumes_without_touching_existing_episodes(store_copy, tmp_path):
     before = {name: tree_checksum(store_copy / name) for name in ("ep_000000", "ep_000001")}
-    proc = run_collect(
+    proc = collect_here(
         tmp_path,
         tmp_path / "run",
         "task=lift",
@@ -167,7 +173,7 @@ def assert_one_line_error(proc: subprocess.CompletedProcess, *words: str) -> Non
 def test_bad_inputs_leave_store_unchanged(store_copy, tmp_path, case, overrides, words):
     before = tree_checksum(store_copy)
     run_dir = tmp_path / "run"
-    proc = run_collect(tmp_path, run_dir, *overrides, "num_episodes=3", f"out={store_copy}")
+    proc = collect_here(tmp_path, run_dir, *overrides, "num_episodes=3", f"out={store_copy}")
     assert_one_line_error(proc, *words)
     assert tree_checksum(store_copy) == before
     assert not (run_dir / "results.json").exists()
@@ -178,7 +184,7 @@ def test_out_is_a_regular_file(tmp_path):
     target.write_text("keep me\n")
     before = tree_checksum(tmp_path)
     run_dir = tmp_path.parent / f"{tmp_path.name}_run"
-    proc = run_collect(
+    proc = collect_here(
         tmp_path, run_dir, "task=lift", "embodiment=robot", "num_episodes=1", f"out={target}"
     )
     assert_one_line_error(proc, "file", str(target))
@@ -188,7 +194,7 @@ def test_out_is_a_regular_file(tmp_path):
 
 def test_typo_in_key_fails(store_copy, tmp_path):
     before = tree_checksum(store_copy)
-    proc = run_collect(
+    proc = collect_here(
         tmp_path,
         tmp_path / "run",
         "task=lift",
@@ -202,7 +208,7 @@ def test_typo_in_key_fails(store_copy, tmp_path):
 
 
 def test_missing_out_fails(tmp_path):
-    proc = run_collect(
+    proc = collect_here(
         tmp_path, tmp_path / "run", "task=lift", "embodiment=robot", "num_episodes=1"
     )
     assert proc.returncode != 0, describe(proc)

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import cv2
@@ -19,6 +17,7 @@ from mtpi.evaluation.evaluator import Evaluator
 from mtpi.policies.base import EpisodeContext, Observation
 from mtpi.policies.oracle import OraclePolicy
 from mtpi.sim.config import TaskConfig
+from tests.cli import run_cli
 
 
 @pytest.fixture(scope="module")
@@ -102,8 +101,8 @@ def test_eval_seeds_are_disjoint_from_training_seeds():
 
 
 def _eval(tmp_path, *overrides):
-    cmd = [sys.executable, "-m", "mtpi.eval", f"hydra.run.dir={tmp_path}/run", "progress=false"]
-    return subprocess.run([*cmd, *overrides], capture_output=True, text=True, cwd=tmp_path)
+    args = [f"hydra.run.dir={tmp_path}/run", "progress=false", *overrides]
+    return run_cli("mtpi.eval", *args, cwd=tmp_path)
 
 
 @pytest.mark.slow  # 15-70 s each; the fast suite must stay under 15 min on 2 cores

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import cv2
@@ -14,6 +12,7 @@ import pytest
 from mtpi.core import schema
 from mtpi.data import preview
 from mtpi.data.store import EpisodeStore, StoreError
+from tests.cli import run_cli
 
 REPO = Path(__file__).resolve().parents[1]
 H, W = 48, 64
@@ -115,18 +114,7 @@ def test_empty_store_raises(tmp_path):
 
 
 def _run(*args: str) -> subprocess.CompletedProcess:
-    env = dict(
-        os.environ,
-        PYTHONPATH=os.pathsep.join(filter(None, [str(REPO), os.environ.get("PYTHONPATH")])),
-    )
-    return subprocess.run(
-        [sys.executable, "-m", "mtpi.data.preview", *args],
-        cwd=REPO,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    return run_cli("mtpi.data.preview", *args, cwd=REPO)
 
 
 def test_cli_writes_png(store_path, tmp_path):

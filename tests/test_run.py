@@ -11,6 +11,8 @@ from pathlib import Path
 import cv2
 import pytest
 
+from tests.cli import run_cli
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -24,6 +26,10 @@ def cli(module: str, cwd: Path, *overrides: str) -> subprocess.CompletedProcess:
         text=True,
         timeout=600,
     )
+
+
+def in_process(module: str, cwd: Path, *overrides: str):
+    return run_cli(module, *overrides, cwd=cwd)
 
 
 @pytest.mark.slow  # 15-70 s each; the fast suite must stay under 15 min on 2 cores
@@ -99,7 +105,7 @@ def test_run_collects_trains_evaluates_and_reports(tmp_path):
 
 
 def test_train_cli_bad_input_is_one_line(tmp_path):
-    proc = cli(
+    proc = in_process(
         "mtpi.train",
         tmp_path,
         "experiment=smoke",
@@ -109,7 +115,9 @@ def test_train_cli_bad_input_is_one_line(tmp_path):
     assert proc.returncode == 2
     lines = [ln for ln in proc.stderr.splitlines() if ln.startswith("error:")]
     assert len(lines) == 1 and "missing" in lines[0], proc.stderr[-2000:]
-    proc = cli("mtpi.train", tmp_path, "experiment=smoke", "trainer.stepz=3", f"out={tmp_path}")
+    proc = in_process(
+        "mtpi.train", tmp_path, "experiment=smoke", "trainer.stepz=3", f"out={tmp_path}"
+    )
     assert proc.returncode != 0 and "stepz" in proc.stderr  # a typo'd key fails loudly
 
 
@@ -126,7 +134,7 @@ def test_train_bad_values_fail_before_anything_is_read_or_written(tmp_path, over
     """Checked when the config is composed: a one-line error, exit 2, no run directory (the
     data paths do not even exist: nothing was read)."""
     out = tmp_path / "out"
-    proc = cli(
+    proc = in_process(
         "mtpi.train",
         tmp_path,
         "experiment=smoke",
@@ -142,7 +150,7 @@ def test_train_bad_values_fail_before_anything_is_read_or_written(tmp_path, over
 
 def test_unknown_experiment_preset_fails_and_lists_the_presets(tmp_path):
     """A typo in a preset name must not start the default paper-sized run."""
-    proc = cli("mtpi.run", tmp_path, "experiment=quikstart")
+    proc = in_process("mtpi.run", tmp_path, "experiment=quikstart")
     assert proc.returncode != 0
     assert (
         "experiment/quikstart" in proc.stderr and "quickstart" in proc.stderr.split("options")[-1]
