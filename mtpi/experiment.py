@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import resource
 import time
 from pathlib import Path
 
@@ -72,21 +73,30 @@ def _record_status(cfg: RunConfig, overrides, choices, **fields) -> None:
     (out / "results.json").write_text(json.dumps(record, indent=2))
 
 
+def core_seconds() -> float:
+    """CPU time (user + system) of this process and of its finished worker processes."""
+    me, workers = (
+        resource.getrusage(resource.RUSAGE_SELF),
+        resource.getrusage(resource.RUSAGE_CHILDREN),
+    )
+    return me.ru_utime + me.ru_stime + workers.ru_utime + workers.ru_stime
+
+
 def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) -> dict:
-    wall, t0 = {}, time.time()
+    wall, cpu, t0, c0 = {}, {}, time.time(), core_seconds()
     collected = collect_missing(cfg)
-    wall["collect"] = time.time() - t0
+    wall["collect"], cpu["collect"] = time.time() - t0, core_seconds() - c0
     progress = cfg.progress and cfg.trainer.progress  # progress=false: no bars anywhere
     train_cfg = dataclasses.replace(
         cfg, out=str(out / "train"), trainer=dataclasses.replace(cfg.trainer, progress=progress)
     )
-    t0 = time.time()
+    t0, c0 = time.time(), core_seconds()
     trained = train(train_cfg, overrides, choices)
-    wall["train"] = time.time() - t0
+    wall["train"], cpu["train"] = time.time() - t0, core_seconds() - c0
     ecfg = dataclasses.replace(cfg.evaluate, checkpoint=trained["checkpoint"])
-    t0 = time.time()
+    t0, c0 = time.time(), core_seconds()
     evaluation = run_eval(ecfg, out / "eval", overrides, choices, picture=True)
-    wall["eval"] = time.time() - t0
+    wall["eval"], cpu["eval"] = time.time() - t0, core_seconds() - c0
     wall["total"] = sum(wall.values())
     result = {
         "status": "ok",
@@ -112,6 +122,7 @@ def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) 
         },
         "eval_results": "eval/results.json",  # relative to the job's folder (a sweep can move)
         "wall_s": wall,
+        "core_s": cpu,  # CPU seconds of each stage, its worker processes included
     }
     (out / "results.json").write_text(json.dumps(result, indent=2))
     control = choices.get("control@evaluate.control", "custom")

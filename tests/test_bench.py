@@ -3,8 +3,13 @@ on real stores and the control benchmark."""
 
 from __future__ import annotations
 
+import json
 import re
+from pathlib import Path
 
+import pytest
+
+import mtpi
 from mtpi.bench import control as bench_control
 from mtpi.bench import train as bench_train
 
@@ -29,3 +34,45 @@ def test_bench_train_prints_both_rates_and_their_ratio(stores, capsys):
 def test_bench_control_prints_plan_times(capsys):
     bench_control.main(["--repeats=5"])
     assert "ms" in capsys.readouterr().out
+
+
+def tiny_cell(tmp_path, *args: str) -> tuple[str, dict]:
+    """The cell benchmark on seconds of everything (1 robot + 2 human serve demos: the
+    retargeter needs 2 episodes; 2 training steps, one 32-step test episode)."""
+    from mtpi.bench import cell as bench_cell
+
+    bench_cell.main(
+        [
+            "--tiny",
+            "--robot=1",
+            "--human=2",
+            f"--out={tmp_path / 'bench'}",
+            *args,
+            f"data.robot_path={tmp_path / 'robot'}",
+            f"data.human_path={tmp_path / 'human'}",
+        ]
+    )
+    return json.loads((tmp_path / "bench" / "bench_cell.json").read_text())
+
+
+def test_bench_cell_times_each_stage_of_a_real_cell(tmp_path, capsys):
+    rows = tiny_cell(tmp_path)
+    out = capsys.readouterr().out
+    assert re.search(r"this checkout: train [\d.]+ s \(\d+ samples/s\) \| eval [\d.]+ s", out), out
+    r = rows["this checkout"]
+    assert r["episodes"] == 1 and r["code"]["path"] == str(Path(mtpi.__file__).resolve().parent)
+    # the stages' CPU time (recorded by mtpi.run) lies within the process tree's, which the
+    # benchmark measures from outside
+    stages = r["stage_core_s"]
+    assert stages["train"] > 0 and stages["eval"] > 0
+    assert sum(stages.values()) <= r["core_s"] + 0.5
+    assert r["samples_per_s"] > 0 and r["eval_steps_per_s"] > 0 and r["wall_s"] >= r["train_s"]
+
+
+@pytest.mark.slow  # two tiny cells, one of them in a git worktree (~1 min)
+def test_bench_cell_against_a_revision_runs_that_code(tmp_path, capsys):
+    rows = tiny_cell(tmp_path, "--against=HEAD")
+    out = capsys.readouterr().out
+    assert "this checkout / HEAD: core-s" in out
+    assert rows["HEAD"]["code"]["path"].startswith(str(tmp_path / "bench" / "against"))
+    assert rows["HEAD"]["episodes"] == rows["this checkout"]["episodes"] == 1

@@ -125,6 +125,19 @@ def test_a_checkpoint_reads_back_exactly_what_was_saved(tmp_path):
         save_checkpoint(tmp_path / "x.safetensors", {"bad": Payload(tmp_path / "m")})
 
 
+def test_a_checkpoint_whose_header_length_starts_like_a_pickle_still_reads(tmp_path):
+    """A safetensors file starts with its header's length: a low byte of 0x80 is also how a
+    pickle starts (the bench's checkpoint that was refused as one)."""
+    path = tmp_path / "c.safetensors"
+    for n in range(300):
+        payload = {"policy_config": {}, "state_dict": {"w": torch.ones(3)}, "task": "x" * n}
+        save_checkpoint(path, payload)
+        if path.read_bytes()[0] == 0x80:
+            break
+    assert path.read_bytes()[0] == 0x80
+    assert_same(read_checkpoint(path), payload)
+
+
 def test_a_policy_reloads_to_identical_weights_and_predictions(tmp_path):
     cfg, policy = smoke_policy()
     path = checkpoint_path(tmp_path)

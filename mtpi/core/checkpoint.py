@@ -141,9 +141,14 @@ def save_checkpoint(path: str | Path, payload: dict) -> None:
 
 
 def is_torch_pickle(path: Path) -> bool:
-    """A torch pickle: a zip archive (torch >= 1.6) or a bare pickle stream (protocol 2+)."""
+    """A torch pickle: a zip archive (torch >= 1.6) or a bare pickle stream (protocol 2+), and
+    not a safetensors file (whose first byte, of its header's length, can be 0x80 too)."""
+    size = path.stat().st_size
     with open(path, "rb") as f:
-        head = f.read(4)
+        head = f.read(9)
+    header_len = int.from_bytes(head[:8], "little") if len(head) == 9 else size
+    if 8 + header_len <= size and head[8:9] == b"{":
+        return False  # a safetensors header: 8 bytes of its length, then its JSON
     return head.startswith(b"PK\x03\x04") or head[:1] == b"\x80"
 
 

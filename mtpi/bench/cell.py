@@ -1,0 +1,186 @@
+"""Benchmark: one heatmap cell (train + closed-loop evaluation), timed by stage, optionally
+side by side with another revision of the code in the same command.
+
+    python -m mtpi.bench.cell [--robot 10] [--human 50] [--experiment quickstart]
+                              [--against REV] [--tiny] [HYDRA OVERRIDES ...]
+
+The cell is ``python -m mtpi.run experiment=E task=serve data.robot_demos=R
+data.human_demos=H`` as ``sweeps/heatmap*.yaml`` runs it. Its stores are collected first, once,
+and not timed; then each revision trains and evaluates the cell in a process of its own, ``cwd``
+its own checkout (``--against REV``: a git worktree of REV, so ``python -m`` imports that code),
+one after the other on the same stores. Printed per revision: training wall and samples/s,
+evaluation wall and control steps/s, ms per plan cycle (render / policy / geometry) and per
+control step (sim), core-seconds (user + system CPU time of the process and its workers), the
+success rate; then the ratios. ``--tiny``: a few seconds of everything (the CI smoke test).
+Nothing else should run meanwhile: on 2 cores a second process makes every figure meaningless.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+CONF = str(REPO / "conf")
+TINY = [  # seconds, not minutes: the pipeline end to end on 32 px, 2 steps, one short episode
+    "trainer.steps=2",
+    "trainer.warmup_steps=1",
+    "trainer.val_every=0",
+    "data.val_demos=0",
+    "data.image_size=32",
+    "data.val_samples=8",
+    "retarget.epochs=2",
+    "collect.robot.record.camera.width=32",
+    "collect.robot.record.camera.height=32",
+    "evaluate.num_episodes=1",
+    "evaluate.workers=1",
+    "evaluate.max_steps=32",
+    "collect.robot.workers=1",
+]
+
+
+def cell_overrides(args) -> list[str]:
+    """The overrides of the cell (what ``mtpi.run`` gets, but for the output folder)."""
+    val = 0 if args.tiny else 2  # data.val_demos of the presets
+    return [
+        f"experiment={args.experiment}",
+        f"task={args.task}",
+        f"data.robot_demos={args.robot}",
+        f"data.human_demos={args.human}",
+        f"collect.robot.num_episodes={args.robot + val}",
+        f"collect.human.num_episodes={max(args.human + val, 1)}",
+        f"evaluate.num_episodes={args.episodes}",
+        "progress=false",
+        *(TINY if args.tiny else []),
+        *args.overrides,
+    ]
+
+
+def collect_stores(overrides: list[str]) -> tuple[list[str], int]:
+    """Fill the cell's stores (this checkout's collection; untimed); returns the overrides that
+    point every revision at them, and the cell's batch size."""
+    from hydra import compose, initialize_config_dir
+
+    from mtpi.config import register, typed
+    from mtpi.experiment import collect_missing
+
+    register()
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        cfg = typed(compose("run", overrides=[*overrides, "out=unused"]))
+    collect_missing(cfg)
+    paths = [f"data.robot_path={cfg.data.robot_path}", f"data.human_path={cfg.data.human_path}"]
+    return paths, cfg.trainer.batch_size
+
+
+def run_cell(checkout: Path, overrides: list[str], out: Path, batch: int) -> dict:
+    """``python -m mtpi.run`` in ``checkout``: its figures, from its results and the clock."""
+    cmd = [sys.executable, "-m", "mtpi.run", *overrides, f"out={out}", f"hydra.run.dir={out}"]
+    env = {**os.environ, "PYTHONPATH": ""}  # the checkout's own mtpi, not an installed one
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=checkout, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode != 0:
+        tail = "\n".join(proc.stderr.strip().splitlines()[-5:])
+        raise SystemExit(f"error: the cell failed in {checkout}:\n{tail}")
+    result = json.loads((out / "results.json").read_text())
+    evaluation = json.loads((out / result["eval_results"]).read_text())
+    em, steps = evaluation["metrics"], result["train"]["steps"]
+    eval_steps = sum(e["length_steps"] for e in em["episodes"])
+    return {
+        "code": result["train"].get("code") or {"path": str(checkout)},
+        "train_s": result["wall_s"]["train"],
+        "samples_per_s": steps * batch / result["wall_s"]["train"],
+        "eval_s": result["wall_s"]["eval"],
+        "eval_steps_per_s": eval_steps / result["wall_s"]["eval"],
+        "ms_per_cycle": em["timing_ms_per_cycle"],
+        "ms_per_step": em.get("timing_ms_per_step", {}),
+        "core_s": (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime),
+        "stage_core_s": result.get("core_s", {}),  # train / eval (revisions that record it)
+        "wall_s": wall,
+        "success": em["success_rate"],
+        "episodes": em["num_episodes"],
+    }
+
+
+def worktree(rev: str, root: Path) -> Path:
+    """A checkout of ``rev`` (a commit, branch or tag of this repository) under ``root``."""
+    path = root / "against"
+    git = ["git", "-C", str(REPO)]
+    proc = subprocess.run(
+        [*git, "worktree", "add", "--detach", str(path), rev], capture_output=True, text=True
+    )
+    if proc.returncode != 0:
+        raise SystemExit(f"error: cannot check out {rev!r}: {proc.stderr.strip().splitlines()[-1]}")
+    return path
+
+
+def format_row(name: str, r: dict) -> str:
+    cyc, step = r["ms_per_cycle"], r["ms_per_step"]
+    per = {k: v for k, v in r["stage_core_s"].items() if k != "collect"}
+    stages = f" ({', '.join(f'{k} {v:.0f}' for k, v in per.items())})" if per else ""
+    return (
+        f"{name}: train {r['train_s']:.1f} s ({r['samples_per_s']:.0f} samples/s) | eval {r['eval_s']:.1f} s "
+        f"({r['eval_steps_per_s']:.0f} steps/s; per cycle render {cyc['render']:.1f} ms, policy "
+        f"{cyc['policy']:.1f} ms, geometry {cyc['geometry']:.2f} ms; per step sim "
+        f"{step.get('sim', float('nan')):.2f} ms) | {r['core_s']:.0f} core-s{stages}, "
+        f"{r['wall_s']:.0f} s wall | success {r['success']:.0%} of {r['episodes']}"
+    )
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--task", default="serve")
+    ap.add_argument("--experiment", default="quickstart", help="quickstart | quickstart_dp | ...")
+    ap.add_argument("--robot", type=int, default=10, help="robot demos (data.robot_demos)")
+    ap.add_argument("--human", type=int, default=50, help="human demos (0 for DP / ACT)")
+    ap.add_argument("--episodes", type=int, default=50, help="test scenes")
+    ap.add_argument("--against", metavar="REV", help="also run the cell with this git revision")
+    ap.add_argument("--tiny", action="store_true", help="seconds of everything (a smoke test)")
+    ap.add_argument("--out", help="where the runs go (default: a temporary folder)")
+    ap.add_argument("overrides", nargs="*", help="more Hydra overrides of the cell")
+    args = ap.parse_args(argv)
+    if args.tiny:
+        args.episodes = 1
+    root = Path(args.out or tempfile.mkdtemp(prefix="mtpi_bench_cell_"))
+    overrides = cell_overrides(args)
+    stores, batch = collect_stores(overrides)
+    given = {o.split("=", 1)[0] for o in overrides}
+    overrides += [s for s in stores if s.split("=", 1)[0] not in given]
+    print(f"bench.cell: {' '.join(overrides)}")
+    runs = {"this checkout": REPO}
+    if args.against:
+        runs[args.against] = worktree(args.against, root)
+    rows = {}
+    try:
+        for i, (name, checkout) in enumerate(runs.items()):
+            rows[name] = run_cell(checkout, overrides, root / f"run{i}", batch)
+            print(format_row(name, rows[name]), flush=True)
+            print(f"  code: {rows[name]['code']}")
+    finally:
+        if args.against:
+            subprocess.run(
+                ["git", "-C", str(REPO), "worktree", "remove", "--force", str(runs[args.against])],
+                capture_output=True,
+            )
+    if args.against:
+        new, ref = rows["this checkout"], rows[args.against]
+        print(
+            f"this checkout / {args.against}: core-s {new['core_s'] / ref['core_s']:.2f}, "
+            f"train {new['train_s'] / ref['train_s']:.2f}, eval {new['eval_s'] / ref['eval_s']:.2f}"
+            f", success {new['success']:.0%} vs {ref['success']:.0%}"
+        )
+    (root / "bench_cell.json").write_text(json.dumps(rows, indent=2))
+    print(f"figures: {root / 'bench_cell.json'}")
+
+
+if __name__ == "__main__":
+    main()
