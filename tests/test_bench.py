@@ -52,7 +52,9 @@ def tiny_cell(tmp_path, *args: str) -> tuple[str, dict]:
             f"data.human_path={tmp_path / 'human'}",
         ]
     )
-    return json.loads((tmp_path / "bench" / "bench_cell.json").read_text())
+    record = json.loads((tmp_path / "bench" / "bench_cell.json").read_text())
+    assert record["command"][:3] == ["python", "-m", "mtpi.bench.cell"] and record["machine"]
+    return record["rows"]
 
 
 def test_bench_cell_times_each_stage_of_a_real_cell(tmp_path, capsys):

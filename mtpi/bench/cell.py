@@ -75,7 +75,11 @@ def collect_stores(overrides: list[str]) -> tuple[list[str], int]:
     with initialize_config_dir(config_dir=CONF, version_base="1.3"):
         cfg = typed(compose("run", overrides=[*overrides, "out=unused"]))
     collect_missing(cfg)
-    paths = [f"data.robot_path={cfg.data.robot_path}", f"data.human_path={cfg.data.human_path}"]
+    paths = [  # absolute: the other revision runs in its own folder
+        f"data.{emb}_path={Path(getattr(cfg.data, f'{emb}_path')).resolve()}"
+        for emb in ("robot", "human")
+        if getattr(cfg.data, f"{emb}_path") is not None
+    ]
     return paths, cfg.trainer.batch_size
 
 
@@ -123,6 +127,31 @@ def worktree(rev: str, root: Path) -> Path:
     return path
 
 
+def _cpu_model() -> str | None:
+    try:
+        lines = Path("/proc/cpuinfo").read_text().splitlines()
+    except OSError:
+        return None
+    return next((ln.split(":", 1)[1].strip() for ln in lines if ln.startswith("model name")), None)
+
+
+def machine() -> dict:
+    """Where the figures were taken: they hold for one machine only."""
+    import platform
+
+    import torch
+
+    from mtpi.core.parallel import available_cores
+
+    return {
+        "cores": available_cores(),
+        "processor": _cpu_model() or platform.machine(),
+        "cpu_capability": torch.backends.cpu.get_cpu_capability(),
+        "torch": torch.__version__,
+        "gpu": torch.cuda.get_device_name(0) if torch.cuda.is_available() else None,
+    }
+
+
 def format_row(name: str, r: dict) -> str:
     cyc, step = r["ms_per_cycle"], r["ms_per_step"]
     per = {k: v for k, v in r["stage_core_s"].items() if k != "collect"}
@@ -153,8 +182,8 @@ def main(argv: list[str] | None = None) -> None:
     root = Path(args.out or tempfile.mkdtemp(prefix="mtpi_bench_cell_"))
     overrides = cell_overrides(args)
     stores, batch = collect_stores(overrides)
-    given = {o.split("=", 1)[0] for o in overrides}
-    overrides += [s for s in stores if s.split("=", 1)[0] not in given]
+    named = {s.split("=", 1)[0] for s in stores}  # a given store path, now absolute
+    overrides = [o for o in overrides if o.split("=", 1)[0] not in named] + stores
     print(f"bench.cell: {' '.join(overrides)}")
     runs = {"this checkout": REPO}
     if args.against:
@@ -178,7 +207,9 @@ def main(argv: list[str] | None = None) -> None:
             f"train {new['train_s'] / ref['train_s']:.2f}, eval {new['eval_s'] / ref['eval_s']:.2f}"
             f", success {new['success']:.0%} vs {ref['success']:.0%}"
         )
-    (root / "bench_cell.json").write_text(json.dumps(rows, indent=2))
+    record = {"command": ["python", "-m", "mtpi.bench.cell", *(argv or sys.argv[1:])]}
+    record.update(machine=machine(), cell=overrides, rows=rows)
+    (root / "bench_cell.json").write_text(json.dumps(record, indent=2))
     print(f"figures: {root / 'bench_cell.json'}")
 
 

@@ -10,6 +10,7 @@ Trainer: ``Trainer.fit`` for ``--steps`` steps, wall clock (batch gathering from
 windows, augmentation, loss, backward, clipping, AdamW, LR schedule, EMA, logging, the final
 checkpoint). Bare model: ``compute_loss`` + backward + AdamW step on batches already on the
 device. Rounds alternate bare / trainer so machine noise hits both; the ratio is of the medians.
+Both run after 10 untimed warm-up steps of the bare model.
 """
 
 from __future__ import annotations
@@ -90,6 +91,10 @@ def main(argv: list[str] | None = None) -> None:
         f"{c.data.image_size} px, batch {c.trainer.batch_size}, {args.steps} steps "
         f"per measure, device {first.device}, torch threads {torch.get_num_threads()}"
     )
+    # untimed warm-up: the first steps of a process pay one-time costs (oneDNN primitives, the
+    # allocator) that made round 0's bare figure the lowest and the ratio above 1
+    first.policy.load_state_dict(initial)
+    bare_rate(first.policy, batches, 10, c.trainer.lr)
     bare, full = [], []
     for r in range(args.rounds):
         first.policy.load_state_dict(initial)

@@ -1,0 +1,11 @@
+- experiment=quickstart
+- task=serve
+- data.robot_demos=10
+- data.human_demos=50
+- collect.robot.num_episodes=12
+- collect.human.num_episodes=52
+- evaluate.num_episodes=50
+- progress=false
+- data.robot_path=data/quickstart/serve_robot
+- data.human_path=data/quickstart/serve_human
+- out=/tmp/cell_base/run0
