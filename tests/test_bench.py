@@ -36,20 +36,24 @@ def test_bench_control_prints_plan_times(capsys):
     assert "ms" in capsys.readouterr().out
 
 
-def tiny_cell(tmp_path, *args: str) -> tuple[str, dict]:
-    """The cell benchmark on seconds of everything (1 robot + 2 human serve demos: the
-    retargeter needs 2 episodes; 2 training steps, one 32-step test episode)."""
+def tiny_cell(stores, tmp_path, *args: str) -> dict:
+    """The cell benchmark on seconds of everything: lift on the module's stores (2 robot + 2 of
+    the 3 human demos at 64 px: the retargeter needs 2 episodes), 2 training steps, one
+    32-step test episode."""
     from mtpi.bench import cell as bench_cell
 
     bench_cell.main(
         [
             "--tiny",
-            "--robot=1",
+            "--task=lift",
+            "--robot=2",
             "--human=2",
             f"--out={tmp_path / 'bench'}",
             *args,
-            f"data.robot_path={tmp_path / 'robot'}",
-            f"data.human_path={tmp_path / 'human'}",
+            f"data.robot_path={stores / 'robot'}",
+            f"data.human_path={stores / 'human'}",
+            "collect.robot.record.camera.width=64",  # as the stores were recorded
+            "collect.robot.record.camera.height=64",
         ]
     )
     record = json.loads((tmp_path / "bench" / "bench_cell.json").read_text())
@@ -57,8 +61,8 @@ def tiny_cell(tmp_path, *args: str) -> tuple[str, dict]:
     return record["rows"]
 
 
-def test_bench_cell_times_each_stage_of_a_real_cell(tmp_path, capsys):
-    rows = tiny_cell(tmp_path)
+def test_bench_cell_times_each_stage_of_a_real_cell(stores, tmp_path, capsys):
+    rows = tiny_cell(stores, tmp_path)
     out = capsys.readouterr().out
     assert re.search(r"this checkout: train [\d.]+ s \(\d+ samples/s\) \| eval [\d.]+ s", out), out
     r = rows["this checkout"]
@@ -72,8 +76,8 @@ def test_bench_cell_times_each_stage_of_a_real_cell(tmp_path, capsys):
 
 
 @pytest.mark.slow  # two tiny cells, one of them in a git worktree (~1 min)
-def test_bench_cell_against_a_revision_runs_that_code(tmp_path, capsys):
-    rows = tiny_cell(tmp_path, "--against=HEAD")
+def test_bench_cell_against_a_revision_runs_that_code(stores, tmp_path, capsys):
+    rows = tiny_cell(stores, tmp_path, "--against=HEAD")
     out = capsys.readouterr().out
     assert "this checkout / HEAD: core-s" in out
     assert rows["HEAD"]["code"]["path"].startswith(str(tmp_path / "bench" / "against"))

@@ -107,6 +107,8 @@ def test_a_checkpoint_reads_back_exactly_what_was_saved(tmp_path):
         "betas": (0.9, 0.999),
         "metrics": {"val/px": 1.25, "nan": float("nan"), "inf": float("inf"), "n": np.int64(7)},
         "array": np.linspace(0, 1, 6, dtype=np.float32).reshape(2, 3),
+        # arrays of one size: each its own data (their temporary tensors had shared an address)
+        "arrays": [np.full(6, float(i)) for i in range(5)],
         "nothing": None,
         "empty": {"list": [], "dict": {}, "tuple": ()},
         "step": 30,

@@ -323,8 +323,9 @@ def test_demonstrator_rgb_matches_segmentation(recorded):
         assert redness[cube].mean() > redness[~cube].mean() + 40
 
 
-@pytest.mark.parametrize("embodiment", ["robot", "human"])
-@pytest.mark.parametrize("direction", ["left", "right"])
+# each direction once, each embodiment once (the other two pairs: test_drawer_both_... draws
+# a direction per episode and checks where the door starts)
+@pytest.mark.parametrize(("direction", "embodiment"), [("left", "robot"), ("right", "human")])
 def test_drawer_direction(direction, embodiment):
     rec = make_recorder("drawer", embodiment, direction=direction)
     door: list[float] = []

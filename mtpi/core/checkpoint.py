@@ -60,16 +60,20 @@ class _Encoder:
         self.tensors: dict[str, torch.Tensor] = {}
         self._seen: dict[tuple, str] = {}
 
-    def tensor(self, t: torch.Tensor, path: str) -> str:
-        t = t.detach().cpu()
-        ident = (t.untyped_storage().data_ptr(), t.storage_offset(), t.shape, t.stride(), t.dtype)
-        if ident in self._seen:
+    def tensor(self, t: torch.Tensor, path: str, dedupe: bool = True) -> str:
+        """The key ``t`` is stored under. Identity is read off ``t`` itself, which the payload
+        keeps alive while it is encoded (a temporary's address can be reused by the next one)."""
+        ident = (t.device, t.untyped_storage().data_ptr(), t.storage_offset(), t.shape, t.stride())
+        ident += (t.dtype,)
+        if dedupe and ident in self._seen:
             return self._seen[ident]
         key = path or "tensor"
         while key in self.tensors:
             key += "+"
-        self.tensors[key] = t.contiguous().clone()  # its own storage: safetensors refuses sharing
-        self._seen[ident] = key
+        # its own storage on the CPU: safetensors refuses tensors that share one
+        self.tensors[key] = t.detach().cpu().contiguous().clone()
+        if dedupe:
+            self._seen[ident] = key
         return key
 
     def __call__(self, obj, path: str = ""):
@@ -81,7 +85,7 @@ class _Encoder:
             return {MARK: "tensor", "key": self.tensor(obj, path)}
         if isinstance(obj, np.ndarray):
             raw = torch.from_numpy(np.ascontiguousarray(obj).reshape(-1).view(np.uint8).copy())
-            key = self.tensor(raw, path)
+            key = self.tensor(raw, path, dedupe=False)  # raw is a temporary
             return {MARK: "ndarray", "key": key, "dtype": obj.dtype.str, "shape": list(obj.shape)}
         if isinstance(obj, list | tuple):
             items = [self(v, f"{path}/{i}") for i, v in enumerate(obj)]

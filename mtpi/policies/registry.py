@@ -61,7 +61,7 @@ def policy_targets() -> frozenset[str]:
 
 def component_targets() -> frozenset[str]:
     parts = (_group_targets(g) for g in COMPONENT_GROUPS)
-    return frozenset().union(*parts) | _registered["component"] | policy_targets()
+    return frozenset().union(*parts) | _registered["component"]
 
 
 def _walk(node, path: str):
@@ -90,7 +90,8 @@ def check_policy_config(cfg, source: str) -> None:
         )
     parts = component_targets()
     for path, key, value in _walk(cfg, "policy"):
-        if key == "_target_" and value not in parts:
+        nested = path != "policy"  # the top _target_ is the policy, checked above
+        if key == "_target_" and nested and value not in parts:
             raise UserError(
                 f"{source} names {value!r} at {path}, which is not a registered policy part "
                 f"(the classes of conf/{{{','.join(COMPONENT_GROUPS)}}}/ or those given to "
