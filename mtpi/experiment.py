@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import resource
 import time
 from pathlib import Path
 
@@ -18,6 +17,7 @@ from hydra.utils import get_class
 
 from mtpi.config import RunConfig
 from mtpi.core.errors import UserError
+from mtpi.core.parallel import core_seconds
 from mtpi.core.status import finished
 from mtpi.data.collection import collect, format_summary
 from mtpi.evaluation.run import run_eval
@@ -71,15 +71,6 @@ def _record_status(cfg: RunConfig, overrides, choices, **fields) -> None:
     out.mkdir(parents=True, exist_ok=True)
     record = {**fields, "overrides": overrides or [], "choices": choices, "task": cfg.task.name}
     (out / "results.json").write_text(json.dumps(record, indent=2))
-
-
-def core_seconds() -> float:
-    """CPU time (user + system) of this process and of its finished worker processes."""
-    me, workers = (
-        resource.getrusage(resource.RUSAGE_SELF),
-        resource.getrusage(resource.RUSAGE_CHILDREN),
-    )
-    return me.ru_utime + me.ru_stime + workers.ru_utime + workers.ru_stime
 
 
 def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) -> dict:

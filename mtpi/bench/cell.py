@@ -20,12 +20,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from mtpi.core.parallel import core_seconds
 
 REPO = Path(__file__).resolve().parents[2]
 CONF = str(REPO / "conf")
@@ -39,8 +40,7 @@ TINY = [  # seconds, not minutes: the pipeline end to end on 32 px, 2 steps, one
     "retarget.epochs=2",
     "collect.robot.record.camera.width=32",
     "collect.robot.record.camera.height=32",
-    "evaluate.num_episodes=1",
-    "evaluate.workers=1",
+    "evaluate.workers=1",  # and one test scene (--episodes)
     "evaluate.max_steps=32",
     "collect.robot.workers=1",
 ]
@@ -87,11 +87,9 @@ def run_cell(checkout: Path, overrides: list[str], out: Path, batch: int) -> dic
     """``python -m mtpi.run`` in ``checkout``: its figures, from its results and the clock."""
     cmd = [sys.executable, "-m", "mtpi.run", *overrides, f"out={out}", f"hydra.run.dir={out}"]
     env = {**os.environ, "PYTHONPATH": ""}  # the checkout's own mtpi, not an installed one
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
+    c0, t0 = core_seconds(own=False), time.perf_counter()
     proc = subprocess.run(cmd, cwd=checkout, env=env, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    wall, cpu = time.perf_counter() - t0, core_seconds(own=False) - c0
     if proc.returncode != 0:
         tail = "\n".join(proc.stderr.strip().splitlines()[-5:])
         raise SystemExit(f"error: the cell failed in {checkout}:\n{tail}")
@@ -107,7 +105,7 @@ def run_cell(checkout: Path, overrides: list[str], out: Path, batch: int) -> dic
         "eval_steps_per_s": eval_steps / result["wall_s"]["eval"],
         "ms_per_cycle": em["timing_ms_per_cycle"],
         "ms_per_step": em.get("timing_ms_per_step", {}),
-        "core_s": (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime),
+        "core_s": cpu,
         "stage_core_s": result.get("core_s", {}),  # train / eval (revisions that record it)
         "wall_s": wall,
         "success": em["success_rate"],

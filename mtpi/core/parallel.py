@@ -9,11 +9,19 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import resource
 import sys
 from collections.abc import Callable, Sequence
 
 _STATE: dict = {}
 CORES_ENV = "MTPI_CORES"  # the cores this process may use (set for jobs launched side by side)
+
+
+def core_seconds(own: bool = True) -> float:
+    """CPU time (user + system) of the finished child processes (workers, subprocesses) and,
+    with ``own``, of this process too."""
+    who = [resource.RUSAGE_CHILDREN] + ([resource.RUSAGE_SELF] if own else [])
+    return sum(u.ru_utime + u.ru_stime for u in map(resource.getrusage, who))
 
 
 def available_cores() -> int:
