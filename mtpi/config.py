@@ -57,10 +57,11 @@ class EvalConfig:
     # (its data.mask_embodiment)
     mask_embodiment: bool | None = None
     max_steps: int | None = None  # control steps per episode; default 1.5x task.max_steps
-    # end a failing episode once the arm has stood still for 3 s (sim/outcomes.py's window)
-    # instead of at max_steps: ~40% fewer evaluated steps; off by default (measured: 2 of 376
-    # episodes that stood still went on to succeed, 2 of 189 successes)
-    stop_when_stuck: bool = False
+    # end a failing episode once the arm, after it first moved, has stood still (< 1 cm) for this
+    # many seconds, instead of at max_steps (0 = never). Every episode records when it would have
+    # stopped for the windows of sim/outcomes.py (``first_still_step``): the rule's cost in
+    # successes is counted from runs without it (``mtpi.analysis.still_stop``)
+    stop_still_s: float = 0.0
     # each episode records its plans (``trace``): the step, the grip site, where the plan's
     # executed part ends and where its last target is, the gripper, the task object (metres),
     # how many predicted steps the track gates held
@@ -80,6 +81,10 @@ class EvalConfig:
         if self.workers < 1:
             raise ValueError(
                 f"workers must be >= 1 (processes running episodes), got {self.workers}"
+            )
+        if self.stop_still_s < 0:
+            raise ValueError(
+                f"stop_still_s must be >= 0 seconds (0 = off), got {self.stop_still_s}"
             )
 
 

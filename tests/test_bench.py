@@ -61,24 +61,39 @@ def tiny_cell(stores, tmp_path, *args: str) -> dict:
     return record["rows"]
 
 
-def test_bench_cell_times_each_stage_of_a_real_cell(stores, tmp_path, capsys):
-    rows = tiny_cell(stores, tmp_path)
+def test_bench_cell_times_each_stage_of_real_cells_side_by_side(stores, tmp_path, capsys):
+    """--seeds 0,1 --jobs 2: two cells at once, each training on its share of the cores (the
+    share hydra/launcher=joblib gives), each with its own seed, stages and core-seconds."""
+    from mtpi.core.parallel import available_cores
+
+    rows = tiny_cell(stores, tmp_path, "--seeds=0,1", "--jobs=2")
     out = capsys.readouterr().out
-    assert re.search(r"this checkout: train [\d.]+ s \(\d+ samples/s\) \| eval [\d.]+ s", out), out
-    r = rows["this checkout"]
-    assert r["episodes"] == 1 and r["code"]["path"] == str(Path(mtpi.__file__).resolve().parent)
-    # the stages' CPU time (recorded by mtpi.run) lies within the process tree's, which the
-    # benchmark measures from outside
-    stages = r["stage_core_s"]
-    assert stages["train"] > 0 and stages["eval"] > 0
-    assert sum(stages.values()) <= r["core_s"] + 0.5
-    assert r["samples_per_s"] > 0 and r["eval_steps_per_s"] > 0 and r["wall_s"] >= r["train_s"]
+    assert re.search(
+        r"this checkout seed 1: train [\d.]+ s \(\d+ samples/s\) \| eval [\d.]+ s", out
+    )
+    assert set(rows) == {"this checkout seed 0", "this checkout seed 1"}
+    for s in (0, 1):
+        r = rows[f"this checkout seed {s}"]
+        assert r["episodes"] == 1 and r["code"]["path"] == str(Path(mtpi.__file__).resolve().parent)
+        assert r["torch_threads"] == max(1, available_cores() // 2)
+        # side by side, a cell's core-s are its own stages' (recorded by mtpi.run)
+        assert r["stage_core_s"]["train"] > 0 and r["stage_core_s"]["eval"] > 0
+        assert r["core_s"] == pytest.approx(sum(r["stage_core_s"].values()))
+        assert r["wall_s"] >= r["train_s"]
+        run = json.loads((tmp_path / "bench" / f"run0_seed{s}" / "results.json").read_text())
+        assert f"seed={s}" in run["overrides"]
+    record = json.loads((tmp_path / "bench" / "bench_cell.json").read_text())
+    assert record["seeds"] == [0, 1] and record["summary"]["this checkout"]["jobs"] == 2
 
 
 @pytest.mark.slow  # two tiny cells, one of them in a git worktree (~1 min)
 def test_bench_cell_against_a_revision_runs_that_code(stores, tmp_path, capsys):
     rows = tiny_cell(stores, tmp_path, "--against=HEAD")
     out = capsys.readouterr().out
-    assert "this checkout / HEAD: core-s" in out
-    assert rows["HEAD"]["code"]["path"].startswith(str(tmp_path / "bench" / "against"))
-    assert rows["HEAD"]["episodes"] == rows["this checkout"]["episodes"] == 1
+    assert "this checkout / HEAD: core-s per cell" in out
+    ref, new = rows["HEAD seed 0"], rows["this checkout seed 0"]
+    assert ref["code"]["path"].startswith(str(tmp_path / "bench" / "against"))
+    assert ref["episodes"] == new["episodes"] == 1
+    # one cell at a time: the stages' CPU time (recorded by mtpi.run) lies within the process
+    # tree's, which the benchmark measures from outside
+    assert sum(new["stage_core_s"].values()) <= new["core_s"] + 0.5

@@ -46,13 +46,41 @@ def test_oracle_without_its_tracks_fails(lift_evaluator):
     try:
         r = still.run_episode(0, episode_seed(0, "eval", 0))
         assert not r["success"] and r["length_steps"] == 120 and not r["stopped_stuck"]
-        # with stop_when_stuck the same episode ends once the arm has stood still for a window
-        still.cfg = dataclasses.replace(still.cfg, stop_when_stuck=True)
-        early = still.run_episode(0, episode_seed(0, "eval", 0))
-        assert early["stopped_stuck"] and early["outcome"] == r["outcome"]
-        assert early["length_steps"] == early["first_stuck_step"] < 120
+        # an arm still from the start is waiting, not stuck: stop_still_s does not end it
+        still.cfg = dataclasses.replace(still.cfg, stop_still_s=3.0)
+        waiting = still.run_episode(0, episode_seed(0, "eval", 0))
+        assert waiting["length_steps"] == 120 and not waiting["stopped_stuck"]
     finally:
         still.close()
+
+
+def test_stop_still_s_ends_an_arm_that_moved_then_stood_still():
+    """The oracle's first plan moves the arm; frozen tracks after it: with stop_still_s the
+    episode ends the window after the arm stopped, where the record says it first stood still."""
+
+    class MoveThenFreeze(OraclePolicy):
+        def reset(self, context):
+            super().reset(context)
+            self.plans = 0
+
+        def predict(self, obs):
+            pred = super().predict(obs)
+            self.plans += 1
+            if self.plans > 1:
+                pred.tracks[:] = obs.keypoints[:, None]
+            return pred
+
+    cfg = EvalConfig(task=TaskConfig(name="lift"), max_steps=240, stop_still_s=3.0)
+    ev = Evaluator(cfg, MoveThenFreeze())
+    try:
+        r = ev.run_episode(0, episode_seed(0, "eval", 0))
+        assert r["stopped_stuck"] and not r["success"]
+        assert r["length_steps"] == r["first_still_step"]["3"] < 240
+        ev.cfg = dataclasses.replace(cfg, stop_still_s=0.0)  # off: it runs to max_steps
+        full = ev.run_episode(0, episode_seed(0, "eval", 0))
+        assert full["length_steps"] == 240 and full["first_still_step"]["3"] == r["length_steps"]
+    finally:
+        ev.close()
 
 
 def test_a_trace_records_what_each_plan_meant_to_do(lift_evaluator):

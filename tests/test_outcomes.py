@@ -7,7 +7,13 @@ import numpy as np
 import pytest
 
 from mtpi.sim.experts import ScriptedExpert
-from mtpi.sim.outcomes import STUCK_WINDOW_STEPS, outcome_counts, outcome_tracker
+from mtpi.sim.outcomes import (
+    CONTROL_HZ,
+    STILL_WINDOWS_S,
+    STUCK_WINDOW_STEPS,
+    outcome_counts,
+    outcome_tracker,
+)
 from mtpi.sim.tasks import TABLE_TOP, make_env
 
 
@@ -72,6 +78,27 @@ def test_an_idle_arm_never_grasps_and_is_stuck(envs, task):
     assert r["stuck"] and r["max_carried_cm"] == 0.0
     # still from the first step: stuck once the window is full, give or take OSC settling
     assert STUCK_WINDOW_STEPS <= r["first_stuck_step"] < STUCK_WINDOW_STEPS + 20
+    # ... but it never moved: waiting, not stuck after moving (the early stop's criterion)
+    assert set(r["first_still_step"].values()) == {None}
+
+
+def test_an_arm_that_moves_then_stops_is_still_after_each_window(envs):
+    """The demonstrator moves the arm (for at most 40 steps), then it holds still: every window
+    sees the same stillness, which began once the arm had moved, so each window's first still
+    step is that many seconds after one common step."""
+    steps = []
+    r = drive(
+        envs("lift"),
+        seed=3,
+        until=lambda env: steps.append(1) or len(steps) > 40,
+        then=still(-1),
+        then_steps=CONTROL_HZ * max(STILL_WINDOWS_S) + 20,
+    )
+    first = {w: r["first_still_step"][f"{w:g}"] for w in STILL_WINDOWS_S}
+    began = first[3] - 3 * CONTROL_HZ
+    assert 0 < began <= 41, r  # the arm stood still from a step of the demonstrator's
+    assert all(first[w] == began + w * CONTROL_HZ for w in STILL_WINDOWS_S), r
+    assert r["first_stuck_step"] == first[3]  # it had moved: both rules see the same stillness
 
 
 def test_an_idle_arm_never_touches_the_door(envs):

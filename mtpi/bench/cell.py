@@ -2,7 +2,7 @@
 side by side with another revision of the code in the same command.
 
     python -m mtpi.bench.cell [--robot 10] [--human 50] [--experiment quickstart]
-                              [--against REV] [--tiny] [HYDRA OVERRIDES ...]
+                              [--seeds 0,1] [--jobs 2] [--against REV] [--tiny] [OVERRIDES ...]
 
 The cell is ``python -m mtpi.run experiment=E task=serve data.robot_demos=R
 data.human_demos=H`` as ``sweeps/heatmap*.yaml`` runs it. Its stores are collected first, once,
@@ -11,7 +11,11 @@ its own checkout (``--against REV``: a git worktree of REV, so ``python -m`` imp
 one after the other on the same stores. Printed per revision: training wall and samples/s,
 evaluation wall and control steps/s, ms per plan cycle (render / policy / geometry) and per
 control step (sim), core-seconds (user + system CPU time of the process and its workers), the
-success rate; then the ratios. ``--tiny``: a few seconds of everything (the CI smoke test).
+success rate; then the ratios. ``--seeds``: one cell per training seed (``seed=S``); ``--jobs N``:
+this checkout's cells N at a time, each with its share of the cores (``MTPI_CORES``, as
+``hydra/launcher=joblib`` gives a sweep's jobs), so the record says cells per hour both ways;
+the ``--against`` revision runs as it did: one cell at a time on every core.
+``--tiny``: a few seconds of everything (the CI smoke test).
 Nothing else should run meanwhile: on 2 cores a second process makes every figure meaningless.
 """
 
@@ -26,7 +30,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from mtpi.core.parallel import core_seconds
+from mtpi.core.parallel import CORES_ENV, available_cores, core_seconds
 
 REPO = Path(__file__).resolve().parents[2]
 CONF = str(REPO / "conf")
@@ -83,29 +87,57 @@ def collect_stores(overrides: list[str]) -> tuple[list[str], int]:
     return paths, cfg.trainer.batch_size
 
 
-def run_cell(checkout: Path, overrides: list[str], out: Path, batch: int) -> dict:
-    """``python -m mtpi.run`` in ``checkout``: its figures, from its results and the clock."""
+def start_cell(checkout: Path, overrides: list[str], out: Path, cores: int | None = None):
+    """``python -m mtpi.run`` in ``checkout`` (``cores``: its share, else every core), started."""
     cmd = [sys.executable, "-m", "mtpi.run", *overrides, f"out={out}", f"hydra.run.dir={out}"]
     env = {**os.environ, "PYTHONPATH": ""}  # the checkout's own mtpi, not an installed one
-    c0, t0 = core_seconds(own=False), time.perf_counter()
-    proc = subprocess.run(cmd, cwd=checkout, env=env, capture_output=True, text=True)
-    wall, cpu = time.perf_counter() - t0, core_seconds(own=False) - c0
-    if proc.returncode != 0:
-        tail = "\n".join(proc.stderr.strip().splitlines()[-5:])
-        raise SystemExit(f"error: the cell failed in {checkout}:\n{tail}")
+    if cores is not None:
+        env.update({CORES_ENV: str(cores), "OMP_NUM_THREADS": str(cores)})
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "cell.log", "w") as log:  # a file: side-by-side cells cannot fill a pipe
+        return subprocess.Popen(cmd, cwd=checkout, env=env, stdout=log, stderr=subprocess.STDOUT)
+
+
+def run_cells(
+    checkout: Path, cells: list[tuple[list[str], Path]], batch: int, jobs: int
+) -> tuple[list[dict], float]:
+    """The cells (overrides, output folder) in ``checkout``, ``jobs`` at a time with a share of
+    the cores each; their figures and the wall time of them all."""
+    cores = max(1, available_cores() // jobs) if jobs > 1 else None
+    rows, t0 = [], time.perf_counter()
+    for i in range(0, len(cells), jobs):
+        group = cells[i : i + jobs]
+        c0, s0 = core_seconds(own=False), time.perf_counter()
+        procs = [start_cell(checkout, o, out, cores) for o, out in group]
+        for proc in procs:
+            proc.wait()
+        wall, cpu = time.perf_counter() - s0, core_seconds(own=False) - c0
+        for proc, (_, out) in zip(procs, group, strict=True):
+            if proc.returncode != 0:
+                tail = "\n".join((out / "cell.log").read_text().strip().splitlines()[-5:])
+                raise SystemExit(f"error: the cell failed in {checkout}:\n{tail}")
+        for _, out in group:  # side by side: each cell's own core-s from its record
+            row = cell_figures(out, batch, wall)
+            row["core_s"] = cpu if len(group) == 1 else sum(row["stage_core_s"].values())
+            rows.append(row)
+    return rows, time.perf_counter() - t0
+
+
+def cell_figures(out: Path, batch: int, wall: float) -> dict:
+    """One finished cell's figures, from its results."""
     result = json.loads((out / "results.json").read_text())
     evaluation = json.loads((out / result["eval_results"]).read_text())
     em, steps = evaluation["metrics"], result["train"]["steps"]
     eval_steps = sum(e["length_steps"] for e in em["episodes"])
     return {
-        "code": result["train"].get("code") or {"path": str(checkout)},
+        "code": result["train"].get("code") or {"path": str(out)},
         "train_s": result["wall_s"]["train"],
         "samples_per_s": steps * batch / result["wall_s"]["train"],
+        "torch_threads": result["train"].get("torch_threads"),
         "eval_s": result["wall_s"]["eval"],
         "eval_steps_per_s": eval_steps / result["wall_s"]["eval"],
         "ms_per_cycle": em["timing_ms_per_cycle"],
         "ms_per_step": em.get("timing_ms_per_step", {}),
-        "core_s": cpu,
         "stage_core_s": result.get("core_s", {}),  # train / eval (revisions that record it)
         "wall_s": wall,
         "success": em["success_rate"],
@@ -163,6 +195,13 @@ def format_row(name: str, r: dict) -> str:
     )
 
 
+def format_summary(s: dict) -> str:
+    return (
+        f"{s['core_s_per_cell']:.0f} core-s per cell, {s['cells_per_hour']:.2f} cells per hour "
+        f"({s['jobs']} at a time), mean success {s['success']:.0%}"
+    )
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--task", default="serve")
@@ -170,7 +209,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--robot", type=int, default=10, help="robot demos (data.robot_demos)")
     ap.add_argument("--human", type=int, default=50, help="human demos (0 for DP / ACT)")
     ap.add_argument("--episodes", type=int, default=50, help="test scenes")
-    ap.add_argument("--against", metavar="REV", help="also run the cell with this git revision")
+    ap.add_argument("--seeds", default="0", help="training seeds, a cell each: 0,1")
+    ap.add_argument("--jobs", type=int, default=1, help="this checkout's cells run at once")
+    ap.add_argument("--against", metavar="REV", help="also run the cells with this git revision")
     ap.add_argument("--tiny", action="store_true", help="seconds of everything (a smoke test)")
     ap.add_argument("--out", help="where the runs go (default: a temporary folder)")
     ap.add_argument("overrides", nargs="*", help="more Hydra overrides of the cell")
@@ -186,12 +227,24 @@ def main(argv: list[str] | None = None) -> None:
     runs = {"this checkout": REPO}
     if args.against:
         runs[args.against] = worktree(args.against, root)
-    rows = {}
+    seeds = [int(x) for x in args.seeds.split(",")]
+    rows, summary = {}, {}
     try:
         for i, (name, checkout) in enumerate(runs.items()):
-            rows[name] = run_cell(checkout, overrides, root / f"run{i}", batch)
-            print(format_row(name, rows[name]), flush=True)
-            print(f"  code: {rows[name]['code']}")
+            cells = [([*overrides, f"seed={s}"], root / f"run{i}_seed{s}") for s in seeds]
+            jobs = args.jobs if i == 0 else 1
+            got, wall = run_cells(checkout, cells, batch, jobs)
+            for s, row in zip(seeds, got, strict=True):
+                rows[f"{name} seed {s}"] = row
+                print(format_row(f"{name} seed {s}", row), flush=True)
+            summary[name] = {
+                "jobs": jobs,
+                "core_s_per_cell": sum(r["core_s"] for r in got) / len(got),
+                "cells_per_hour": 3600 * len(got) / wall,
+                "success": sum(r["success"] for r in got) / len(got),
+                "code": got[0]["code"],
+            }
+            print(f"  {name}: {format_summary(summary[name])}; code {got[0]['code']}")
     finally:
         if args.against:
             subprocess.run(
@@ -199,14 +252,15 @@ def main(argv: list[str] | None = None) -> None:
                 capture_output=True,
             )
     if args.against:
-        new, ref = rows["this checkout"], rows[args.against]
+        new, ref = summary["this checkout"], summary[args.against]
         print(
-            f"this checkout / {args.against}: core-s {new['core_s'] / ref['core_s']:.2f}, "
-            f"train {new['train_s'] / ref['train_s']:.2f}, eval {new['eval_s'] / ref['eval_s']:.2f}"
-            f", success {new['success']:.0%} vs {ref['success']:.0%}"
+            f"this checkout / {args.against}: core-s per cell "
+            f"{new['core_s_per_cell'] / ref['core_s_per_cell']:.2f}, cells per hour "
+            f"{new['cells_per_hour'] / ref['cells_per_hour']:.2f}, mean success "
+            f"{new['success']:.0%} vs {ref['success']:.0%} over {len(seeds)} seed(s)"
         )
     record = {"command": ["python", "-m", "mtpi.bench.cell", *(argv or sys.argv[1:])]}
-    record.update(machine=machine(), cell=overrides, rows=rows)
+    record.update(machine=machine(), cell=overrides, seeds=seeds, rows=rows, summary=summary)
     (root / "bench_cell.json").write_text(json.dumps(record, indent=2))
     print(f"figures: {root / 'bench_cell.json'}")
 

@@ -61,10 +61,12 @@ def run_jobs(
     """``make_worker(*args)`` -> a callable ``worker(job) -> result`` with ``close()``.
 
     Returns the results (in completion order for a pool). ``make_worker`` and ``args`` must be
-    picklable when ``workers > 1``.
+    picklable when ``workers > 1``. At most ``available_cores()`` workers run: a job given one
+    core of two (side by side with another) steps its episodes in-process, not in two workers.
     """
     from tqdm import tqdm
 
+    workers = min(workers, available_cores())
     results: list = []
     bar = tqdm(total=len(jobs), desc=desc, disable=not progress)
     try:

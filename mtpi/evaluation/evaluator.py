@@ -136,7 +136,7 @@ class Evaluator:
             self.cameras = self.calibrate()  # the controller knows where the cameras went
         self.policy.reset(EpisodeContext(self.task, seed, dict(self.task_options)))
         ctrl.reset()
-        outcome = outcome_tracker(self.task)
+        outcome = outcome_tracker(self.task, self.cfg.stop_still_s)
         writer = VideoWriter(self.video_dir, index) if self.video_dir else None
         s, n_hist = self.cfg.control.steps_per_track_step, self.spec.obs_horizon - 1
         history: deque[Observation] = deque(maxlen=n_hist)
@@ -177,8 +177,8 @@ class Evaluator:
                 if env._check_success():
                     success = True
                     break
-                if self.cfg.stop_when_stuck and outcome.first_stuck_step is not None:
-                    stopped = True  # the arm stood still for a window: ended early
+                if outcome.should_stop:
+                    stopped = True  # the arm, having moved, stood still (stop_still_s): ended early
                     break
                 if frame and n_hist and ctrl.n_steps - ctrl.step <= n_hist * s:
                     t6 = time.perf_counter()  # an earlier observation for the next plan
@@ -278,12 +278,11 @@ def evaluate(
         "success_rate": float(np.mean([r["success"] for r in results])) if results else 0.0,
         "outcomes": outcome_counts(cfg.task.name, results),
         "stuck_at_end": sum(r["stuck"] for r in results),
-        # successes that had stood still for a window before: what stop_when_stuck would have
-        # cost (2 of 189 successes over the mini sweeps' 700 episodes that record it)
+        # successes that had stood still for 3 s before (counted from the start)
         "stuck_then_succeeded": sum(
             r["success"] and r["first_stuck_step"] is not None for r in results
         ),
-        "stopped_stuck": sum(r["stopped_stuck"] for r in results),  # with stop_when_stuck
+        "stopped_stuck": sum(r["stopped_stuck"] for r in results),  # with stop_still_s
         "episodes": results,
         "seeds": [r["seed"] for r in results],
         "timing_ms_per_cycle": {

@@ -16,8 +16,12 @@ from collections import deque
 import numpy as np
 
 LIFTED_M = 0.03  # an item held this far above its resting height counts as carried
+CONTROL_HZ = 20  # control steps per second (the environments' control_freq)
 STUCK_WINDOW_STEPS = 60  # 3 s at 20 Hz
 STUCK_M = 0.01  # the grip site moved less than this over the window: stuck
+# windows (s) whose first stillness after the arm first moved every episode records: the evidence
+# for an early stop of a given window (a success that had such a stillness would have been lost)
+STILL_WINDOWS_S = (3, 5, 8, 12)
 
 
 class OutcomeTracker:
@@ -27,26 +31,51 @@ class OutcomeTracker:
 
     OUTCOMES: tuple[str, ...] = ("success",)
 
-    def __init__(self) -> None:
-        self._eef = deque(maxlen=STUCK_WINDOW_STEPS)
+    def __init__(self, stop_still_s: float = 0.0) -> None:
+        kept = sorted({float(w) for w in (*STILL_WINDOWS_S, stop_still_s) if w > 0})
+        self.windows = {w: round(w * CONTROL_HZ) for w in kept}  # seconds -> steps
+        self.stop_s = float(stop_still_s)  # 0: never stop early
+        self._eef = deque(maxlen=max(STUCK_WINDOW_STEPS, *self.windows.values()))
+        self._start: np.ndarray | None = None
         self._axis0: np.ndarray | None = None
         self.max_tilt_deg = 0.0
         self.steps = 0
         # the first step at which the arm had stood still for a window (None: never), so the
         # evaluations tell whether a still arm ever goes on to succeed (an early stop's evidence)
         self.first_stuck_step: int | None = None
+        # per window (s): the first step at which the arm, once it had moved STUCK_M from where it
+        # started, had stood still that long (an arm still from the start is waiting, not stuck)
+        self.first_still_step: dict[float, int | None] = dict.fromkeys(self.windows)
+        self.moved = False
 
-    def _still(self) -> bool:
-        full = len(self._eef) == self._eef.maxlen
-        return full and float(np.ptp(np.asarray(self._eef), axis=0).max()) < STUCK_M
+    def _still(self, steps: int = STUCK_WINDOW_STEPS, eef: np.ndarray | None = None) -> bool:
+        """The grip site moved less than STUCK_M over the last ``steps`` (``eef``: the kept
+        positions (N, 3) m, if already stacked)."""
+        if len(self._eef) < steps:
+            return False
+        last = (np.asarray(self._eef) if eef is None else eef)[-steps:]
+        return float(np.ptp(last, axis=0).max()) < STUCK_M
+
+    @property
+    def should_stop(self) -> bool:
+        """The arm, having moved, stood still for the stop window (``stop_still_s``)."""
+        return self.stop_s > 0 and self.first_still_step[self.stop_s] is not None
 
     def update(self, env, action: np.ndarray | None = None) -> None:
         """After a control step; ``action`` (7,) the robot command of that step (+1 = close)."""
         pos, R = env.eef_pose()
         self._eef.append(pos)
         self.steps += 1
-        if self.first_stuck_step is None and self._still():
+        eef = np.asarray(self._eef)
+        if self.first_stuck_step is None and self._still(eef=eef):
             self.first_stuck_step = self.steps
+        if self._start is None:
+            self._start = pos.copy()
+        self.moved = self.moved or float(np.abs(pos - self._start).max()) >= STUCK_M
+        if self.moved:
+            for w, steps in self.windows.items():
+                if self.first_still_step[w] is None and self._still(steps, eef):
+                    self.first_still_step[w] = self.steps
         if self._axis0 is None:
             self._axis0 = R[:, 2]
         tilt = np.degrees(np.arccos(np.clip(R[:, 2] @ self._axis0, -1.0, 1.0)))
@@ -57,6 +86,7 @@ class OutcomeTracker:
             "outcome": "success" if success else self.failure(env),
             "stuck": bool(not success and self._still()),
             "first_stuck_step": self.first_stuck_step,
+            "first_still_step": {f"{w:g}": s for w, s in self.first_still_step.items()},
             "max_tilt_deg": round(self.max_tilt_deg, 1),
         }
 
@@ -69,8 +99,8 @@ class _CarryTracker(OutcomeTracker):
 
     item = "item"
 
-    def __init__(self) -> None:
-        super().__init__()
+    def __init__(self, stop_still_s: float = 0.0) -> None:
+        super().__init__(stop_still_s)
         self.ever_grasped = False
         self.max_carried_m = 0.0  # highest item height while grasped
         self.held = False
@@ -163,8 +193,8 @@ class DrawerOutcome(OutcomeTracker):
 
     OUTCOMES = ("never_touched", "wrong_way", "pushed_short", "overshot", "success")
 
-    def __init__(self) -> None:
-        super().__init__()
+    def __init__(self, stop_still_s: float = 0.0) -> None:
+        super().__init__(stop_still_s)
         self.touched = False
         self.start_y: float | None = None
         self.max_open_m = 0.0
@@ -194,8 +224,8 @@ class DrawerOutcome(OutcomeTracker):
 TRACKERS = {"lift": LiftOutcome, "serve": ServeOutcome, "drawer": DrawerOutcome}
 
 
-def outcome_tracker(task: str) -> OutcomeTracker:
-    return TRACKERS[task]()
+def outcome_tracker(task: str, stop_still_s: float = 0.0) -> OutcomeTracker:
+    return TRACKERS[task](stop_still_s)
 
 
 def outcome_counts(task: str, episodes: list[dict]) -> dict[str, int]:
