@@ -206,3 +206,31 @@ def test_action_chunks_keep_their_look_ahead_past_the_executed_frames():
     cfg = ActionController().config  # per control step 0.5 cm; lead 3 -> 4 steps ahead
     assert commands[16] == pytest.approx(4 * 0.005 / cfg.pos_scale)
     assert commands[8] == pytest.approx(1 * 0.005 / cfg.pos_scale)
+
+
+@pytest.mark.parametrize("attention_dropout", [None, 0.0])
+def test_act_attention_dropout_acts_on_the_attention_weights_only(attention_dropout):
+    """attention_dropout=0: a training-mode attention block gives the same output twice (no
+    dropout on its weights), while the layers' other dropouts stay; None: ``dropout`` there too."""
+    from torch import nn
+
+    from mtpi.models.encoders import small_cnn
+    from mtpi.policies.act import ACTPolicy
+
+    torch.manual_seed(0)
+    act = ACTPolicy(
+        encoder=lambda: small_cnn(channels=(8, 16), out_dim=16),
+        d_model=16,
+        n_heads=2,
+        dim_feedforward=32,
+        n_encoder_layers=1,
+        n_vae_layers=1,
+        dropout=0.5,
+        attention_dropout=attention_dropout,
+    ).train()
+    attn = act.encoder.layers[0].self_attn
+    x = torch.randn(4, 10, 16)
+    a, b = (attn(x, x, x, need_weights=False)[0] for _ in range(2))
+    assert torch.equal(a, b) == (attention_dropout == 0.0)
+    drops = [m.p for m in act.modules() if isinstance(m, nn.Dropout)]
+    assert drops and set(drops) == {0.5}

@@ -18,5 +18,10 @@ policy:
     channels: [16, 32, 64]
     out_dim: 64
   backbone:
-    down_dims: [64, 128]
+    # [64, 128] before issue 23: the U-Net is half of a step; [32, 64] at 5000 steps cost 912
+    # core-s per serve cell (10 robot + 50 human, one core) for 68% of 50 dev scenes, where
+    # [64, 128] at 8000 steps cost 2653 (two cores) for 64% (analysis/results/bench_cell)
+    down_dims: [32, 64]
     diffusion_step_embed_dim: 64
+trainer:
+  steps: 5000  # cpu_budget's 8000 for DP and ACT

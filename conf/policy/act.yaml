@@ -18,6 +18,7 @@ n_vae_layers: 4
 latent_dim: 32
 kl_weight: 10.0
 dropout: 0.1
+attention_dropout: null  # null: dropout (the paper's ACT); 0: no dropout on attention weights
 temporal_ensemble_coeff: null  # 0.01: query every frame and average the chunks (the paper's)
 encoder:
   _partial_: true

@@ -12,9 +12,9 @@ one after the other on the same stores. Printed per revision: training wall and 
 evaluation wall and control steps/s, ms per plan cycle (render / policy / geometry) and per
 control step (sim), core-seconds (user + system CPU time of the process and its workers), the
 success rate; then the ratios. ``--seeds``: one cell per training seed (``seed=S``); ``--jobs N``:
-this checkout's cells N at a time, each with its share of the cores (``MTPI_CORES``, as
-``hydra/launcher=joblib`` gives a sweep's jobs), so the record says cells per hour both ways;
-the ``--against`` revision runs as it did: one cell at a time on every core.
+each revision's cells N at a time, each with its share of the cores (``MTPI_CORES``, as
+``hydra/launcher=joblib`` gives a sweep's jobs); the record gives core-seconds per cell and
+cells per hour.
 ``--tiny``: a few seconds of everything (the CI smoke test).
 Nothing else should run meanwhile: on 2 cores a second process makes every figure meaningless.
 """
@@ -210,7 +210,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--human", type=int, default=50, help="human demos (0 for DP / ACT)")
     ap.add_argument("--episodes", type=int, default=50, help="test scenes")
     ap.add_argument("--seeds", default="0", help="training seeds, a cell each: 0,1")
-    ap.add_argument("--jobs", type=int, default=1, help="this checkout's cells run at once")
+    ap.add_argument("--jobs", type=int, default=1, help="cells run at once (a share of cores each)")
     ap.add_argument("--against", metavar="REV", help="also run the cells with this git revision")
     ap.add_argument("--tiny", action="store_true", help="seconds of everything (a smoke test)")
     ap.add_argument("--out", help="where the runs go (default: a temporary folder)")
@@ -232,13 +232,12 @@ def main(argv: list[str] | None = None) -> None:
     try:
         for i, (name, checkout) in enumerate(runs.items()):
             cells = [([*overrides, f"seed={s}"], root / f"run{i}_seed{s}") for s in seeds]
-            jobs = args.jobs if i == 0 else 1
-            got, wall = run_cells(checkout, cells, batch, jobs)
+            got, wall = run_cells(checkout, cells, batch, args.jobs)
             for s, row in zip(seeds, got, strict=True):
                 rows[f"{name} seed {s}"] = row
                 print(format_row(f"{name} seed {s}", row), flush=True)
             summary[name] = {
-                "jobs": jobs,
+                "jobs": args.jobs,
                 "core_s_per_cell": sum(r["core_s"] for r in got) / len(got),
                 "cells_per_hour": 3600 * len(got) / wall,
                 "success": sum(r["success"] for r in got) / len(got),

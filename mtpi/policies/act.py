@@ -45,7 +45,9 @@ class ACTPolicy(nn.Module):
     cameras: stored views the policy sees; chunk_size: predicted actions (100 in the paper at
     50 Hz; 16 frames here = 1.6 s); n_action_steps: executed per prediction.
     d_model, n_heads, dim_feedforward, n_encoder_layers, n_decoder_layers, n_vae_layers, dropout:
-    the transformers; latent_dim, kl_weight: the CVAE (32, 10 in the paper).
+    the transformers; attention_dropout: on the attention weights (None: ``dropout``, as
+    ``nn.Transformer`` does; on a CPU it keeps attention off the fused kernel, which has none);
+    latent_dim, kl_weight: the CVAE (32, 10 in the paper).
     temporal_ensemble_coeff: None (execute chunks) or the ensembling weight (0.01 in the paper).
     """
 
@@ -68,6 +70,7 @@ class ACTPolicy(nn.Module):
         latent_dim: int = 32,
         kl_weight: float = 10.0,
         dropout: float = 0.1,
+        attention_dropout: float | None = None,
         temporal_ensemble_coeff: float | None = None,
     ):
         super().__init__()
@@ -105,6 +108,10 @@ class ACTPolicy(nn.Module):
         self.encoder = nn.TransformerEncoder(nn.TransformerEncoderLayer(**layer), n_encoder_layers)
         self.decoder = nn.TransformerDecoder(nn.TransformerDecoderLayer(**layer), n_decoder_layers)
         self.vae_encoder = nn.TransformerEncoder(nn.TransformerEncoderLayer(**layer), n_vae_layers)
+        if attention_dropout is not None:
+            for m in self.modules():
+                if isinstance(m, nn.MultiheadAttention):
+                    m.dropout = attention_dropout
         self.vae_cls = nn.Parameter(torch.zeros(1, 1, d_model))
         self.vae_proprio = nn.Linear(PROPRIO_DIM, d_model)
         self.vae_action = nn.Linear(ACTION_DIM, d_model)
