@@ -1,0 +1,14 @@
+- experiment=quickstart
+- task=serve
+- data.robot_demos=10
+- data.human_demos=50
+- collect.robot.num_episodes=12
+- collect.human.num_episodes=52
+- evaluate.num_episodes=50
+- progress=false
+- data.robot_path=/work/main/data/quickstart/serve_robot
+- data.human_path=/work/main/data/quickstart/serve_human
+- policy.backbone.down_dims=[32,64]
+- trainer.steps=5000
+- evaluate.stop_still_s=5
+- out=/tmp/screen/Y
