@@ -1,7 +1,8 @@
 # @package _global_
 # The README's first command: collect a small dataset of the task (lift unless task=...), train a
-# CPU-sized MT-π, evaluate it in closed loop, write a report. ~10 minutes on 2 CPU cores (training
-# ~7.5-8 of them: 442-472 s measured).
+# CPU-sized MT-π, evaluate it in closed loop, write a report. (Its wall time from a clean clone
+# with this preset, U-Net [32, 64] at 5000 steps, is not measured yet; with [64, 128] at 8000
+# steps training alone took 1045-1109 s on a 2-core AMD EPYC.)
 #   python -m mtpi.run experiment=quickstart [task=serve|drawer]
 #   python -m mtpi.train experiment=quickstart     (the same training alone, on existing data)
 # What mtpi.run collects and evaluates (25 robot + 100 human demos, 20 test scenes, 2 workers) are
