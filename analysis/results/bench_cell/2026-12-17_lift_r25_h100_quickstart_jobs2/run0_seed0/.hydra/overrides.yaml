@@ -1,0 +1,12 @@
+- experiment=quickstart
+- task=lift
+- data.robot_demos=25
+- data.human_demos=100
+- collect.robot.num_episodes=27
+- collect.human.num_episodes=102
+- evaluate.num_episodes=50
+- progress=false
+- data.robot_path=/work/main/data/quickstart/lift_robot
+- data.human_path=/work/main/data/quickstart/lift_human
+- seed=0
+- out=/tmp/cell_lift/run0_seed0
