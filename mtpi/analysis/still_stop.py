@@ -31,13 +31,9 @@ def still_episodes(roots: list[str | Path]) -> pd.DataFrame:
             for ep in episodes:
                 if "first_still_step" not in ep or ep.get("stopped_stuck"):
                     continue
-                still = {
-                    f"still_{w}": ep["first_still_step"].get(w) for w in ep["first_still_step"]
-                }
-                rows.append(
-                    {"run": str(path.parent), "success": ep["success"], **still}
-                    | {"length_steps": ep["length_steps"]}
-                )
+                still = {f"still_{w}": step for w, step in ep["first_still_step"].items()}
+                row = {k: ep[k] for k in ("success", "length_steps")}
+                rows.append({"run": str(path.parent), **row, **still})
     return pd.DataFrame(rows)
 
 

@@ -117,20 +117,20 @@ def run_cells(
                 tail = "\n".join((out / "cell.log").read_text().strip().splitlines()[-5:])
                 raise SystemExit(f"error: the cell failed in {checkout}:\n{tail}")
         for _, out in group:  # side by side: each cell's own core-s from its record
-            row = cell_figures(out, batch, wall)
+            row = cell_figures(checkout, out, batch, wall)
             row["core_s"] = cpu if len(group) == 1 else sum(row["stage_core_s"].values())
             rows.append(row)
     return rows, time.perf_counter() - t0
 
 
-def cell_figures(out: Path, batch: int, wall: float) -> dict:
-    """One finished cell's figures, from its results."""
+def cell_figures(checkout: Path, out: Path, batch: int, wall: float) -> dict:
+    """One finished cell's figures (run in ``checkout``, written to ``out``), from its results."""
     result = json.loads((out / "results.json").read_text())
     evaluation = json.loads((out / result["eval_results"]).read_text())
     em, steps = evaluation["metrics"], result["train"]["steps"]
     eval_steps = sum(e["length_steps"] for e in em["episodes"])
     return {
-        "code": result["train"].get("code") or {"path": str(out)},
+        "code": result["train"].get("code") or {"path": str(checkout)},
         "train_s": result["wall_s"]["train"],
         "samples_per_s": steps * batch / result["wall_s"]["train"],
         "torch_threads": result["train"].get("torch_threads"),

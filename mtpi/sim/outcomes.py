@@ -17,7 +17,7 @@ import numpy as np
 
 LIFTED_M = 0.03  # an item held this far above its resting height counts as carried
 CONTROL_HZ = 20  # control steps per second (the environments' control_freq)
-STUCK_WINDOW_STEPS = 60  # 3 s at 20 Hz
+STUCK_WINDOW_STEPS = 3 * CONTROL_HZ  # 3 s
 STUCK_M = 0.01  # the grip site moved less than this over the window: stuck
 # windows (s) whose first stillness after the arm first moved every episode records: the evidence
 # for an early stop of a given window (a success that had such a stillness would have been lost)

@@ -24,6 +24,7 @@ from robosuite.models.tasks import ManipulationTask
 from mtpi.core.schema import DEFAULT_HAND_SUBSET, DIRECTIONS, TASKS
 from mtpi.sim import hand as hand_model
 from mtpi.sim.cameras import CameraSpec, camera_xml
+from mtpi.sim.outcomes import CONTROL_HZ
 
 TABLE_TOP = 0.8
 DEFAULT_CAMERAS = (
@@ -113,7 +114,7 @@ class MtpiEnv(ManipulationEnv):
             hard_reset=False,
             ignore_done=True,
             horizon=100000,
-            control_freq=20,
+            control_freq=CONTROL_HZ,
             camera_names=[c.name for c in self.camera_specs],
             renderer="mujoco",
         )
