@@ -39,9 +39,9 @@ def bare_rate(policy, batches: list[dict], steps: int, lr: float) -> float:
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
-    if batches[0]["keypoints"].is_cuda:
+    if next(policy.parameters()).is_cuda:
         torch.cuda.synchronize()
-    return steps * len(batches[0]["keypoints"]) / (time.perf_counter() - t0)
+    return steps * len(next(iter(batches[0].values()))) / (time.perf_counter() - t0)
 
 
 def main(argv: list[str] | None = None) -> None:
