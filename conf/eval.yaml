@@ -1,5 +1,7 @@
 # python -m mtpi.eval policy=oracle task=lift num_episodes=20
 # python -m mtpi.eval checkpoint=PATH task=lift num_episodes=50 video=true
+# python -m mtpi.eval checkpoint=PATH task=lift split=test   (held-out scenes; default: dev, the
+#   scenes settings are chosen on)
 defaults:
   - eval_schema
   - task: lift

@@ -13,6 +13,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from mtpi.control import ControlConfig
+from mtpi.core.seeds import SPLITS
 from mtpi.data.augment import AugmentConfig
 from mtpi.data.recorder import EmbodimentConfig, RecordConfig
 from mtpi.models.retargeter import RetargetConfig
@@ -50,6 +51,9 @@ class EvalConfig:
     episodes: list[int] | None = None  # only these test scenes (indices < num_episodes), e.g.
     # the failures of an earlier evaluation, again with video=true
     seed: int = 0
+    # which test scenes: ``dev`` (choose settings on these) or ``test`` (report these); each its
+    # own seed stream (core/seeds.py), so a test scene was never looked at while tuning
+    split: str = "dev"
     workers: int = 1
     video: bool = False
     resume: bool = False  # a run dir whose results.json says ok is not evaluated again (sweeps)
@@ -78,6 +82,10 @@ class EvalConfig:
             raise ValueError(f"num_episodes must be >= 1, got {self.num_episodes}")
         if self.episodes is not None and (not self.episodes or min(self.episodes) < 0):
             raise ValueError(f"episodes=[i, ...] needs indices >= 0, got {self.episodes}")
+        if self.split not in SPLITS:
+            raise ValueError(
+                f"split must be one of {', '.join(SPLITS)} (test scenes to run), got {self.split!r}"
+            )
         if self.workers < 1:
             raise ValueError(
                 f"workers must be >= 1 (processes running episodes), got {self.workers}"

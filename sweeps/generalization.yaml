@@ -34,6 +34,7 @@ collect:
       direction: both
 evaluate:
   num_episodes: 100
+  split: test  # reported: the held-out scenes, never used to choose a setting
   task:
     direction: both
 

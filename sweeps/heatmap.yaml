@@ -10,7 +10,7 @@
 #   interrupted one continues from its last checkpoint. Job folders are named by their overrides.
 # - One robot store (52 = 50 counted + data.val_demos) and one human store (102) serve every
 #   job (data/cache, under a file lock); the demo subsets are nested (the 5 inside the 10).
-#   Every job is evaluated on the same 50 test scenes (evaluate.seed).
+#   Every job is evaluated on the same 50 scenes of the test split (evaluate.split, evaluate.seed).
 defaults:
   - run
   - override /task: serve
@@ -34,6 +34,7 @@ collect:
     num_episodes: 102
 evaluate:
   num_episodes: 50
+  split: test  # reported: the held-out scenes, never used to choose a setting
 
 hydra:
   mode: MULTIRUN

@@ -9,6 +9,7 @@ defaults:
   - _self_
 
 num_episodes: 20
+split: test  # the control stack's gates were chosen on dev scenes; reported on test
 workers: 2
 progress: false
 

@@ -8,6 +8,8 @@ defaults:
   - _self_
 
 progress: false
+evaluate:
+  split: dev  # a development sweep: settings are chosen from it, so it runs the dev scenes
 trainer:
   progress: false
 

@@ -13,6 +13,7 @@ defaults:
   - _self_
 
 num_episodes: 50
+split: test  # reported: the held-out scenes, never used to choose a setting
 workers: 2
 resume: true
 progress: false

@@ -68,8 +68,9 @@ def test_tables_group_by_choices_and_count_each_run_once(tmp_path, capsys):
 
 
 def test_paired_change_counts_the_scenes_a_setting_lost_and_gained():
-    """The same 50 scenes: 15 successes unchanged, 11 of them lost and 1 scene gained under
-    appearance -> exact McNemar p = P(X <= 1 or X >= 11 | 12, 1/2) = 26 / 4096."""
+    """The same 50 scenes: 15 successes, 11 of them lost and 1 scene gained under appearance
+    by model a (exact McNemar p = P(X <= 1 or X >= 11 | 12, 1/2) = 26 / 4096), nothing changed
+    for model b: -20 and 0 points, -10 the mean over models; a p-value only within one model."""
     import pandas as pd
 
     base = [i < 15 for i in range(50)]
@@ -85,8 +86,11 @@ def test_paired_change_counts_the_scenes_a_setting_lost_and_gained():
     table = paired_change(pd.DataFrame(rows), "perturb", "none").set_index("perturb")
     row = table.loc["appearance"]
     assert (row["pairs"], row["lost"], row["gained"]) == (100, 11, 1)
-    assert row["change"] == pytest.approx(-10.0)
-    assert row["p"] == pytest.approx(26 / 4096)
+    assert row["change"] == pytest.approx(-10.0) and row["seeds"] == 2
+    assert row["change_low"] < -10 < row["change_high"] and pd.isna(row["p"])
+    one = paired_change(pd.DataFrame(rows[:100]), "perturb", "none").iloc[0]
+    assert (one["lost"], one["gained"], one["change"]) == (11, 1, pytest.approx(-20.0))
+    assert one["p"] == pytest.approx(26 / 4096) and one["separated"]
 
 
 def test_still_stop_counts_what_each_window_would_cost_and_save(tmp_path):

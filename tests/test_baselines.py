@@ -160,7 +160,9 @@ def test_baselines_learn_the_demonstrated_motion(policy, stores, tmp_path):
 )
 def test_baseline_closed_loop_episode(policy, ensemble, cycles, stores, tmp_path):
     """python -m mtpi.eval runs a trained action policy end to end: 40 control steps are 3 plans
-    of 8 frames (16 steps) each, or 20 one-frame plans with ACT's temporal ensembling."""
+    of 8 frames (16 steps) each, or 20 one-frame plans with ACT's temporal ensembling (under
+    control=sixdof: topdown's replan at a gripper change would end an untrained policy's chunks
+    wherever its grip flips)."""
     extra = [] if ensemble is None else [f"policy.temporal_ensemble_coeff={ensemble}"]
     cfg = train_config(policy, stores, tmp_path / "train", "trainer.steps=2", *extra)
     ckpt = pipeline.train(cfg)["checkpoint"]
@@ -168,6 +170,7 @@ def test_baseline_closed_loop_episode(policy, ensemble, cycles, stores, tmp_path
     proc = run_cli(
         "mtpi.eval", f"checkpoint={ckpt}", "task=lift", "num_episodes=1", "max_steps=40",
         "camera.width=64", "camera.height=64", "progress=false", f"hydra.run.dir={run}",
+        "control=sixdof",
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr[-2000:]
     m = json.loads((run / "results.json").read_text())["metrics"]
@@ -234,3 +237,49 @@ def test_act_attention_dropout_acts_on_the_attention_weights_only(attention_drop
     assert torch.equal(a, b) == (attention_dropout == 0.0)
     drops = [m.p for m in act.modules() if isinstance(m, nn.Dropout)]
     assert drops and set(drops) == {0.5}
+
+
+def _rz(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def test_topdown_control_keeps_only_the_yaw_of_each_predicted_step():
+    """Each step turns 0.1 rad about the vertical and tilts 0.2 rad about x: under
+    ``rotation=yaw`` (conf/control/topdown.yaml) the chained targets are the start pose turned
+    0.1 k about z, as a track's fitted motion is constrained; ``full`` keeps the tilt."""
+    from mtpi.control import ControlConfig
+    from mtpi.geometry import axis_angle_to_matrix, matrix_to_axis_angle
+
+    step = matrix_to_axis_angle(_rz(0.1) @ axis_angle_to_matrix(np.array([0.2, 0.0, 0.0])))
+    actions = np.zeros((6, 7))
+    actions[:, 0], actions[:, 3:6] = 0.01, step
+    start = _rz(0.3)
+    plans = {
+        mode: ActionController(ControlConfig(rotation=mode)).plan(actions, np.zeros(3), start)
+        for mode in ("full", "yaw", "none")
+    }
+    for k in range(6):
+        assert plans["yaw"].target_R[k] == pytest.approx(_rz(0.3 + 0.1 * (k + 1)), abs=1e-9)
+        assert plans["none"].target_R[k] == pytest.approx(start, abs=1e-12)
+    tilt = np.arccos(np.clip(plans["full"].target_R[5][2, 2], -1, 1))
+    assert tilt > 0.5  # the tilt builds up under full
+    for mode in plans:  # the positions are the chained deltas whatever the rotation
+        assert plans[mode].target_pos[:, 0] == pytest.approx(0.01 * np.arange(1, 7))
+
+
+@pytest.mark.parametrize("replan", [False, True])
+def test_action_chunks_end_before_a_gripper_change_when_asked(replan):
+    """The gripper closes at frame 3 of an 8-frame chunk: with ``replan_at_grip_change`` the
+    chunk executes frames 0-2 only, so the grasp is decided again from a new image."""
+    from mtpi.control import ControlConfig
+
+    actions = np.zeros((8, 7))
+    actions[:, 6] = np.where(np.arange(8) >= 3, 1.0, -1.0)
+    cfg = ControlConfig(replan_at_grip_change=replan)
+    ctrl = ActionController(cfg)
+    ctrl.plan(actions, np.zeros(3), np.eye(3))
+    assert ctrl.n_steps == (3 if replan else 8) * cfg.steps_per_track_step
+    actions[:, 6] = 1.0  # closing from the first frame is the decision itself: all executed
+    ctrl.plan(actions, np.zeros(3), np.eye(3))
+    assert ctrl.n_steps == 8 * cfg.steps_per_track_step

@@ -12,7 +12,7 @@ import pytest
 
 import mtpi
 from mtpi.config import EvalConfig
-from mtpi.core.seeds import episode_seed
+from mtpi.core.seeds import episode_seed, perturb_seed, scene_seed
 from mtpi.evaluation.evaluator import Evaluator
 from mtpi.policies.base import EpisodeContext, Observation
 from mtpi.policies.oracle import OraclePolicy
@@ -120,12 +120,34 @@ def test_oracle_tracks_match_projection_and_noise(lift_evaluator):
     assert 1.7 < np.std(b.tracks - a.tracks) < 2.3
 
 
-def test_eval_seeds_are_disjoint_from_training_seeds():
+def test_eval_seeds_are_disjoint_from_training_seeds_and_between_splits():
     train = {
         episode_seed(0, s, i, a) for s in ("robot", "human") for i in range(500) for a in range(3)
     }
-    test = {episode_seed(0, "eval", i) for i in range(200)}
-    assert not train & test
+    dev = {scene_seed(0, "dev", i) for i in range(200)}
+    test = {scene_seed(0, "test", i) for i in range(200)}
+    assert len(dev) == len(test) == 200 and not (train & dev or train & test or dev & test)
+    # dev is the stream every record before the split was evaluated on
+    assert dev == {episode_seed(0, "eval", i) for i in range(200)}
+    assert perturb_seed(0, "dev", 3) == episode_seed(0, "perturb", 3) != perturb_seed(0, "test", 3)
+    with pytest.raises(ValueError, match="split must be one of dev, test"):
+        scene_seed(0, "val", 0)
+
+
+def test_evaluate_runs_the_split_it_is_given():
+    """The same scene index is another scene on test; the record says which split ran."""
+    from mtpi.evaluation.evaluator import evaluate
+
+    base = dict(task=TaskConfig(name="lift"), num_episodes=1, max_steps=4, progress=False)
+    runs = {
+        split: evaluate(EvalConfig(split=split, **base), lambda: OraclePolicy())
+        for split in ("dev", "test")
+    }
+    assert runs["dev"]["seeds"] == [scene_seed(0, "dev", 0)]
+    assert runs["test"]["seeds"] == [scene_seed(0, "test", 0)]
+    assert (runs["dev"]["split"], runs["test"]["split"]) == ("dev", "test")
+    with pytest.raises(ValueError, match="split must be one of dev, test"):
+        EvalConfig(split="tests")
 
 
 def _eval(tmp_path, *overrides):

@@ -206,11 +206,12 @@ def drawer_cache(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def generalization_sweep(tmp_path_factory, drawer_cache):
     """generalization_mini, tiny: MT-π at human demos 0 and 2, DP (its human = 2 job skipped);
-    robot demos push right, human demos both ways, 4 test scenes of both directions."""
+    robot demos push right, human demos both ways, 5 scenes of the test split (the 5th is the
+    first whose door is pushed left)."""
     d = tmp_path_factory.mktemp("generalization") / "generalization_mini"
     grid = ["experiment=quickstart,quickstart_dp", "data.human_demos=0,2", "data.robot_demos=1"]
     cmd = sweep_command(
-        d, "evaluate.num_episodes=4", name="generalization_mini", grid=grid, cache=drawer_cache
+        d, "evaluate.num_episodes=5", name="generalization_mini", grid=grid, cache=drawer_cache
     )
     return run_tiny(d, cmd)
 
@@ -262,6 +263,7 @@ def test_generalization_splits_the_test_scenes_by_direction(generalization_sweep
     assert set(ok["direction"]) == {"left", "right"}
     jobs = load_sweep(generalization_sweep)
     assert sorted(jobs["status"]) == ["ok", "ok", "ok", "skipped"]
+    assert set(ok["split"]) == {"test"}  # a reported sweep runs the held-out scenes
 
 
 NOTEBOOK_SWEEPS = {

@@ -1,5 +1,6 @@
 # @package _global_
 # ACT at the paper's sizes (conf/policy/act.yaml), on the robot demos; a GPU.
+# The paper's sizes, not tuned on any split.
 defaults:
   - override /policy: act
 data:

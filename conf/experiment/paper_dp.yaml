@@ -1,5 +1,6 @@
 # @package _global_
 # Diffusion Policy at the paper's sizes (conf/policy/dp.yaml), on the robot demos; a GPU.
+# The paper's sizes, not tuned on any split.
 defaults:
   - override /policy: dp
 data:

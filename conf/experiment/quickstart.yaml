@@ -1,7 +1,7 @@
 # @package _global_
 # The README's first command: collect a small dataset of the task (lift unless task=...), train a
-# CPU-sized MT-π, evaluate it in closed loop, write a report. (On a 2-core AMD EPYC, AVX2, training
-# alone took 1045-1109 s.)
+# CPU-sized MT-π, evaluate it in closed loop, write a report. Sizes chosen on the dev split
+# (evaluate.split=dev); evaluate.split=test gives the held-out scenes.
 #   python -m mtpi.run experiment=quickstart [task=serve|drawer]
 #   python -m mtpi.train experiment=quickstart     (the same training alone, on existing data)
 # What mtpi.run collects and evaluates (25 robot + 100 human demos, 20 test scenes, 2 workers) are
@@ -18,7 +18,7 @@ policy:
     channels: [16, 32, 64]
     out_dim: 64
   backbone:
-    # [32, 64] at 5000 steps (issue 23) cost 0.60 of these core-s per serve cell but 70% of 50
-    # dev scenes at 25 robot + 100 human (2 seeds) against 85% (analysis/results/bench_cell)
+    # chosen on dev over [32, 64] at 5000 steps, cheaper but less successful
+    # (analysis/results/bench_cell/2026-12-17_serve_r25_h100_unet32_5000_vs_0102532)
     down_dims: [64, 128]
     diffusion_step_embed_dim: 64

@@ -2,6 +2,7 @@
 # Diffusion Policy at the quickstart's budget (same stores, image size, 8000 steps of batch 32):
 # the quickstart's encoder per camera (two views + wrist), its U-Net, x0 prediction; robot demos
 # only.   python -m mtpi.run experiment=quickstart_dp [task=serve]
+# Not tuned on any split: the quickstart's budget and sizes, the same for every method.
 defaults:
   - cpu_budget
   - override /policy: dp

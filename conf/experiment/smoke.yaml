@@ -2,6 +2,7 @@
 # A tiny MT-π: the quickstart preset at 64 px for 300 steps, < 1 min of training on 2 CPU cores, on
 # the quickstart stores of the task (bash .ci/run quickstart makes the lift ones).
 #   python -m mtpi.train experiment=smoke
+# A pipeline check, not tuned (nor meant to succeed).
 defaults:
   - quickstart
 data:

@@ -36,6 +36,12 @@ def swept_keys(df: pd.DataFrame) -> list[str]:
     ]
 
 
+def splits(df: pd.DataFrame) -> str:
+    """Which test split(s) the finished jobs ran (``test``, ``dev``, or ``dev and test``)."""
+    found = sorted(df["split"].dropna().unique()) if "split" in df else []
+    return " and ".join(found) if found else "unrecorded-split"
+
+
 def markdown_table(frame: pd.DataFrame) -> str:
     cols = list(frame.columns)
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
@@ -46,20 +52,18 @@ def markdown_table(frame: pd.DataFrame) -> str:
 def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: list[str]) -> str:
     status = df["status"].value_counts().to_dict()
     table = cells[["method", *keys]].copy()
-    table["success [95% CI] (k/n)"] = cells.apply(format_rate, axis=1)
-    table["seeds"] = cells["seeds"]
-    table["per-seed mean ± std"] = [
-        "-" if pd.isna(m) else f"{100 * m:.0f}%" + ("" if pd.isna(s) else f" ± {100 * s:.0f}")
-        for m, s in zip(cells["seed_mean"], cells["seed_std"], strict=True)
-    ]
+    table["success [95% CI] (k/n, seeds)"] = cells.apply(format_rate, axis=1)
+    table["seed std"] = ["-" if pd.isna(s) else f"{100 * s:.0f}" for s in cells["seed_std"]]
     table["not finished"] = cells["failed"] + cells["incomplete"]
     parts = [
         f"# Sweep {root}",
         "",
         "Jobs: " + ", ".join(f"{n} {s}" for s, n in sorted(status.items())),
         "",
-        "Closed-loop success: the episodes of each cell's finished jobs pooled, 95% Wilson "
-        "interval; the spread of the per-seed rates beside it.",
+        f"Closed-loop success on the {splits(df)} scenes: the mean over training seeds of the "
+        "per-seed rates, 95% interval from a two-level bootstrap (seeds, then scenes); a cell "
+        "with one seed has the Wilson interval of its scenes (seed variance unknown). Beside it "
+        "the standard deviation of the per-seed rates (points).",
         "",
         markdown_table(table),
     ]

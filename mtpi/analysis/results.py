@@ -17,7 +17,8 @@ import json
 from pathlib import Path
 
 import pandas as pd
-from scipy.stats import binomtest
+
+from mtpi.analysis.stats import wilson_interval
 
 
 def _overrides(items: list[str]) -> dict:
@@ -53,12 +54,6 @@ def load_episodes(root: str | Path) -> pd.DataFrame:
     if not rows:
         raise FileNotFoundError(f"no evaluation results.json with episodes below {root}")
     return pd.DataFrame(rows)
-
-
-def wilson_interval(successes: int, n: int) -> tuple[float, float]:
-    """95% Wilson score interval of a success rate, as fractions."""
-    ci = binomtest(int(successes), int(n)).proportion_ci(0.95, method="wilson")
-    return float(ci.low), float(ci.high)
 
 
 def _cell(s: pd.Series) -> str:

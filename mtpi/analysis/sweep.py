@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from mtpi.analysis.results import wilson_interval
+from mtpi.analysis.stats import cell_estimate, mcnemar, paired_difference, wilson_interval
 
 
 def method_label(target: str | None) -> str | None:
@@ -89,6 +89,7 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
         return [row] if episodes else row
     evaluation = _read_json(job / res["eval_results"]) if "eval_results" in res else res
     metrics = evaluation["metrics"]
+    row["split"] = metrics.get("split", "dev")  # before the split existed: the dev stream
     k = sum(bool(e["success"]) for e in metrics["episodes"])
     n = len(metrics["episodes"])
     lo, hi = wilson_interval(k, n)
@@ -145,30 +146,36 @@ def variant(row) -> str:
 
 
 def cell_summary(df: pd.DataFrame, cell: list[str], seed: str = "seed") -> pd.DataFrame:
-    """Per cell (the ``cell`` columns): the episodes of its finished jobs pooled (``successes``,
-    ``episodes``, ``success_rate`` and its Wilson ``ci_low`` / ``ci_high``), the spread across
-    training seeds (``seeds``, ``seed_mean``, ``seed_std``: mean and sample std of the per-seed
-    rates; std NaN with one seed) and the jobs not finished (``failed``, ``incomplete``).
-    Skipped jobs (a robot-only method in a human > 0 column) make no cell."""
+    """Per cell (the ``cell`` columns), seed-aware (``mtpi.analysis.stats``): ``success_rate``
+    the mean over training seeds of the per-seed rates and ``ci_low`` / ``ci_high`` its 95%
+    interval (two-level bootstrap; one seed: the Wilson interval of its scenes, ``seeds`` 1);
+    the episodes of its finished jobs (``successes``, ``episodes``), ``seed_std`` (sample std of
+    the per-seed rates; NaN with one seed) and the jobs not finished (``failed``,
+    ``incomplete``). Takes job rows or episode rows. Skipped jobs (a robot-only method in a
+    human > 0 column) make no cell."""
     df = df[df["status"] != "skipped"]
     ok = df[df["status"] == "ok"]
     rows = []
     for key, group in df.groupby(cell, dropna=False, sort=True):
         done = ok.loc[ok.index.intersection(group.index)]
         k, n = int(done["successes"].sum()), int(done["episodes"].sum())
-        lo, hi = wilson_interval(k, n) if n else (np.nan, np.nan)
         by_seed = done.groupby(seed) if seed in done else done.groupby(lambda _: 0)
-        per_seed = by_seed["successes"].sum() / by_seed["episodes"].sum()
+        counts = by_seed[["successes", "episodes"]].sum()
+        outcomes = {  # a seed's scenes as 0/1 (order does not matter for a rate)
+            s: np.r_[np.ones(int(c.successes)), np.zeros(int(c.episodes - c.successes))]
+            for s, c in counts.iterrows()
+        }
+        est = cell_estimate(outcomes) if n else None
+        per_seed = counts["successes"] / counts["episodes"]
         rows.append(
             {
                 **dict(zip(cell, key if isinstance(key, tuple) else (key,), strict=True)),
                 "successes": k,
                 "episodes": n,
-                "success_rate": k / n if n else np.nan,
-                "ci_low": lo,
-                "ci_high": hi,
+                "success_rate": est.value if est else np.nan,
+                "ci_low": est.low if est else np.nan,
+                "ci_high": est.high if est else np.nan,
                 "seeds": len(per_seed),
-                "seed_mean": per_seed.mean() if len(per_seed) else np.nan,
                 "seed_std": per_seed.std(ddof=1) if len(per_seed) > 1 else np.nan,
                 "failed": int((group["status"] == "failed").sum()),
                 "incomplete": int((group["status"] == "incomplete").sum()),
@@ -181,45 +188,55 @@ def paired_change(
     episodes: pd.DataFrame, factor: str, base, group: list[str] | None = None
 ) -> pd.DataFrame:
     """Each setting of ``factor`` against ``base`` on the same test scenes. Episode rows
-    (``load_sweep(..., episodes=True)``) are paired by ``episode`` (and ``seed`` /
-    ``checkpoint``: a pair is one model on one scene) within each ``group`` (default
-    ``method``). Per group and setting: ``pairs``, ``lost`` (success at ``base``, failure
-    here), ``gained``, ``change`` (success-rate difference, points) and ``p``, the exact McNemar
-    test (two-sided binomial on the discordant pairs): it sees changes that two overlapping
-    Wilson intervals hide."""
-    from scipy.stats import binomtest
-
+    (``load_sweep(..., episodes=True)``) are paired by ``episode`` and training ``seed`` (a pair
+    is one model on one scene; ``checkpoint`` too where evaluated checkpoints are the jobs)
+    within each ``group`` (default ``method``). Per group and setting: ``seeds``, ``pairs``,
+    ``lost`` (success at ``base``, failure here), ``gained``, ``change`` (points: the mean over
+    seeds of the per-seed difference) with its 95% interval ``change_low`` / ``change_high``
+    (two-level bootstrap over seeds and paired scenes, ``mtpi.analysis.stats``), ``separated``
+    (that interval excludes 0) and, with one seed only, ``p``: the exact McNemar test (a
+    p-value within one model pair says nothing about another seed; NaN with several)."""
     group = ["method"] if group is None else group
     ok = episodes[episodes["status"] == "ok"]
-    pair = ["episode"] + [c for c in ("seed", "checkpoint") if c in ok]  # the same model too
+    model = [c for c in ("seed", "checkpoint") if c in ok]
     rows = []
     for key, g in ok.groupby(group, sort=True):
-        success = g.pivot_table(index=pair, columns=factor, values="successes", aggfunc="first")
+        success = g.pivot_table(
+            index=[*model, "episode"], columns=factor, values="successes", aggfunc="first"
+        )
         if base not in success:
             continue
         for setting in [c for c in success.columns if c != base]:
             both = success[[base, setting]].dropna().astype(bool)
-            lost = int((both[base] & ~both[setting]).sum())
-            gained = int((~both[base] & both[setting]).sum())
+            by_model = {m: p for m, p in both.groupby(level=model)} if model else {0: both}
+            a = {m: p[base].to_numpy() for m, p in by_model.items()}
+            b = {m: p[setting].to_numpy() for m, p in by_model.items()}
+            lost, gained, p = mcnemar(both[base].to_numpy(), both[setting].to_numpy())
+            est = paired_difference(a, b) if len(both) else None
             rows.append(
                 {
                     **dict(zip(group, key if isinstance(key, tuple) else (key,), strict=True)),
                     factor: setting,
+                    "seeds": len(by_model),
                     "pairs": len(both),
                     "lost": lost,
                     "gained": gained,
-                    "change": 100 * (gained - lost) / len(both) if len(both) else np.nan,
-                    "p": binomtest(lost, lost + gained).pvalue if lost + gained else 1.0,
+                    "change": 100 * est.value if est else np.nan,
+                    "change_low": 100 * est.low if est else np.nan,
+                    "change_high": 100 * est.high if est else np.nan,
+                    "separated": bool(est and est.separated),
+                    "p": p if len(by_model) == 1 else np.nan,
                 }
             )
     return pd.DataFrame(rows)
 
 
 def format_rate(row) -> str:
-    """``62% [48, 74] (31/50)``, or ``-`` for a cell without a finished job."""
+    """``62% [48, 74] (31/50, 1 seed)``, or ``-`` for a cell without a finished job."""
     if not row["episodes"]:
         return "-"
+    seeds = row.get("seeds", 1)
     return (
         f"{100 * row['success_rate']:.0f}% [{100 * row['ci_low']:.0f}, {100 * row['ci_high']:.0f}]"
-        f" ({row['successes']}/{row['episodes']})"
+        f" ({row['successes']}/{row['episodes']}, {seeds} seed{'s' if seeds != 1 else ''})"
     )

@@ -9,8 +9,10 @@ proportional OSC_POSE command aiming ``lead_steps`` ahead, the gripper per frame
 ``execute`` frames of the chunk are executed (default: all); frames after them only keep the
 command's look-ahead alive up to the last executed step instead of braking at the chunk's end.
 ACT's temporal ensembling uses that (one frame executed per query); DP and ACT's chunks return
-only what they execute (measured: DP serve 56% without, 24% with the look-ahead). The
-track-only options (rotation constraint, replan at gripper change) do not apply.
+only what they execute. The control prior applies as it does to tracks, so every method runs
+under the same control (``conf/control``): ``rotation`` keeps that part of each predicted step's
+rotation (``yaw``: its turn about the vertical), and ``replan_at_grip_change`` ends the executed
+part of a chunk just before its first gripper change.
 """
 
 from __future__ import annotations
@@ -19,15 +21,21 @@ import time
 
 import numpy as np
 
-from mtpi.control.tracks_to_actions import Plan, TrackController, interpolate_targets
+from mtpi.control.tracks_to_actions import (
+    Plan,
+    TrackController,
+    interpolate_targets,
+    rotation_part,
+)
 from mtpi.geometry import axis_angle_to_matrix
 
 
-def chain_deltas(actions: np.ndarray, ee_pos: np.ndarray, ee_R: np.ndarray):
-    """(N, 7) actions from pose (3,), (3, 3) -> target positions (N, 3), rotations (N, 3, 3)."""
+def chain_deltas(actions: np.ndarray, ee_pos: np.ndarray, ee_R: np.ndarray, rotation: str = "full"):
+    """(N, 7) actions from pose (3,), (3, 3) -> target positions (N, 3), rotations (N, 3, 3);
+    ``rotation``: the part of each step's rotation kept (``rotation_part``)."""
     a = np.asarray(actions, np.float64)
     pos = np.asarray(ee_pos, np.float64) + np.cumsum(a[:, :3], axis=0)
-    steps = axis_angle_to_matrix(a[:, 3:6])
+    steps = rotation_part(axis_angle_to_matrix(a[:, 3:6]), rotation)
     rot, R = np.empty((len(a), 3, 3)), np.asarray(ee_R, np.float64)
     for k in range(len(a)):
         R = steps[k] @ R
@@ -42,7 +50,7 @@ class ActionController(TrackController):
     def n_steps(self) -> int:
         if self.last_plan is None:
             return 0
-        return self._execute * self.config.steps_per_track_step
+        return self._until_grip_change(self._execute) * self.config.steps_per_track_step
 
     def plan(self, actions, ee_pos, ee_R, execute: int | None = None) -> Plan:
         """(N, 7) actions from the current pose; ``execute`` of them run (None: all N)."""
@@ -53,7 +61,7 @@ class ActionController(TrackController):
         self._execute = len(a) if execute is None else int(execute)
         if not 1 <= self._execute <= len(a):
             raise ValueError(f"execute must be in 1..{len(a)}, got {execute}")
-        tp, tR = chain_deltas(a, ee_pos, ee_R)
+        tp, tR = chain_deltas(a, ee_pos, ee_R, self.config.rotation)
         closed = a[:, 6] > 0
         cpos, cR = interpolate_targets(ee_pos, ee_R, tp, tR, self.config.steps_per_track_step)
         n = len(a)

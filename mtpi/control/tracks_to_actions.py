@@ -97,12 +97,13 @@ class ControlConfig:
             45/30/5 % to 100/90/45 %; in the closed-loop sim test (12 cm stopping after 8 of 16
             steps) the final error is 0.5 cm raw, 1.1 cm at degree 3, 0.7 cm at degree 4, hence
             4. None: off (the raw per-step fit).
-        rotation: which part of each fitted rotation the targets keep. ``full``: all of it (the
+        rotation: which part of each fitted rotation (of an action chunk: each predicted step's
+            rotation) the targets keep. ``full``: all of it (the
             paper's 6-DoF recovery). ``yaw``: only the turn about the world vertical, nearest
             to the fit, for top-down tasks whose demonstrations never tilt the gripper; ``none``:
             orientation held, translation only. Either way the translation is refitted so the
             kept rotation still carries the keypoints' centroid to its predicted place.
-        replan_at_grip_change: end a chunk just before the step where the plan would close or
+        replan_at_grip_change: end a chunk (tracks or actions) just before the step where the plan would close or
             open the gripper (if that is not its first step), so the grasp / release is decided
             again from an image taken at the approach, not ``action_horizon`` steps earlier.
     """
@@ -340,6 +341,22 @@ def fit_step_transforms(
     return R_out, t_out
 
 
+def rotation_part(R, mode: str) -> np.ndarray:
+    """The ``mode`` part (``ControlConfig.rotation``) of world-frame rotations R (N, 3, 3):
+    ``full`` R itself, ``yaw`` the rotation about world z nearest to R (Frobenius), ``none``
+    identity."""
+    R = _np(R)
+    if mode == "full":
+        return R
+    if mode == "none":
+        return np.broadcast_to(np.eye(3), R.shape).copy()
+    yaw = np.arctan2(R[:, 1, 0] - R[:, 0, 1], R[:, 0, 0] + R[:, 1, 1])
+    c, s = np.cos(yaw), np.sin(yaw)
+    Rn = np.zeros_like(R)
+    Rn[:, 0, 0], Rn[:, 0, 1], Rn[:, 1, 0], Rn[:, 1, 1], Rn[:, 2, 2] = c, -s, s, c, 1.0
+    return Rn
+
+
 def constrain_rotation(R, t, current_3d, future_3d, used, mode: str):
     """Keep the ``mode`` part of each step's rotation (see ``ControlConfig.rotation``).
 
@@ -349,13 +366,7 @@ def constrain_rotation(R, t, current_3d, future_3d, used, mode: str):
     the used points."""
     if mode == "full":
         return R, t
-    if mode == "yaw":
-        yaw = np.arctan2(R[:, 1, 0] - R[:, 0, 1], R[:, 0, 0] + R[:, 1, 1])
-        c, s = np.cos(yaw), np.sin(yaw)
-        Rn = np.zeros_like(R)
-        Rn[:, 0, 0], Rn[:, 0, 1], Rn[:, 1, 0], Rn[:, 1, 1], Rn[:, 2, 2] = c, -s, s, c, 1.0
-    else:
-        Rn = np.broadcast_to(np.eye(3), R.shape).copy()
+    Rn = rotation_part(R, mode)
     w = used.astype(np.float64)[..., None]  # (H, K, 1)
     n = w.sum(1)  # (H, 1)
     cur = np.where(w > 0, np.broadcast_to(current_3d, future_3d.shape), 0.0)
@@ -478,13 +489,17 @@ class TrackController:
         up to the first gripper change (``replan_at_grip_change``)."""
         if self.last_plan is None:
             return 0
-        cfg, p = self.config, self.last_plan
-        k = min(cfg.action_horizon, len(p.target_pos))
-        if cfg.replan_at_grip_change:
-            change = np.flatnonzero(p.closed[:k] != self._closed_at_plan)
+        k = min(self.config.action_horizon, len(self.last_plan.target_pos))
+        return self._until_grip_change(k) * self.config.steps_per_track_step
+
+    def _until_grip_change(self, k: int) -> int:
+        """Of the plan's first k steps, those before its first gripper change
+        (``replan_at_grip_change``; a change at step 0 is kept)."""
+        if self.config.replan_at_grip_change:
+            change = np.flatnonzero(self.last_plan.closed[:k] != self._closed_at_plan)
             if change.size and change[0] > 0:
-                k = int(change[0])
-        return k * cfg.steps_per_track_step
+                return int(change[0])
+        return k
 
     @property
     def step(self) -> int:

@@ -3,9 +3,10 @@
 Each cycle: render both calibrated views, compute the robot's current keypoints from forward
 kinematics and the cameras, ask the policy for tracks per view, turn them into OSC_POSE actions
 (``mtpi.control.TrackController``) and execute ``action_horizon`` track steps. Test scenes come
-from the ``eval`` seed stream, disjoint from every training stream (``episode_seed``). With
-``perturb`` (``conf/perturb``) each test scene is also changed, from the ``perturb`` stream
-(``mtpi.sim.perturb``: cameras moved and re-calibrated, lighting, appearance).
+from the seed stream of ``cfg.split`` (``dev`` to choose settings on, ``test`` to report),
+disjoint from every training stream and from each other (``mtpi.core.seeds``). With
+``perturb`` (``conf/perturb``) each test scene is also changed, from the split's own change
+stream (``mtpi.sim.perturb``: cameras moved and re-calibrated, lighting, appearance).
 
     metrics = evaluate(cfg, policy_factory)   # cfg: an EvalConfig; the policy built per worker
 """
@@ -21,7 +22,7 @@ import numpy as np
 from mtpi.config import EvalConfig
 from mtpi.control import ActionController, TrackController
 from mtpi.core.parallel import run_jobs
-from mtpi.core.seeds import episode_seed
+from mtpi.core.seeds import perturb_seed, scene_seed
 from mtpi.data.actions import proprio_vector
 from mtpi.evaluation.video import VideoWriter, plans_picture, tracks_frame
 from mtpi.geometry.camera import project
@@ -132,7 +133,7 @@ class Evaluator:
         env.reset(seed=seed)
         perturbed = {}
         if self.perturbation is not None:  # the same change for every policy: seeded by the scene
-            perturbed = self.perturbation.apply(episode_seed(self.cfg.seed, "perturb", index))
+            perturbed = self.perturbation.apply(perturb_seed(self.cfg.seed, self.cfg.split, index))
             self.cameras = self.calibrate()  # the controller knows where the cameras went
         self.policy.reset(EpisodeContext(self.task, seed, dict(self.task_options)))
         ctrl.reset()
@@ -250,12 +251,12 @@ def evaluate(
     video_dir: str | None = None,
     picture: str | None = None,
 ) -> dict:
-    """Run the test scenes of ``cfg`` (``range(num_episodes)`` or ``episodes``) of the ``eval``
-    seed stream; ``policy_factory()`` builds the policy (per worker). ``picture``: a PNG of the
+    """Run the test scenes of ``cfg`` (``range(num_episodes)`` or ``episodes``) of its
+    ``split``; ``policy_factory()`` builds the policy (per worker). ``picture``: a PNG of the
     policy's plans at successive cycles of the first scene."""
     indices = range(cfg.num_episodes) if cfg.episodes is None else cfg.episodes
     jobs = [
-        (i, episode_seed(cfg.seed, "eval", i), picture if k == 0 else None)
+        (i, scene_seed(cfg.seed, cfg.split, i), picture if k == 0 else None)
         for k, i in enumerate(indices)
     ]
     t0 = time.perf_counter()
@@ -274,6 +275,7 @@ def evaluate(
     return {
         "task": cfg.task.name,
         "task_options": cfg.task.options(),
+        "split": cfg.split,
         "num_episodes": len(jobs),
         "success_rate": float(np.mean([r["success"] for r in results])) if results else 0.0,
         "outcomes": outcome_counts(cfg.task.name, results),
