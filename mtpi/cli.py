@@ -96,7 +96,7 @@ def entry_point(config_name: str):
 def share_cores_with_parallel_jobs() -> None:
     """In a sweep whose launcher runs ``n_jobs`` jobs side by side (``hydra/launcher=joblib``),
     give this job its share of the cores: two torch processes that each use all of them slow
-    each other far more than 2x (measured on 2 cores: a training step 0.07 s -> 4.4 s)."""
+    each other down far more than twice."""
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 

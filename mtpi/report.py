@@ -35,7 +35,7 @@ def write_report(
         "",
         f"Closed-loop success: **{100 * evaluation['success_rate']:.0f}%** "
         f"({sum(e['success'] for e in evaluation['episodes'])}/{evaluation['num_episodes']} "
-        f"test scenes, seeds from the eval stream).",
+        f"scenes of the {evaluation.get('split', 'dev')} split).",
         "",
         summary(cfg.task.name, evaluation) + ".",
         "",

@@ -120,3 +120,77 @@ def test_still_stop_counts_what_each_window_would_cost_and_save(tmp_path):
     assert table.loc[3, "steps_saved"] == pytest.approx((600 - 260) / 1350)
     assert table.loc[5, "steps_saved"] == pytest.approx((600 - 300) / 1350)
     assert table.loc[8, "failures_ended"] == 0 and table.loc[8, "successes"] == 1
+
+
+RESULTS_PAGES = sorted((Path(__file__).resolve().parents[1] / "docs" / "results").glob("*.md"))
+
+
+@pytest.mark.parametrize("page", RESULTS_PAGES, ids=lambda p: p.stem)
+def test_a_results_page_is_what_its_record_generates(page, tmp_path, monkeypatch):
+    """docs/results/NAME.md is regenerated from analysis/results/NAME by the command in its
+    first line and compared: a hand-edited number, or a record changed without its page, fails."""
+    from mtpi.analysis.report import write_page
+
+    repo = page.parents[2]
+    monkeypatch.chdir(repo)  # the page names its record relative to the repository
+    header, *body = page.read_text().splitlines()
+    record = header.split("mtpi.analysis.report ")[1].split(" --page")[0]
+    assert record == f"analysis/results/{page.stem}", header
+    again = write_page(record, tmp_path / page.name).read_text().splitlines()[1:]
+    assert again == body
+
+
+def test_every_sweep_record_has_its_results_page():
+    from mtpi.analysis.sweep import job_folders
+
+    repo = Path(__file__).resolve().parents[1]
+    records = [  # bench_cell: benchmark records, each with its README, not a sweep
+        d
+        for d in (repo / "analysis" / "results").iterdir()
+        if d.is_dir() and d.name != "bench_cell" and job_folders(d)
+    ]
+    assert records and {d.name for d in records} == {p.stem for p in RESULTS_PAGES}
+
+
+def test_convergence_reads_the_last_quarter_of_each_validation_curve(tmp_path, capsys):
+    """Two runs validated every 1000 of 8000 steps: one flat over its last quarter (6000 ->
+    8000: 1.00 -> 0.98, -2%), one still falling (0.50 -> 0.40, -25%); a log without validation
+    and a cut last line are skipped."""
+    from mtpi.analysis.convergence import convergence_table, main
+
+    curves = {
+        "flat/train": ("val/robot/track_px", {2000: 3.0, 6000: 1.0, 7000: 0.99, 8000: 0.98}),
+        "falling/train": ("val/robot/action_pos_mm", {2000: 2.0, 6000: 0.5, 7000: 0.45, 8000: 0.4}),
+    }
+    for run, (metric, points) in curves.items():
+        (tmp_path / run).mkdir(parents=True)
+        lines = [json.dumps({"step": s, metric: v}) for s, v in points.items()]
+        lines += [json.dumps({"step": 8000, "train/total": 0.1}), '{"step": 80']
+        (tmp_path / run / "metrics.jsonl").write_text("\n".join(lines))
+    (tmp_path / "none").mkdir()
+    (tmp_path / "none" / "metrics.jsonl").write_text(json.dumps({"step": 1, "train/total": 1}))
+    table = convergence_table(tmp_path).set_index("run")
+    assert table.loc["flat/train", "tail_change"] == pytest.approx(-0.02 / 0.98)
+    assert table.loc["falling/train", "tail_change"] == pytest.approx(-0.25)
+    assert table["still_falling"].to_dict() == {"falling/train": True, "flat/train": False}
+    assert table.loc["falling/train", "metric"] == "val/robot/action_pos_mm"
+    main([str(tmp_path)])
+    assert "falling/train" in capsys.readouterr().out
+    with pytest.raises(SystemExit, match="no training log with validation"):
+        main([str(tmp_path / "none")])
+
+
+def test_the_readme_claims_quote_their_results_pages():
+    """Each figure with an interval in a README claims row (``38% [21, 56]``, ``+26 points
+    [+15, +38]``) is in the results page that row links to: numbers a user reads come from a
+    record, not from a hand-typed table."""
+    import re
+
+    repo = Path(__file__).resolve().parents[1]
+    link = re.compile(r"\((docs/results/[\w.-]+\.md)\)")
+    rows = [r for r in (repo / "README.md").read_text().splitlines() if link.search(r)]
+    assert rows
+    for row in rows:
+        page = (repo / link.search(row)[1]).read_text()
+        for value, interval in re.findall(r"([+-]?\d+)(?:%| points) (\[[+-]?\d+, [+-]?\d+\])", row):
+            assert re.search(rf"{re.escape(value)}%? {re.escape(interval)}", page), (value, row)

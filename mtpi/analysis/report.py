@@ -1,38 +1,44 @@
 """A sweep's figures and summary, from its folder alone.
 
     python -m mtpi.analysis.report multirun/heatmap_mini [--out DIR]
+    python -m mtpi.analysis.report analysis/results/NAME --page docs/results/NAME.md
 
 Writes into ``SWEEP/report`` (or ``--out``): ``jobs.csv`` (a row per job, ``sweep.load_sweep``),
 ``cells.csv``, ``summary.md`` (the cells with 95% intervals and the seed spread, jobs not
 finished and why, timings per method) and ``heatmap.png`` when both the robot and the human
-demo counts are swept, else ``success.png`` (bars per swept value and method).
+demo counts are swept, else ``success.png`` (bars per swept value and method). ``--page``:
+a results page instead, from a committed record (``analysis/results/NAME``): the summary with
+its figure beside it (``NAME.png``), which a test regenerates and compares.
 """
 
 from __future__ import annotations
 
 import argparse
+import shutil
+import tempfile
 from pathlib import Path
 
 import pandas as pd
 
 from mtpi.analysis.figures import HUMAN, ROBOT, bars, heatmap
-from mtpi.analysis.sweep import cell_summary, format_rate, load_sweep
+from mtpi.analysis.sweep import cell_summary, format_rate, human_video_gain, load_sweep
 
-NOT_CELL = {"seed", "experiment", "policy"}  # seeds pool into a cell; the method column names it
+# seeds (and the checkpoints an evaluation job names: trained models) pool into a cell; the
+# method column names the method
+NOT_CELL = {"seed", "checkpoint", "experiment", "policy"}
 
 
 def swept_keys(df: pd.DataFrame) -> list[str]:
-    """The overrides that vary across the jobs: a cell's coordinates besides its method. A key
-    that each method has one value of (the checkpoint of each method under test) names no more
-    than the method does."""
+    """The overrides that vary across the jobs that set them: a cell's coordinates besides its
+    method. A key that each method has one value of names no more than the method does; a key
+    only some jobs set (``num_episodes`` of an ``mtpi.eval`` job beside ``mtpi.run`` jobs) is a
+    coordinate only where its values differ."""
     keys = dict.fromkeys(k for ks in df["overridden"].dropna() for k in ks.split(",") if k)
     by_method = df.groupby("method", dropna=False)
     return [
         k
         for k in keys
-        if k not in NOT_CELL
-        and df[k].nunique(dropna=False) > 1
-        and by_method[k].nunique(dropna=False).max() > 1
+        if k not in NOT_CELL and df[k].nunique() > 1 and by_method[k].nunique().max() > 1
     ]
 
 
@@ -49,7 +55,65 @@ def markdown_table(frame: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
-def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: list[str]) -> str:
+def _values(df: pd.DataFrame, column: str) -> str:
+    """The distinct values of ``column`` over the finished jobs, ``not recorded`` for missing."""
+    ok = df[df["status"] == "ok"]
+    if column not in ok:
+        return "not recorded"
+    found = [str(v) for v in sorted(ok[column].dropna().unique(), key=str)]
+    missing = int(ok[column].isna().sum())
+    return ", ".join(found + ([f"not recorded ({missing} jobs)"] if missing else [])) or "-"
+
+
+def provenance_markdown(df: pd.DataFrame) -> list[str]:
+    """What made the record: the command, the split, the code and the machine."""
+    pairs = df[["entry", "sweep"]].dropna().drop_duplicates() if "sweep" in df else []
+    commands = [
+        f"`python -m mtpi.{entry}`"
+        if sweep == entry  # no sweep file: the entry's own config
+        else f"`python -m mtpi.{entry} --config-dir sweeps --config-name {sweep}`"
+        for entry, sweep in sorted(map(tuple, getattr(pairs, "values", pairs)))
+    ]
+    return [
+        f"- command: {', '.join(commands) or 'not recorded'} (each job's overrides: its "
+        "`.hydra/overrides.yaml`)",
+        f"- test split: {splits(df)}",
+        f"- code (commit of the evaluation): {_values(df, 'eval_commit')}",
+        f"- machine: CPU instruction set {_values(df, 'cpu_capability')}; torch "
+        f"{_values(df, 'torch_version')}",
+    ]
+
+
+def gain_markdown(gain: pd.DataFrame, keys: list[str]) -> list[str]:
+    """The H+R-against-the-rest table: points, interval, separated, scenes only one solved."""
+    if gain.empty:
+        return []
+    table = gain[["H+R", "against", *[k for k in keys if k in gain]]].copy()
+    table["H+R minus it, points [95% CI]"] = [
+        f"{c:+.0f} [{lo:+.0f}, {hi:+.0f}]" + (" **separated**" if s else "")
+        for c, lo, hi, s in gain[["change", "change_low", "change_high", "separated"]].itertuples(
+            False
+        )
+    ]
+    table["paired seeds / scenes"] = [
+        f"{s} / {n}" for s, n in gain[["seeds", "pairs"]].itertuples(False)
+    ]
+    table["solved by H+R only / by it only"] = [
+        f"{a} / {b}" for a, b in gain[["lost", "gained"]].itertuples(False)
+    ]
+    return [
+        "",
+        "## Human video: MT-π (H+R) against each method without human demos",
+        "",
+        "Paired on the same (training seed, scene) pairs of the seeds both have; the interval "
+        "from the two-level bootstrap; *separated*: it excludes 0.",
+        "",
+        markdown_table(table),
+    ]
+
+
+def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: list[str],
+                     gain: pd.DataFrame | None = None) -> str:  # fmt: skip
     status = df["status"].value_counts().to_dict()
     table = cells[["method", *keys]].copy()
     table["success [95% CI] (k/n, seeds)"] = cells.apply(format_rate, axis=1)
@@ -60,12 +124,15 @@ def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: li
         "",
         "Jobs: " + ", ".join(f"{n} {s}" for s, n in sorted(status.items())),
         "",
+        *provenance_markdown(df),
+        "",
         f"Closed-loop success on the {splits(df)} scenes: the mean over training seeds of the "
         "per-seed rates, 95% interval from a two-level bootstrap (seeds, then scenes); a cell "
         "with one seed has the Wilson interval of its scenes (seed variance unknown). Beside it "
         "the standard deviation of the per-seed rates (points).",
         "",
         markdown_table(table),
+        *gain_markdown(gain if gain is not None else pd.DataFrame(), keys),
     ]
     bad = df[df["status"].isin(["failed", "incomplete"])]
     if len(bad):
@@ -98,11 +165,13 @@ def write_report(root: str | Path, out: str | Path | None = None) -> Path:
     df.to_csv(out / "jobs.csv", index=False)
     episodes = load_sweep(root, episodes=True)
     split = "direction" in episodes and episodes["direction"].nunique() > 1  # the drawer's
+    if "split" in episodes and episodes["split"].nunique() > 1 and "split" not in keys:
+        keys = [*keys, "split"]  # dev and test scenes in one folder: never pooled
     cells = cell_summary(episodes, ["method", *keys, "direction"] if split else ["method", *keys])
     cells.to_csv(out / "cells.csv", index=False)
-    (out / "summary.md").write_text(
-        summary_markdown(root, df, cells, [*keys, "direction"] if split else keys)
-    )
+    cell_keys = [*keys, "direction"] if split else keys
+    gain = human_video_gain(episodes, cell_keys)
+    (out / "summary.md").write_text(summary_markdown(root, df, cells, cell_keys, gain))
     if ROBOT in keys and HUMAN in keys and not split:
         heatmap(cells).savefig(out / "heatmap.png", dpi=120)
     elif keys or split:
@@ -115,12 +184,36 @@ def write_report(root: str | Path, out: str | Path | None = None) -> Path:
     return out
 
 
+def write_page(root: str | Path, page: str | Path) -> Path:
+    """A results page: the summary of the record at ``root`` in ``page`` (markdown), its figure
+    beside it (same name, ``.png``); returns the page."""
+    page = Path(page)
+    page.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = write_report(root, tmp)
+        text = (out / "summary.md").read_text()
+        figures = sorted(out.glob("*.png"))
+        if figures:
+            shutil.copyfile(figures[0], page.with_suffix(".png"))
+            title, _, rest = text.partition("\n")
+            text = f"{title}\n\n![{figures[0].stem}]({page.with_suffix('.png').name})\n{rest}"
+    header = (
+        f"<!-- generated by python -m mtpi.analysis.report {root} --page {page}; do not edit -->\n"
+    )
+    page.write_text(header + text)
+    return page
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("sweep", help="a sweep folder (multirun/NAME)")
     p.add_argument("--out", default=None, help="where to write (default SWEEP/report)")
+    p.add_argument("--page", default=None, help="write a results page (markdown) here instead")
     a = p.parse_args(argv)
     try:
+        if a.page:
+            print(f"page: {write_page(a.sweep, a.page)}")
+            return
         out = write_report(a.sweep, a.out)
     except FileNotFoundError as e:
         raise SystemExit(f"error: {e}") from None

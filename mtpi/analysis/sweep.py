@@ -74,10 +74,15 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     hydra_cfg = yaml.safe_load((job / ".hydra" / "hydra.yaml").read_text())
     choices = hydra_cfg["hydra"]["runtime"]["choices"]
     row: dict = {"job": str(job)}
+    job_cfg = hydra_cfg["hydra"]["job"]
+    row["entry"], row["sweep"] = (
+        job_cfg.get("name"),
+        job_cfg.get("config_name"),
+    )  # run, heatmap_mini
     for item in overrides:
         key, _, value = item.lstrip("+~").partition("=")
         row[key] = _value(value)
-    row["overridden"] = ",".join(row)[len("job,") :]
+    row["overridden"] = ",".join(row)[len("job,entry,sweep,") :]
     row.update({k: v for k, v in choices.items() if v is not None and not k.startswith("hydra")})
     res = _read_json(job / "results.json")
     composed = yaml.safe_load((job / ".hydra" / "config.yaml").read_text()) or {}
@@ -90,6 +95,8 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     evaluation = _read_json(job / res["eval_results"]) if "eval_results" in res else res
     metrics = evaluation["metrics"]
     row["split"] = metrics.get("split", "dev")  # before the split existed: the dev stream
+    if row.get("seed") is None and (res.get("trained") or {}).get("seed") is not None:
+        row["seed"] = res["trained"]["seed"]  # an mtpi.eval job: its checkpoint's training seed
     k = sum(bool(e["success"]) for e in metrics["episodes"])
     n = len(metrics["episodes"])
     lo, hi = wilson_interval(k, n)
@@ -100,7 +107,9 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     wall = res.get("wall_s", {})
     row.update(wall_train_s=wall.get("train"), wall_eval_s=wall.get("eval"))
     row["torch_threads"] = res.get("train", {}).get("torch_threads")
-    row["cpu_capability"] = res.get("train", {}).get("cpu_capability")
+    where = res.get("train") or res.get("machine") or {}  # mtpi.run's training, or mtpi.eval's
+    row["cpu_capability"] = where.get("cpu_capability")
+    row["torch_version"] = where.get("torch_version")
     row["eval_commit"] = (evaluation.get("code") or {}).get("commit")  # None: before it was kept
     row["samples_per_s"] = _median_samples_per_s(job / "train" / "metrics.jsonl")
     if not episodes:
@@ -145,6 +154,16 @@ def variant(row) -> str:
     return f"{row['method']} ({'H+R' if row['data.human_demos'] else 'R'})"
 
 
+def model_ids(frame: pd.DataFrame, seed: str = "seed") -> pd.Series:
+    """Which trained model each row is: its training ``seed``, else its ``checkpoint`` (an
+    evaluation job of a given checkpoint), else its job folder."""
+    ids = frame[seed] if seed in frame else pd.Series(pd.NA, index=frame.index, dtype=object)
+    for fallback in ("checkpoint", "job"):
+        if fallback in frame:
+            ids = ids.astype(object).where(ids.notna(), frame[fallback])
+    return ids
+
+
 def cell_summary(df: pd.DataFrame, cell: list[str], seed: str = "seed") -> pd.DataFrame:
     """Per cell (the ``cell`` columns), seed-aware (``mtpi.analysis.stats``): ``success_rate``
     the mean over training seeds of the per-seed rates and ``ci_low`` / ``ci_high`` its 95%
@@ -159,8 +178,7 @@ def cell_summary(df: pd.DataFrame, cell: list[str], seed: str = "seed") -> pd.Da
     for key, group in df.groupby(cell, dropna=False, sort=True):
         done = ok.loc[ok.index.intersection(group.index)]
         k, n = int(done["successes"].sum()), int(done["episodes"].sum())
-        by_seed = done.groupby(seed) if seed in done else done.groupby(lambda _: 0)
-        counts = by_seed[["successes", "episodes"]].sum()
+        counts = done.groupby(model_ids(done, seed))[["successes", "episodes"]].sum()
         outcomes = {  # a seed's scenes as 0/1 (order does not matter for a rate)
             s: np.r_[np.ones(int(c.successes)), np.zeros(int(c.episodes - c.successes))]
             for s, c in counts.iterrows()
@@ -229,6 +247,38 @@ def paired_change(
                 }
             )
     return pd.DataFrame(rows)
+
+
+def human_video_gain(episodes: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
+    """MT-π with human demos (H+R) against each method without them, at the same coordinates
+    (``keys`` other than the human-demo count, e.g. the robot-demo count or the drawer's
+    direction): ``change`` = H+R minus the other, points, paired by (training seed, scene) on
+    the seeds both have, with its two-level bootstrap interval and ``separated``
+    (``paired_change``). Empty when the sweep has no H+R job."""
+    human = "data.human_demos"
+    ok = episodes[episodes["status"] == "ok"].copy()
+    if ok.empty or human not in ok:
+        return pd.DataFrame()
+    is_hr = (ok["method"] == "MT-π") & (ok[human].fillna(0) > 0)
+    ok["setting"] = [
+        f"MT-π (H+R, {int(h)} human)" if hr else variant(r)
+        for hr, h, (_, r) in zip(is_hr, ok[human], ok.iterrows(), strict=True)
+    ]
+    where = [k for k in keys if k != human and k in ok]
+    rows = []
+    for hr in sorted(ok.loc[is_hr, "setting"].unique()):
+        others = ok[~is_hr]
+        both = pd.concat([ok[ok["setting"] == hr], others]).assign(_g=0)
+        table = paired_change(both, "setting", hr, group=["_g", *where])
+        if table.empty:
+            continue
+        for c in ("change", "change_low", "change_high"):
+            table[c] = 0.0 - table[c]  # H+R minus the other (0.0 - : no "-0")
+        table = table.rename(columns={"change_low": "change_high", "change_high": "change_low"})
+        rows.append(
+            table.drop(columns="_g").assign(**{"H+R": hr}).rename(columns={"setting": "against"})
+        )
+    return pd.concat(rows, ignore_index=True) if rows else pd.DataFrame()
 
 
 def format_rate(row) -> str:

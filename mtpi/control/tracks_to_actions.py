@@ -91,12 +91,10 @@ class ControlConfig:
         smooth_degree: if set, after the outlier gates each keypoint's triangulated 3D track
             is replaced by a least-squares polynomial of this degree in time and the steps are
             refitted: per-step prediction noise averages out, smooth motion is kept, a motion
-            that stops inside the horizon is rounded a little. Measured (oracle, 20 episodes,
-            ``python -m mtpi.eval --config-dir sweeps --config-name oracle_noise``): degree 3
-            raised lift success at 1/2/4 px noise from 80/40/15 % to 95/80/45 % and serve from
-            45/30/5 % to 100/90/45 %; in the closed-loop sim test (12 cm stopping after 8 of 16
-            steps) the final error is 0.5 cm raw, 1.1 cm at degree 3, 0.7 cm at degree 4, hence
-            4. None: off (the raw per-step fit).
+            that stops inside the horizon is rounded a little. Chosen with the oracle under
+            pixel noise (``sweeps/oracle_noise.yaml``, dev scenes) and the closed-loop sim test
+            of a motion that stops inside the horizon (``tests/test_control.py``), where degree
+            4 rounds the stop less than 3. None: off (the raw per-step fit).
         rotation: which part of each fitted rotation (of an action chunk: each predicted step's
             rotation) the targets keep. ``full``: all of it (the
             paper's 6-DoF recovery). ``yaw``: only the turn about the world vertical, nearest

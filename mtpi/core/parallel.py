@@ -44,7 +44,7 @@ def limit_cores(cores: int) -> None:
 def _init(make_worker: Callable, args: tuple, mujoco_gl: str, threads: int) -> None:
     os.environ.setdefault("MUJOCO_GL", mujoco_gl)
     # each worker gets its share of the cores: torch's default (all cores per process) makes
-    # N workers oversubscribe the machine (measured: a policy call 44 ms alone, 1.8 s with 2)
+    # N workers oversubscribe the machine (a policy call then takes many times longer)
     os.environ.setdefault("OMP_NUM_THREADS", str(threads))
     _STATE["worker"] = make_worker(*args)
     if "torch" in sys.modules:  # imported before the variable could act (e.g. by unpickling)

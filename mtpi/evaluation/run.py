@@ -46,6 +46,16 @@ def prepare(cfg: EvalConfig):
     return dataclasses.replace(cfg, mask_embodiment=bool(mask)), factory, target
 
 
+def machine() -> dict:
+    """What evaluated: torch's version and the CPU instruction set its kernels used."""
+    import torch
+
+    return {
+        "torch_version": torch.__version__,
+        "cpu_capability": torch.backends.cpu.get_cpu_capability(),
+    }
+
+
 def run_eval(
     cfg: EvalConfig,
     run_dir: Path,
@@ -56,6 +66,17 @@ def run_eval(
     """Evaluate; writes ``results.json`` (``video``: ``videos/``; ``picture``: ``plans.png``, the
     predicted tracks at successive plans of the first scene) into ``run_dir``."""
     cfg, factory, target = prepare(cfg)
+    trained = {}  # which model: a checkpoint's training seed and demo counts
+    if cfg.checkpoint is not None:
+        from mtpi.core.checkpoint import read_checkpoint_info
+
+        train_cfg = read_checkpoint_info(cfg.checkpoint).get("config", {})
+        data = train_cfg.get("data", {})
+        trained = {
+            "seed": train_cfg.get("seed"),
+            "robot_demos": data.get("robot_demos"),
+            "human_demos": data.get("human_demos"),
+        }
     run_dir.mkdir(parents=True, exist_ok=True)
     video_dir = str(run_dir / "videos") if cfg.video else None
     picture_path = str(run_dir / "plans.png") if picture else None
@@ -65,6 +86,8 @@ def run_eval(
         "choices": choices or {},
         "policy": target,
         "mask_embodiment": cfg.mask_embodiment,
+        "trained": trained,
+        "machine": machine(),
         "code": code_version(),  # the checkout that evaluated (its controller, its gates)
     }
     try:

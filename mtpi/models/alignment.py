@@ -20,8 +20,8 @@ blind to what varies between samples; without the floor a heavily weighted KL di
 Both also make the *size* of their gradient on the features independent of the feature scale
 (``scale_gradient``): a scale-free loss has gradients ~ 1/scale, and with the small feature
 scale of an initialised encoder (std ~0.003 on the quickstart) the KL's gradient on the encoder
-was 100-1000x the diffusion gradient, which fills AdamW's second moments and starves the task's
-updates (measured: lift at weight 1 reached 4%, probe at chance, track error 6.7 px). The loss
+was orders of magnitude above the diffusion gradient, which fills AdamW's second moments and
+starves the task's updates (the policy then stays near predicting no motion). The loss
 values are unchanged; the gradient reaching the features is multiplied by their (detached) scale.
 
 ``DomainAdversarial``: a human/robot classifier behind a gradient-reversal layer (Ganin &

@@ -43,9 +43,9 @@ class MTPiPolicy(nn.Module):
     kl_noise_floor: align only beyond the KL that chance gives at this batch size (see
     ``models/alignment.py``).
     feature_norm: end the feature head with a LayerNorm (no affine), so f has unit scale per
-    sample whatever the alignment terms do upstream. Off by default: measured on lift at the
-    quickstart scale it slowed learning under alignment (kl 94% -> 80%, da at 0.05 -> 64%),
-    and at the default DA weight the raw features do not inflate (std 0.08-0.1 throughout).
+    sample whatever the alignment terms do upstream. Off by default: on lift at the
+    quickstart scale it slowed learning under alignment, and at the default DA weight the raw
+    features do not inflate.
     kl_warmup: fraction of training over which the KL weight ramps linearly from 0 (0 = none).
     prediction_type: what the backbone predicts, ``epsilon`` (the paper's) or ``sample`` (x0).
     """

@@ -1,0 +1,6 @@
+- checkpoint=multirun/quickstart_serve_split/test/1/train/checkpoints/last.safetensors
+- task=serve
+- split=dev
+- num_episodes=50
+- workers=2
+- progress=False

@@ -1,0 +1,6 @@
+- experiment=quickstart
+- task=serve
+- seed=0
+- evaluate.num_episodes=50
+- evaluate.split=test
+- progress=False
