@@ -1,8 +1,7 @@
 # heatmap on 2 CPU cores: the CPU presets (quickstart = MT-π, quickstart_dp = DP, quickstart_act =
 # ACT; the same 8000 steps of batch 32), robot {5, 10} x human {0, 50}, one training seed, 50 test
-# scenes per job (DP / ACT at human 50: skipped). Two jobs at a time, a core each, trained an MT-π
-# cell in 1362-1374 core-s (serve 25R+100H) where one job on both cores took 2197 (10R+50H; the
-# same 8000 steps): analysis/results/bench_cell.
+# scenes per job (DP / ACT at human 50: skipped). Two jobs at a time, a core each, cost fewer
+# core-seconds than one job on both cores (analysis/results/bench_cell).
 #   python -m mtpi.run --config-dir sweeps --config-name heatmap_mini [hydra/launcher=joblib hydra.launcher.n_jobs=2]
 #   python -m mtpi.analysis.report multirun/heatmap_mini
 defaults:
