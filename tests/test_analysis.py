@@ -194,3 +194,64 @@ def test_the_readme_claims_quote_their_results_pages():
         page = (repo / link.search(row)[1]).read_text()
         for value, interval in re.findall(r"([+-]?\d+)(?:%| points) (\[[+-]?\d+, [+-]?\d+\])", row):
             assert re.search(rf"{re.escape(value)}%? {re.escape(interval)}", page), (value, row)
+
+
+# each analysis notebook and the sweep record it reads when no sweep folder is present
+NOTEBOOK_RECORDS = {
+    "heatmap": "heatmap_mini",
+    "generalization": "generalization_mini",
+    "ablations": "ablations_mini",
+    "robustness": "robustness_mini",
+}
+AWAITING_RECORD = {"robustness"}  # robustness_mini: not yet re-run on the test split
+RECORD = Path("analysis") / "results"
+
+
+def test_every_notebook_has_its_committed_record():
+    """Every notebook names its record, and exactly the notebooks in AWAITING_RECORD lack one
+    (a record that goes missing, or one that lands without this list changing, fails)."""
+    from mtpi.analysis.sweep import job_folders
+
+    repo = Path(__file__).resolve().parents[1]
+    assert {p.stem for p in (repo / "analysis").glob("*.ipynb")} == set(NOTEBOOK_RECORDS)
+    missing = {n for n, s in NOTEBOOK_RECORDS.items() if not job_folders(repo / RECORD / s)}
+    assert missing == AWAITING_RECORD
+
+
+@pytest.mark.parametrize("notebook", sorted(set(NOTEBOOK_RECORDS) - AWAITING_RECORD))
+def test_each_notebook_runs_from_its_record_as_on_a_fresh_clone(notebook, tmp_path, monkeypatch):
+    """The notebook executed in a copy of the repository's tracked analysis/ files only (no
+    multirun/, no $MTPI_SWEEP): it reads the committed record and draws its figure."""
+    import shutil
+    import subprocess
+
+    import nbformat
+    from nbclient import NotebookClient
+
+    repo = Path(__file__).resolve().parents[1]
+    tracked = subprocess.run(
+        ["git", "ls-files", "analysis"], cwd=repo, capture_output=True, text=True, check=True
+    ).stdout.split()
+    for name in tracked:
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(repo / name, tmp_path / name)
+    monkeypatch.delenv("MTPI_SWEEP", raising=False)
+    path = tmp_path / "analysis" / f"{notebook}.ipynb"
+    nb = nbformat.read(path, as_version=4)
+    NotebookClient(nb, timeout=300, resources={"metadata": {"path": str(path.parent)}}).execute()
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
+    assert not [o for o in outputs if o.get("output_type") == "error"]
+    text = "".join(o.get("text", "") for o in outputs if o.get("output_type") == "stream")
+    assert f"reading ../{RECORD / NOTEBOOK_RECORDS[notebook]}" in text
+    assert any("image/png" in o.get("data", {}) for o in outputs)  # the figure was drawn
+
+
+def test_committed_notebooks_carry_no_outputs():
+    """Outputs are made by executing a notebook on a record (the results pages hold the
+    committed tables and figures), so none can go stale beside a changed source."""
+    import nbformat
+
+    repo = Path(__file__).resolve().parents[1]
+    for path in sorted((repo / "analysis").glob("*.ipynb")):
+        cells = nbformat.read(path, as_version=4).cells
+        assert not [c for c in cells if c.cell_type == "code" and c.outputs], path.name
