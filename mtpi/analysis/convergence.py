@@ -18,6 +18,7 @@ from pathlib import Path
 import pandas as pd
 
 METRICS = ("val/robot/track_px", "val/robot/action_pos_mm")  # tracks (px), actions (mm)
+TAIL, TOL = 0.25, 0.10  # the stretch at the end of training, the relative fall that counts
 
 
 def validation_curve(metrics_jsonl: Path) -> tuple[str, pd.Series] | None:
@@ -35,7 +36,7 @@ def validation_curve(metrics_jsonl: Path) -> tuple[str, pd.Series] | None:
     return None
 
 
-def convergence_table(root: str | Path, tail: float = 0.25, tol: float = 0.10) -> pd.DataFrame:
+def convergence_table(root: str | Path, tail: float = TAIL, tol: float = TOL) -> pd.DataFrame:
     """A row per training run below ``root``: ``run``, ``metric``, ``steps``, ``at_tail_start``
     (the value at the first validation of the last ``tail`` of training), ``final``,
     ``tail_change`` (relative, negative = still falling) and ``still_falling``."""
@@ -68,8 +69,8 @@ def convergence_table(root: str | Path, tail: float = 0.25, tol: float = 0.10) -
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("root", help="a sweep folder, a record or a training run")
-    p.add_argument("--tail", type=float, default=0.25, help="share of training at its end")
-    p.add_argument("--tol", type=float, default=0.10, help="relative fall that counts")
+    p.add_argument("--tail", type=float, default=TAIL, help="share of training at its end")
+    p.add_argument("--tol", type=float, default=TOL, help="relative fall that counts")
     a = p.parse_args(argv)
     try:
         table = convergence_table(a.root, a.tail, a.tol)

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from mtpi.analysis.convergence import TAIL, TOL, convergence_table
 from mtpi.analysis.figures import HUMAN, ROBOT, bars, heatmap
 from mtpi.analysis.sweep import cell_summary, format_rate, human_video_gain, load_sweep
 
@@ -112,6 +113,37 @@ def gain_markdown(gain: pd.DataFrame, keys: list[str]) -> list[str]:
     ]
 
 
+def convergence_markdown(root: Path) -> list[str]:
+    """Each training run's validation error over its last quarter (``mtpi.analysis.convergence``);
+    nothing for a folder without training logs (an evaluation sweep of given checkpoints)."""
+    try:
+        table = convergence_table(root)
+    except FileNotFoundError:
+        return []
+    shown = pd.DataFrame(
+        {
+            "run": table["run"],
+            "metric": table["metric"].str.removeprefix("val/robot/"),
+            "steps": table["steps"],
+            "last quarter: from -> to": [
+                f"{a:.3g} -> {b:.3g}" for a, b in table[["at_tail_start", "final"]].itertuples(False)
+            ],
+            "change": [f"{100 * c:+.0f}%" for c in table["tail_change"]],
+            "still falling": ["**yes**" if f else "no" for f in table["still_falling"]],
+        }
+    )
+    return [
+        "",
+        f"## Convergence: validation error over the last {TAIL:.0%} of training",
+        "",
+        "Robot validation episodes (track error in pixels, or action position error in mm); "
+        f"*still falling*: it fell by more than {TOL:.0%} of its final value there, so more "
+        "steps would likely change the result.",
+        "",
+        markdown_table(shown),
+    ]
+
+
 def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: list[str],
                      gain: pd.DataFrame | None = None) -> str:  # fmt: skip
     status = df["status"].value_counts().to_dict()
@@ -133,6 +165,7 @@ def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: li
         "",
         markdown_table(table),
         *gain_markdown(gain if gain is not None else pd.DataFrame(), keys),
+        *convergence_markdown(root),
     ]
     bad = df[df["status"].isin(["failed", "incomplete"])]
     if len(bad):
