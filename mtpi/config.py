@@ -22,6 +22,12 @@ from mtpi.training.loggers import LoggerConfig
 from mtpi.training.trainer import TrainerConfig
 
 
+def check_seed(seed: int) -> None:
+    """Seeds feed numpy's SeedSequence (core/seeds.py), which takes non-negative integers."""
+    if seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got seed={seed}")
+
+
 @dataclass
 class CollectConfig:
     task: TaskConfig = field(default_factory=TaskConfig)
@@ -35,6 +41,7 @@ class CollectConfig:
     progress: bool = True
 
     def __post_init__(self):
+        check_seed(self.seed)
         if self.num_episodes < 0 or self.workers < 1 or self.max_retries < 0:
             raise ValueError("num_episodes must be >= 0, workers >= 1 and max_retries >= 0")
 
@@ -78,6 +85,7 @@ class EvalConfig:
         return self.max_steps or int(1.5 * self.task.max_steps)
 
     def __post_init__(self):
+        check_seed(self.seed)
         if self.episodes is None and self.num_episodes < 1:
             raise ValueError(f"num_episodes must be >= 1, got {self.num_episodes}")
         if self.episodes is not None and (not self.episodes or min(self.episodes) < 0):
@@ -149,6 +157,9 @@ class TrainConfig:
     seed: int = 0
     resume: bool = False  # continue the run in `out` (starts fresh if there is none)
     overwrite: bool = False  # replace a run already in `out`
+
+    def __post_init__(self):
+        check_seed(self.seed)
 
 
 @dataclass

@@ -176,8 +176,9 @@ def test_convergence_reads_the_last_quarter_of_each_validation_curve(tmp_path, c
     assert table.loc["falling/train", "metric"] == "val/robot/action_pos_mm"
     main([str(tmp_path)])
     assert "falling/train" in capsys.readouterr().out
-    with pytest.raises(SystemExit, match="no training log with validation"):
+    with pytest.raises(SystemExit) as e:
         main([str(tmp_path / "none")])
+    assert e.value.code == 2 and "no training log with validation" in capsys.readouterr().err
 
 
 def test_the_readme_claims_quote_their_results_pages():
@@ -255,3 +256,15 @@ def test_committed_notebooks_carry_no_outputs():
     for path in sorted((repo / "analysis").glob("*.ipynb")):
         cells = nbformat.read(path, as_version=4).cells
         assert not [c for c in cells if c.cell_type == "code" and c.outputs], path.name
+
+
+@pytest.mark.parametrize("folder", ["missing", "empty"])
+def test_report_of_a_folder_without_jobs_is_a_one_line_error(folder, tmp_path, capsys):
+    from mtpi.analysis.report import main
+
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(SystemExit) as e:
+        main([str(tmp_path / folder)])
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and err.startswith("error: no Hydra job") and err.count("\n") == 1
+    assert not (tmp_path / folder / "report").exists()  # nothing written

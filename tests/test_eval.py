@@ -198,6 +198,7 @@ def test_eval_without_policy_is_one_line_error(tmp_path):
         ("num_episodes=0", "num_episodes must be >= 1"),
         ("workers=0", "workers must be >= 1"),
         ("episodes=[-1]", "indices >= 0"),
+        ("seed=-5", "seed must be a non-negative integer"),
     ],
 )
 def test_eval_bad_counts_are_one_line_errors(tmp_path, override, words):

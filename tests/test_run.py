@@ -10,6 +10,7 @@ from pathlib import Path
 
 import cv2
 import pytest
+import torch
 
 from tests.cli import run_cli
 
@@ -128,6 +129,13 @@ def test_train_cli_bad_input_is_one_line(tmp_path):
         ("trainer.lr=-1", "trainer.lr must be > 0"),
         ("data.image_size=0", "data.image_size must be >= 16"),
         ("task.direction=up", "task.direction must be left, right or both"),
+        ("seed=-5", "seed must be a non-negative integer"),
+        pytest.param(
+            "trainer.device=cuda",
+            "torch sees no CUDA device",
+            marks=pytest.mark.skipif(torch.cuda.is_available(), reason="this machine has a GPU"),
+        ),
+        ("trainer.device=tpu9", "trainer.device=tpu9 is not a device"),
     ],
 )
 def test_train_bad_values_fail_before_anything_is_read_or_written(tmp_path, override, words):

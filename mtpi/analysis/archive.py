@@ -18,6 +18,7 @@ import shutil
 from pathlib import Path
 
 from mtpi.analysis.sweep import job_folders
+from mtpi.core.errors import exit_with_error
 
 HYDRA_FILES = ("overrides.yaml", "hydra.yaml", "config.yaml")
 RECORD = Path("analysis") / "results"  # the committed records, relative to the repository
@@ -76,7 +77,7 @@ def main(argv=None) -> None:
     try:
         jobs = archive_sweep(a.sweep, a.out)
     except (FileNotFoundError, ValueError) as e:
-        raise SystemExit(f"error: {e}") from None
+        exit_with_error(str(e))
     size = sum(f.stat().st_size for j in jobs for f in j.rglob("*") if f.is_file())
     print(f"archived {len(jobs)} jobs of {a.sweep} into {a.out} ({size / 1e6:.1f} MB)")
 

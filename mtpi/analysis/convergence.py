@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from mtpi.core.errors import exit_with_error
+
 METRICS = ("val/robot/track_px", "val/robot/action_pos_mm")  # tracks (px), actions (mm)
 TAIL, TOL = 0.25, 0.10  # the stretch at the end of training, the relative fall that counts
 
@@ -75,7 +77,7 @@ def main(argv=None) -> None:
     try:
         table = convergence_table(a.root, a.tail, a.tol)
     except FileNotFoundError as e:
-        raise SystemExit(f"error: {e}") from None
+        exit_with_error(str(e))
     print(table.round({"at_tail_start": 3, "final": 3, "tail_change": 3}).to_string(index=False))
 
 

@@ -23,6 +23,7 @@ import pandas as pd
 from mtpi.analysis.convergence import TAIL, TOL, convergence_table
 from mtpi.analysis.figures import HUMAN, ROBOT, bars, heatmap
 from mtpi.analysis.sweep import cell_summary, format_rate, human_video_gain, load_sweep
+from mtpi.core.errors import exit_with_error
 
 # seeds (and the checkpoints an evaluation job names: trained models) pool into a cell; the
 # method column names the method
@@ -126,7 +127,8 @@ def convergence_markdown(root: Path) -> list[str]:
             "metric": table["metric"].str.removeprefix("val/robot/"),
             "steps": table["steps"],
             "last quarter: from -> to": [
-                f"{a:.3g} -> {b:.3g}" for a, b in table[["at_tail_start", "final"]].itertuples(False)
+                f"{a:.3g} -> {b:.3g}"
+                for a, b in table[["at_tail_start", "final"]].itertuples(False)
             ],
             "change": [f"{100 * c:+.0f}%" for c in table["tail_change"]],
             "still falling": ["**yes**" if f else "no" for f in table["still_falling"]],
@@ -191,9 +193,9 @@ def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: li
 def write_report(root: str | Path, out: str | Path | None = None) -> Path:
     """The report files of the sweep below ``root``; returns their folder."""
     root = Path(root)
+    df = load_sweep(root)  # before anything is written: a folder without jobs is left alone
     out = Path(out) if out else root / "report"
     out.mkdir(parents=True, exist_ok=True)
-    df = load_sweep(root)
     keys = swept_keys(df)
     df.to_csv(out / "jobs.csv", index=False)
     episodes = load_sweep(root, episodes=True)
@@ -249,7 +251,7 @@ def main(argv=None) -> None:
             return
         out = write_report(a.sweep, a.out)
     except FileNotFoundError as e:
-        raise SystemExit(f"error: {e}") from None
+        exit_with_error(str(e))
     print((out / "summary.md").read_text())
     print(f"report: {out}")
 

@@ -30,6 +30,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from mtpi.core.errors import exit_with_error
 from mtpi.core.parallel import CORES_ENV, available_cores, core_seconds
 
 REPO = Path(__file__).resolve().parents[2]
@@ -153,7 +154,7 @@ def worktree(rev: str, root: Path) -> Path:
         [*git, "worktree", "add", "--detach", str(path), rev], capture_output=True, text=True
     )
     if proc.returncode != 0:
-        raise SystemExit(f"error: cannot check out {rev!r}: {proc.stderr.strip().splitlines()[-1]}")
+        exit_with_error(f"cannot check out {rev!r}: {proc.stderr.strip().splitlines()[-1]}")
     return path
 
 

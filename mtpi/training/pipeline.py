@@ -48,7 +48,7 @@ from mtpi.data.windows import (
 from mtpi.models.retargeter import spacing, train_retargeter
 from mtpi.training.domain_probe import domain_probe, keypoint_probe
 from mtpi.training.loggers import RunLogger
-from mtpi.training.trainer import Trainer
+from mtpi.training.trainer import Trainer, pick_device
 from mtpi.training.validation import validate_actions, validate_tracks
 
 # config sections that must match for resume=true to continue a run
@@ -323,6 +323,7 @@ def train(
 
     ``cfg``: a composed config (checked here) or a ``TrainConfig`` / ``RunConfig`` already."""
     c = cfg if isinstance(cfg, TrainConfig) else typed(cfg)  # checked before any data is read
+    pick_device(c.trainer.device)  # so is the device
     seed_everything(c.seed)
     policy_cfg, policy = build_policy(c)  # a config the policy cannot take fails here
     out = Path(c.out)

@@ -25,6 +25,7 @@ from torch.utils.data import DataLoader
 from tqdm import tqdm
 
 from mtpi.core.checkpoint import checkpoint_path, save_checkpoint
+from mtpi.core.errors import UserError
 from mtpi.data.windows import keep_batch
 from mtpi.training.diagnostics import FeatureAlarm, term_grad_norms
 from mtpi.training.ema import EMA
@@ -71,9 +72,20 @@ class TrainerConfig:
 
 
 def pick_device(name: str) -> torch.device:
+    """``trainer.device``: ``auto`` is CUDA when torch sees a GPU, else the CPU. Checked here,
+    where training starts, not in the config (a Slurm sweep composes on a login node)."""
     if name == "auto":
         return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    return torch.device(name)
+    try:
+        device = torch.device(name)
+    except RuntimeError:
+        raise UserError(f"trainer.device={name} is not a device: use auto, cpu or cuda") from None
+    if device.type == "cuda" and not torch.cuda.is_available():
+        raise UserError(
+            f"trainer.device={name} but torch sees no CUDA device on this machine: use "
+            "trainer.device=auto (or cpu), or run on a GPU machine"
+        )
+    return device
 
 
 class Trainer:
