@@ -4,7 +4,7 @@
     python -m mtpi.analysis.results multirun/quickstart_ablations/DATE --rows loss --cols retarget \
         --metrics val/robot/track_px,val/domain_probe_acc
 
-Every run writes ``results.json`` (DESIGN.md); analysis reads only those. ``load_episodes`` gives
+Every run writes ``results.json`` (docs/architecture.md); analysis reads only those. ``load_episodes`` gives
 one row per evaluated episode with the run's config-group choices (``loss``, ``retarget``, ...)
 and overrides as columns (``task``, ``policy.noise_px``,
 ...) and the episode's ``task_info`` (e.g. the drawer ``direction``).

@@ -470,7 +470,7 @@ class EpisodeStore:
 
     def _validate(self, name: str, episode: schema.Episode) -> None:
         def bad(why: str) -> StoreError:
-            return StoreError(f"refusing to write episode {name}: {why} (see mtpi/data/schema.py)")
+            return StoreError(f"refusing to write episode {name}: {why} (see mtpi/core/schema.py)")
 
         if not isinstance(episode, schema.Episode):
             raise bad(f"got a {type(episode).__name__}, expected schema.Episode")

@@ -27,8 +27,8 @@ values are unchanged; the gradient reaching the features is multiplied by their 
 ``DomainAdversarial``: a human/robot classifier behind a gradient-reversal layer (Ganin &
 Lempitsky) on LayerNorm'ed features, so the encoder cannot win the adversarial game by inflating
 the feature scale; the reversal strength follows the DANN schedule ``2 / (1 + exp(-10 p)) - 1``
-of training progress ``p`` in [0, 1], which the trainer passes (the released code never did:
-defect 5). Its batch accuracy is kept (``last_accuracy``): ~0.5 when the features are aligned.
+of training progress ``p`` in [0, 1], which the trainer passes (the authors' released code never
+did). Its batch accuracy is kept (``last_accuracy``): ~0.5 when the features are aligned.
 """
 
 from __future__ import annotations

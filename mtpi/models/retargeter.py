@@ -4,7 +4,7 @@ An MLP trained on human keypoints to undo uniform noise added to every point but
 frozen afterwards and applied to the conditioning keypoints of both embodiments, so robot
 keypoints are moved towards human-hand spacing while human keypoints pass nearly unchanged.
 
-Avoiding the released code's defect 6: the noise is symmetric, ``U(-noise_px, noise_px)`` in
+Unlike the authors' released code, the noise is symmetric, ``U(-noise_px, noise_px)`` in
 pixels, added *before* any normalisation; the network sees keypoints relative to the anchor,
 divided by a fixed ``scale_px`` (no data-dependent offset), at training and at policy time alike.
 """

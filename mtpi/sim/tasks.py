@@ -250,7 +250,7 @@ class MtpiEnv(ManipulationEnv):
 
     # ---- state -----------------------------------------------------------------------------
     def keypoints_3d(self) -> np.ndarray:
-        """(5, 3) world metres, order [anchor, a1, a2, b1, b2] (see DESIGN.md)."""
+        """(5, 3) world metres, order [anchor, a1, a2, b1, b2] (docs/data.md, "Embodiments and keypoints")."""
         if self.embodiment == "human":
             return self.hand.joints_3d(self.mj_data)[list(DEFAULT_HAND_SUBSET)]
         d = self.mj_data
