@@ -25,14 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import binomtest
 
+from mtpi.evaluation.summary import LEVEL, wilson_interval
+
 N_BOOT = 10_000
-LEVEL = 0.95
-
-
-def wilson_interval(successes: int, n: int) -> tuple[float, float]:
-    """95% Wilson score interval of a success rate, as fractions."""
-    ci = binomtest(int(successes), int(n)).proportion_ci(LEVEL, method="wilson")
-    return float(ci.low), float(ci.high)
 
 
 @dataclass(frozen=True)

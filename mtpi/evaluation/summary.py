@@ -3,8 +3,15 @@
 from __future__ import annotations
 
 import numpy as np
+from scipy.stats import binomtest
 
-from mtpi.analysis.results import wilson_interval
+LEVEL = 0.95  # of every interval mtpi reports
+
+
+def wilson_interval(successes: int, n: int) -> tuple[float, float]:
+    """95% Wilson score interval of a success rate, as fractions."""
+    ci = binomtest(int(successes), int(n)).proportion_ci(LEVEL, method="wilson")
+    return float(ci.low), float(ci.high)
 
 
 def summary(task: str, metrics: dict) -> str:
