@@ -8,7 +8,7 @@ feature_dim: 256
 num_train_timesteps: 100
 num_inference_steps: 16
 prediction_type: epsilon
-feature_norm: false  # LayerNorm at the end of the feature head; true cost lift 94->80% (kl), 64% (da)
+feature_norm: false  # LayerNorm at the end of the feature head; true cost lift success (dev, kl and da)
 kl_weight: ${loss.kl_weight}
 da_weight: ${loss.da_weight}
 kl_statistic: ${loss.kl_statistic}

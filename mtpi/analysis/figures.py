@@ -56,7 +56,8 @@ def heatmap(cells: pd.DataFrame, method: str = "method", rows: str = ROBOT, cols
 
 
 def bars(cells: pd.DataFrame, x: str, hue: str | None = None, title: str = ""):
-    """Success rate per ``x`` (grouped by ``hue``) with the 95% Wilson interval as error bars."""
+    """Success rate per ``x`` (grouped by ``hue``) with the cell's 95% interval (``cell_summary``:
+    seed-aware; one seed: Wilson) as error bars."""
     hues = list(dict.fromkeys(cells[hue])) if hue else [None]
     xs = list(dict.fromkeys(cells[x]))
     width = 0.8 / len(hues)

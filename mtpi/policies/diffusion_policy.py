@@ -122,6 +122,6 @@ class DiffusionPolicy(nn.Module):
         chunk = self.sample_actions(
             images[None].to(device), proprio[None].to(device), self._generator
         )
-        # only the executed frames: with the rest as the controller's look-ahead (as MT-π's tracks
-        # are), serve fell from 56% to 24% (same checkpoint, 50 scenes); lift stayed at 96%
+        # only the executed frames: the rest as the controller's look-ahead (as MT-π's tracks are)
+        # made DP's serve success fall by more than half on the dev scenes
         return Prediction(actions=chunk[0, : self.n_action_steps].cpu().numpy())
