@@ -268,3 +268,17 @@ def test_report_of_a_folder_without_jobs_is_a_one_line_error(folder, tmp_path, c
     err = capsys.readouterr().err
     assert e.value.code == 2 and err.startswith("error: no Hydra job") and err.count("\n") == 1
     assert not (tmp_path / folder / "report").exists()  # nothing written
+
+
+@pytest.mark.parametrize("page", RESULTS_PAGES, ids=lambda p: p.stem)
+def test_a_results_pages_figure_is_committed_beside_it(page):
+    """The figure a page shows is in the repository, not only on the machine that made it."""
+    import re
+    import subprocess
+
+    for name in re.findall(r"!\[[^\]]*\]\(([^)]+)\)", page.read_text()):
+        tracked = subprocess.run(
+            ["git", "ls-files", "--error-unmatch", name],
+            cwd=page.parent, capture_output=True, text=True,
+        )  # fmt: skip
+        assert tracked.returncode == 0, f"{page.name} shows {name}, which git does not track"
