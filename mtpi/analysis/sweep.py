@@ -95,8 +95,13 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     evaluation = _read_json(job / res["eval_results"]) if "eval_results" in res else res
     metrics = evaluation["metrics"]
     row["split"] = metrics.get("split", "dev")  # before the split existed: the dev stream
-    if row.get("seed") is None and (res.get("trained") or {}).get("seed") is not None:
-        row["seed"] = res["trained"]["seed"]  # an mtpi.eval job: its checkpoint's training seed
+    trained = res.get("trained") or {}  # an mtpi.eval job: what its checkpoint was trained on
+    if row.get("seed") is None and trained.get("seed") is not None:
+        row["seed"] = trained["seed"]
+    for key in ("robot_demos", "human_demos"):  # coordinates of the model, as mtpi.run's are
+        if trained.get(key) is not None and row.get(f"data.{key}") is None:
+            row[f"data.{key}"] = trained[key]
+            row["overridden"] = ",".join(filter(None, (row["overridden"], f"data.{key}")))
     k = sum(bool(e["success"]) for e in metrics["episodes"])
     n = len(metrics["episodes"])
     lo, hi = wilson_interval(k, n)
@@ -256,7 +261,8 @@ def human_video_gain(episodes: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
     the seeds both have, with its two-level bootstrap interval and ``separated``
     (``paired_change``). Empty when the sweep has no H+R job."""
     human = "data.human_demos"
-    ok = episodes[episodes["status"] == "ok"].copy()
+    # different models by design: paired by training seed and scene, never by checkpoint
+    ok = episodes[episodes["status"] == "ok"].drop(columns="checkpoint", errors="ignore")
     if ok.empty or human not in ok:
         return pd.DataFrame()
     is_hr = (ok["method"] == "MT-π") & (ok[human].fillna(0) > 0)
