@@ -204,7 +204,7 @@ NOTEBOOK_RECORDS = {
     "ablations": "ablations_mini",
     "robustness": "robustness_mini",
 }
-AWAITING_RECORD = {"robustness"}  # robustness_mini: not yet re-run on the test split
+AWAITING_RECORD: set[str] = set()  # notebooks whose sweep has no committed record yet
 RECORD = Path("analysis") / "results"
 
 

@@ -1,0 +1,2 @@
+- checkpoint='multirun/heatmap_mini/data.human_demos=50,data.robot_demos=10,experiment=quickstart,seed=0/train/checkpoints/last.safetensors'
+- perturb=cameras
