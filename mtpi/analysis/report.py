@@ -115,8 +115,8 @@ def gain_markdown(gain: pd.DataFrame, keys: list[str]) -> list[str]:
 
 
 def convergence_markdown(root: Path) -> list[str]:
-    """Each training run's validation error over its last quarter (``mtpi.analysis.convergence``);
-    nothing for a folder without training logs (an evaluation sweep of given checkpoints)."""
+    """Each training run's validation error over the last ``TAIL`` of training
+    (``mtpi.analysis.convergence``); nothing for a folder without training logs (an evaluation sweep of given checkpoints)."""
     try:
         table = convergence_table(root)
     except FileNotFoundError:
@@ -126,7 +126,7 @@ def convergence_markdown(root: Path) -> list[str]:
             "run": table["run"],
             "metric": table["metric"].str.removeprefix("val/robot/"),
             "steps": table["steps"],
-            "last quarter: from -> to": [
+            f"last {TAIL:.0%}: from -> to": [
                 f"{a:.3g} -> {b:.3g}"
                 for a, b in table[["at_tail_start", "final"]].itertuples(False)
             ],
