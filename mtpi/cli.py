@@ -7,9 +7,10 @@ from __future__ import annotations
 import functools
 import hashlib
 import sys
-from pathlib import Path
 
 from omegaconf import OmegaConf
+
+from mtpi.core.paths import CONF
 
 
 def job_dir(params, overrides) -> str:
@@ -83,8 +84,7 @@ def entry_point(config_name: str):
             return fn(cfg)
 
         # an absolute path: the same tree whether run as ``python -m`` or called in-process
-        conf = str(Path(__file__).resolve().parents[1] / "conf")
-        composed = hydra.main(config_path=conf, config_name=config_name, version_base="1.3")(
+        composed = hydra.main(config_path=str(CONF), config_name=config_name, version_base="1.3")(
             one_line_errors(job)
         )
 

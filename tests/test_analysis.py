@@ -93,6 +93,32 @@ def test_paired_change_counts_the_scenes_a_setting_lost_and_gained():
     assert one["p"] == pytest.approx(26 / 4096) and one["separated"]
 
 
+def test_a_factor_is_paired_against_its_default_setting_even_a_boolean_one():
+    """``control``: the eval config's default choice (topdown) is the base, whatever the sort
+    order; ``data.mask_embodiment``: a boolean value (False), whose pair once read as a mask."""
+    import pandas as pd
+
+    from mtpi.analysis.report import factor_changes
+
+    def rows(factor, settings, entry):
+        return [
+            {"entry": entry, "method": "DP", "checkpoint": "a", factor: value, "episode": i,
+             "successes": int(i < wins), "status": "ok"}
+            for value, wins in settings for i in range(20)
+        ]  # fmt: skip
+
+    control = factor_changes(
+        pd.DataFrame(rows("control", [("sixdof", 4), ("topdown", 10)], "eval")), ["control"]
+    )["control"].iloc[0]
+    assert (control["base"], control["control"]) == ("topdown", "sixdof")
+    assert (control["lost"], control["gained"], control["change"]) == (6, 0, pytest.approx(-30))
+    mask = factor_changes(
+        pd.DataFrame(rows("data.mask_embodiment", [(True, 15), (False, 5)], "run")),
+        ["data.mask_embodiment"],
+    )["data.mask_embodiment"].iloc[0]
+    assert not mask["base"] and mask["change"] == pytest.approx(50) and mask["gained"] == 10
+
+
 def test_still_stop_counts_what_each_window_would_cost_and_save(tmp_path):
     """Three recorded episodes: a success that stood still 3 s (not 5) on its way, a failure
     still from step 200 (3 s at 260, 5 s at 300), a failure never still; and one evaluated with

@@ -14,6 +14,7 @@ its figure beside it (``NAME.png``), which a test regenerates and compares.
 from __future__ import annotations
 
 import argparse
+import functools
 import shutil
 import tempfile
 from pathlib import Path
@@ -22,12 +23,21 @@ import pandas as pd
 
 from mtpi.analysis.convergence import TAIL, TOL, convergence_table
 from mtpi.analysis.figures import HUMAN, ROBOT, bars, heatmap
-from mtpi.analysis.sweep import cell_summary, format_rate, human_video_gain, load_sweep
+from mtpi.analysis.sweep import (
+    cell_summary,
+    format_rate,
+    human_video_gain,
+    load_sweep,
+    paired_change,
+)
 from mtpi.core.errors import exit_with_error
+from mtpi.core.paths import CONF
 
 # seeds (and the checkpoints an evaluation job names: trained models) pool into a cell; the
 # method column names the method
 NOT_CELL = {"seed", "checkpoint", "experiment", "policy"}
+PAIRED_STATS = ("seeds", "pairs", "lost", "gained", "change", "change_low", "change_high",
+                "separated", "p")  # fmt: skip
 
 
 def swept_keys(df: pd.DataFrame) -> list[str]:
@@ -114,6 +124,82 @@ def gain_markdown(gain: pd.DataFrame, keys: list[str]) -> list[str]:
     ]
 
 
+@functools.cache
+def default_setting(entry: str, key: str):
+    """What ``key`` is when a job of ``entry`` (``run``, ``eval``) does not override it: the
+    group's default choice (``control`` -> ``topdown``), else the composed value (None if the
+    config has no such key)."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from mtpi.config import register
+
+    register()
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose(entry, return_hydra_config=True, overrides=[])
+    choices = cfg.hydra.runtime.choices
+    for group, choice in choices.items():
+        if group == key or group.startswith(key + "@"):
+            return choice
+    return OmegaConf.select(cfg, key, default=None)
+
+
+def factor_changes(episodes: pd.DataFrame, keys: list[str]) -> dict[str, pd.DataFrame]:
+    """For each swept factor besides the demo counts (``control``, ``perturb``, ``loss``, ...):
+    every other setting against the default one on the same (training seed or checkpoint,
+    scene) pairs, within each cell of the other coordinates (``paired_change``). A factor whose
+    default was not run is left out."""
+    ok = episodes[episodes["status"] == "ok"]
+    changes = {}
+    for factor in keys:
+        if factor in (ROBOT, HUMAN, "direction", "split") or factor not in ok:
+            continue
+        entries = ok["entry"].dropna().unique()
+        base = default_setting(str(entries[0]), factor) if len(entries) == 1 else None
+        values = ok[factor].dropna()
+        base = next((v for v in values.unique() if str(v) == str(base)), None)
+        if base is None:
+            continue
+        group = ["method", *[k for k in keys if k != factor and k in ok]]
+        table = paired_change(ok, factor, base, group=group)
+        if not table.empty:
+            changes[factor] = table.assign(base=base)
+    return changes
+
+
+def factor_markdown(changes: dict[str, pd.DataFrame]) -> list[str]:
+    """A table per factor: each setting minus the default, points, with its interval."""
+    parts = []
+    for factor, table in changes.items():
+        base = table["base"].iloc[0]
+        keep = [c for c in table.columns if c not in PAIRED_STATS and c != "base"]
+        shown = table[keep].copy()
+        shown[f"minus {factor}={base}, points [95% CI]"] = [
+            f"{c:+.0f} [{lo:+.0f}, {hi:+.0f}]" + (" **separated**" if s else "")
+            for c, lo, hi, s in table[
+                ["change", "change_low", "change_high", "separated"]
+            ].itertuples(False)
+        ]
+        shown["paired seeds / scenes"] = [f"{s} / {n}" for s, n in table[["seeds", "pairs"]]
+                                          .itertuples(False)]  # fmt: skip
+        shown[f"solved at {base} only / here only"] = [
+            f"{a} / {b}" for a, b in table[["lost", "gained"]].itertuples(False)
+        ]
+        shown["McNemar p (1 seed)"] = ["-" if pd.isna(p) else f"{p:.3f}" for p in table["p"]]
+        parts += [
+            "",
+            f"## {factor}: each setting against {factor}={base}",
+            "",
+            "Paired on the same (trained model, scene) pairs; the interval from the two-level "
+            "bootstrap (seeds, then scenes); *separated*: it excludes 0. With one seed the "
+            "interval counts scenes only: another training seed may move the difference more "
+            "(seed variance unknown). McNemar's exact test only within one seed.",
+            "",
+            markdown_table(shown),
+        ]
+    return parts
+
+
 def convergence_markdown(root: Path) -> list[str]:
     """Each training run's validation error over the last ``TAIL`` of training
     (``mtpi.analysis.convergence``); nothing for a folder without training logs (an evaluation sweep of given checkpoints)."""
@@ -147,7 +233,8 @@ def convergence_markdown(root: Path) -> list[str]:
 
 
 def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: list[str],
-                     gain: pd.DataFrame | None = None) -> str:  # fmt: skip
+                     gain: pd.DataFrame | None = None,
+                     changes: dict[str, pd.DataFrame] | None = None) -> str:  # fmt: skip
     status = df["status"].value_counts().to_dict()
     table = cells[["method", *keys]].copy()
     table["success [95% CI] (k/n, seeds)"] = cells.apply(format_rate, axis=1)
@@ -167,6 +254,7 @@ def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: li
         "",
         markdown_table(table),
         *gain_markdown(gain if gain is not None else pd.DataFrame(), keys),
+        *factor_markdown(changes or {}),
         *convergence_markdown(root),
     ]
     bad = df[df["status"].isin(["failed", "incomplete"])]
@@ -206,7 +294,8 @@ def write_report(root: str | Path, out: str | Path | None = None) -> Path:
     cells.to_csv(out / "cells.csv", index=False)
     cell_keys = [*keys, "direction"] if split else keys
     gain = human_video_gain(episodes, cell_keys)
-    (out / "summary.md").write_text(summary_markdown(root, df, cells, cell_keys, gain))
+    changes = factor_changes(episodes, cell_keys)
+    (out / "summary.md").write_text(summary_markdown(root, df, cells, cell_keys, gain, changes))
     if ROBOT in keys and HUMAN in keys and not split:
         heatmap(cells).savefig(out / "heatmap.png", dpi=120)
     elif keys or split:

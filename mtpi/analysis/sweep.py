@@ -230,11 +230,13 @@ def paired_change(
         if base not in success:
             continue
         for setting in [c for c in success.columns if c != base]:
-            both = success[[base, setting]].dropna().astype(bool)
+            # by name, not success[[base, setting]]: a boolean factor's pair reads as a mask
+            both = pd.DataFrame({"base": success[base], "here": success[setting]})
+            both = both.dropna().astype(bool)
             by_model = {m: p for m, p in both.groupby(level=model)} if model else {0: both}
-            a = {m: p[base].to_numpy() for m, p in by_model.items()}
-            b = {m: p[setting].to_numpy() for m, p in by_model.items()}
-            lost, gained, p = mcnemar(both[base].to_numpy(), both[setting].to_numpy())
+            a = {m: p["base"].to_numpy() for m, p in by_model.items()}
+            b = {m: p["here"].to_numpy() for m, p in by_model.items()}
+            lost, gained, p = mcnemar(both["base"].to_numpy(), both["here"].to_numpy())
             est = paired_difference(a, b) if len(both) else None
             rows.append(
                 {

@@ -30,11 +30,11 @@ import tempfile
 import time
 from pathlib import Path
 
+from mtpi.core import paths
 from mtpi.core.errors import exit_with_error
 from mtpi.core.parallel import CORES_ENV, available_cores, core_seconds
 
-REPO = Path(__file__).resolve().parents[2]
-CONF = str(REPO / "conf")
+CONF = str(paths.CONF)
 TINY = [  # seconds, not minutes: the pipeline end to end on 32 px, 2 steps, one short episode
     "trainer.steps=2",
     "trainer.warmup_steps=1",
@@ -149,7 +149,7 @@ def cell_figures(checkout: Path, out: Path, batch: int, wall: float) -> dict:
 def worktree(rev: str, root: Path) -> Path:
     """A checkout of ``rev`` (a commit, branch or tag of this repository) under ``root``."""
     path = root / "against"
-    git = ["git", "-C", str(REPO)]
+    git = ["git", "-C", str(paths.REPO)]
     proc = subprocess.run(
         [*git, "worktree", "add", "--detach", str(path), rev], capture_output=True, text=True
     )
@@ -225,7 +225,7 @@ def main(argv: list[str] | None = None) -> None:
     named = {s.split("=", 1)[0] for s in stores}  # a given store path, now absolute
     overrides = [o for o in overrides if o.split("=", 1)[0] not in named] + stores
     print(f"bench.cell: {' '.join(overrides)}")
-    runs = {"this checkout": REPO}
+    runs = {"this checkout": paths.REPO}
     if args.against:
         runs[args.against] = worktree(args.against, root)
     seeds = [int(x) for x in args.seeds.split(",")]
@@ -248,7 +248,15 @@ def main(argv: list[str] | None = None) -> None:
     finally:
         if args.against:
             subprocess.run(
-                ["git", "-C", str(REPO), "worktree", "remove", "--force", str(runs[args.against])],
+                [
+                    "git",
+                    "-C",
+                    str(paths.REPO),
+                    "worktree",
+                    "remove",
+                    "--force",
+                    str(runs[args.against]),
+                ],
                 capture_output=True,
             )
     if args.against:

@@ -21,11 +21,12 @@ import dataclasses
 import statistics
 import tempfile
 import time
-from pathlib import Path
 
 import torch
 
-CONF = str(Path(__file__).resolve().parents[2] / "conf")
+from mtpi.core import paths
+
+CONF = str(paths.CONF)
 
 
 def bare_rate(policy, batches: list[dict], steps: int, lr: float) -> float:

@@ -15,13 +15,12 @@ the registry (``os.system``, ``shutil.rmtree``, ...) is refused before anything 
 from __future__ import annotations
 
 import functools
-from pathlib import Path
 
 import yaml
 
 from mtpi.core.errors import UserError
+from mtpi.core.paths import CONF
 
-CONF = Path(__file__).resolve().parents[2] / "conf"  # the config tree mtpi's commands compose
 POLICY_GROUP = "policy"
 COMPONENT_GROUPS = ("encoder", "backbone", "retarget")
 _registered: dict[str, set[str]] = {"policy": set(), "component": set()}
