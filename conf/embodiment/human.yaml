@@ -1,4 +1,8 @@
 # Floating human hand; keypoints through an emulated hand tracker; grasp from the image heuristic.
+defaults:
+  - /style@style: natural  # style=matched: the robot demonstrator's execution
+  - _self_
+
 name: human
 tracker:
   noise_px: 0.8

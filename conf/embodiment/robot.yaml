@@ -1,2 +1,6 @@
 # Panda with its parallel gripper under OSC_POSE delta control; keypoints from forward kinematics.
+defaults:
+  - /style@style: robot
+  - _self_
+
 name: robot

@@ -16,13 +16,14 @@ from scipy.spatial.transform import Rotation
 from mtpi.core import schema
 from mtpi.data.grasp_label import GraspLabelConfig, grasp_labels, mask_distance
 from mtpi.geometry.camera import in_image, project
-from mtpi.sim.config import CameraConfig, TaskConfig
+from mtpi.sim.config import CameraConfig, DemoStyleConfig, TaskConfig
 from mtpi.sim.tracker import TrackerConfig, track
 
 
 @dataclass
 class EmbodimentConfig:
     name: str = "???"
+    style: DemoStyleConfig = field(default_factory=DemoStyleConfig)  # conf/style/
     tracker: TrackerConfig | None = None  # human only
     grasp_label: GraspLabelConfig = field(default_factory=GraspLabelConfig)
 
@@ -88,7 +89,7 @@ class Recorder:
         self._place_cameras(np.random.default_rng([seed, 3]))
         env.reset(seed=seed)
         mujoco.mj_forward(env.mj_model, env.mj_data)
-        expert = ScriptedExpert(env, np.random.default_rng([seed, 1]))
+        expert = ScriptedExpert(env, np.random.default_rng([seed, 1]), self.emb.style)
         cams = {
             v: camera_params(env.mj_model, env.mj_data, v, cam.width, cam.height)
             for v in self.views

@@ -47,6 +47,35 @@ class PerturbConfig:
 
 
 @dataclass
+class DemoStyleConfig:
+    """How a scripted demonstrator executes a task plan (``mtpi/sim/experts.py``): the execution
+    part of the human-robot gap, as a knob. Presets in ``conf/style/``: ``robot``, ``matched``
+    (the robot's values, for the hand) and ``natural`` (the hand's default); any field can be set
+    (``collect.human.embodiment.style.speed=0.25``). What the hand's geometry forces on the plan
+    itself is not a style: ``docs/demonstrators.md``."""
+
+    name: str = "custom"  # the preset it came from (a label in tables; the values decide)
+    speed: float = 0.16  # m/s along the path
+    speed_jitter: float = 0.0  # relative speed change, drawn per segment
+    via_noise: float = 0.0  # m, uniform per coarse waypoint (not on precise ones)
+    yaw_noise: float = 0.0  # rad, the hand's yaw offset, drawn per demo
+    min_jerk: bool = False  # min-jerk segments, else constant speed
+    push_speed_scale: float = 1.0  # the drawer push's speed and its cap, times the robot's
+    push_height: float | None = None  # m, the drawer push's tool point above the table; None:
+    # the robot's (the door's half height, where the gripper's hand body meets the door)
+
+    def __post_init__(self):
+        if self.speed <= 0 or self.push_speed_scale <= 0:
+            raise ValueError("style.speed and style.push_speed_scale must be > 0")
+        if not 0 <= self.speed_jitter < 1:
+            raise ValueError(f"style.speed_jitter must be in [0, 1), got {self.speed_jitter}")
+        if self.via_noise < 0 or self.yaw_noise < 0:
+            raise ValueError("style.via_noise and style.yaw_noise must be >= 0")
+        if self.push_height is not None and self.push_height <= 0:
+            raise ValueError(f"style.push_height must be > 0 m or null, got {self.push_height}")
+
+
+@dataclass
 class TaskConfig:
     name: str = "???"
     direction: str = "both"  # drawer only: left | right | both

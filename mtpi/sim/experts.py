@@ -3,18 +3,25 @@
 A task plan is a list of ``Waypoint``s for the *tool point* (robot: the grip site; human: the
 point between thumb and fingers, ``hand.GRASP_POINT``) with a yaw and a grip command. Both
 embodiments follow the same plan for the same scene, as the paper assumes ("similar motions for
-similar states"), but the human differs: it moves faster, along min-jerk segments with random
-durations, and its via-points are perturbed, so paths and speed profiles vary between demos.
+similar states"), except where the hand's geometry forces a difference (``docs/demonstrators.md``).
+How a plan is executed is the demonstrator's style (``DemoStyleConfig``, ``conf/style/``): the
+robot's constant speed; the hand's ``natural`` style moves faster along min-jerk segments of
+random duration through perturbed via-points, so paths and speed profiles vary between demos;
+its ``matched`` style executes as the robot does.
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
+from omegaconf import OmegaConf
 from scipy.spatial.transform import Rotation
 
+from mtpi.core.paths import CONF
 from mtpi.sim import hand as hand_model
+from mtpi.sim.config import DemoStyleConfig
 from mtpi.sim.tasks import TABLE_TOP, DrawerEnv, HandTarget, LiftEnv, MtpiEnv, ServeEnv
 
 
@@ -29,22 +36,39 @@ class Waypoint:
     push: float = 0.0  # drawer: +1/-1 pushes along +y/-y until the door is closed (pos unused)
 
 
-@dataclass
-class ExpertStyle:
-    """How an embodiment executes a plan."""
-
-    speed: float  # m/s along the path
-    speed_jitter: float  # relative, per segment
-    via_noise: float  # m, uniform per coarse waypoint
-    yaw_noise: float  # rad
-
-
-ROBOT_STYLE = ExpertStyle(speed=0.16, speed_jitter=0.0, via_noise=0.0, yaw_noise=0.0)
-HUMAN_STYLE = ExpertStyle(speed=0.40, speed_jitter=0.3, via_noise=0.02, yaw_noise=0.12)
+@functools.cache
+def style_preset(name: str) -> DemoStyleConfig:
+    """A preset of ``conf/style/`` (``robot``, ``matched``, ``natural``) as its dataclass."""
+    path = CONF / "style" / f"{name}.yaml"
+    if not path.exists():
+        known = ", ".join(sorted(p.stem for p in path.parent.glob("*.yaml")))
+        raise ValueError(f"unknown demonstrator style {name!r}; choose one of {known}")
+    node = OmegaConf.merge(OmegaConf.structured(DemoStyleConfig), OmegaConf.load(path))
+    return OmegaConf.to_object(node)
 
 
-def plan(env: MtpiEnv) -> list[Waypoint]:
-    """The task strategy for the current scene (the same for both embodiments)."""
+@dataclass(frozen=True)
+class DrawerContact:
+    """How an embodiment's end-effector meets the drawer's door: what its geometry forces
+    (``docs/demonstrators.md`` measures why, ``mtpi.sim.differences``)."""
+
+    yaw: float  # rad about world z, relative to the embodiment's rest orientation
+    grip: float  # 0 open, 0.5 half curled (non-prehensile either way: grasp label 0)
+    clearance: float  # m, tool point to the door's edge before the push
+
+
+DRAWER_CONTACT = {
+    # the gripper turns its narrow side to the door
+    "robot": DrawerContact(yaw=np.pi / 2, grip=0.0, clearance=0.045),
+    # the hand pushes with its side, palm down: turned as the gripper is, it would lead with its
+    # fingertips or its forearm; its thumb reaches farther to the side than the gripper does
+    "human": DrawerContact(yaw=0.0, grip=0.5, clearance=0.095),
+}
+
+
+def plan(env: MtpiEnv, style: DemoStyleConfig | None = None) -> list[Waypoint]:
+    """The task strategy for the current scene, the same for both embodiments but for what the
+    hand's geometry forces (``DRAWER_CONTACT``) and the ``style``'s drawer ``push_height``."""
     if isinstance(env, LiftEnv):
         p = env.body_pos("cube")
         yaw = _grasp_yaw(env.episode_info["cube_yaw"])
@@ -73,15 +97,10 @@ def plan(env: MtpiEnv) -> list[Waypoint]:
         y_c = env.door_y()
         dx, dy, dz = env.door_half
         x = env.cabinet_x - 0.005
-        z = TABLE_TOP + 0.012 + dz
-        # the gripper turns its narrow side to the door; the hand pushes with its side, palm down,
-        # low enough that the palm meets the door's edge
-        robot = env.embodiment == "robot"
-        yaw, grip = (np.pi / 2, 0.0) if robot else (0.0, 0.5)  # non-prehensile: grasp label 0
-        clear = 0.045 if robot else 0.095  # tool point to door edge before the push
-        # robot: the hand body (not the open fingers) meets the door, well below its top edge
-        z = TABLE_TOP + dz if robot else TABLE_TOP + 0.035
-        start = np.array([x, y_c - d * (dy + clear), z])
+        contact = DRAWER_CONTACT[env.embodiment]
+        yaw, grip = contact.yaw, contact.grip
+        height = style.push_height if style and style.push_height is not None else dz
+        start = np.array([x, y_c - d * (dy + contact.clearance), TABLE_TOP + height])
         return [
             Waypoint(start + [0, 0, 0.12], yaw, grip),
             Waypoint(start, yaw, grip, precise=True),
@@ -113,12 +132,15 @@ class ScriptedExpert:
     push_speed = (0.012, 0.12)  # m/s, min and max push speed
     max_push_s = 6.0
 
-    def __init__(self, env: MtpiEnv, rng: np.random.Generator, style: ExpertStyle | None = None):
+    def __init__(
+        self, env: MtpiEnv, rng: np.random.Generator, style: DemoStyleConfig | None = None
+    ):
+        """``style``: default, each embodiment's own (``robot``; the hand's ``natural``)."""
         self.human = env.embodiment == "human"
-        self.style = style or (HUMAN_STYLE if self.human else ROBOT_STYLE)
+        self.style = style or style_preset("natural" if self.human else "robot")
         self.dt = env.control_timestep
         self.rng = rng
-        self.plan = plan(env)
+        self.plan = plan(env, self.style)
         if self.human:
             self._hand_yaw = rng.uniform(-self.style.yaw_noise, self.style.yaw_noise)
             start_pos = self._tool_from_wrist(*env.hand_home())
@@ -146,7 +168,7 @@ class ScriptedExpert:
         duration = max(dist / speed, 0.5 * abs(wp.yaw - prev.yaw), self.dt)
         n = max(int(np.ceil(duration / self.dt)), 1)
         s = np.arange(1, n + 1) / n
-        s = _min_jerk(s) if self.human else s
+        s = _min_jerk(s) if st.min_jerk else s
         out = [
             Waypoint((1 - a) * prev.pos + a * pos, (1 - a) * prev.yaw + a * wp.yaw, prev.grip)
             for a in s
@@ -162,7 +184,7 @@ class ScriptedExpert:
             self._push_steps = 0
             return None
         lo, hi = self.push_speed
-        scale = 1.5 if self.human else 1.0
+        scale = self.style.push_speed_scale
         step = np.clip(self.push_gain * remaining * scale, lo, hi * scale) * self.dt
         return Waypoint(self.current.pos + [0, wp.push * step, 0], wp.yaw, wp.grip)
 

@@ -1,0 +1,4 @@
+# A human demonstrator that executes plans as the robot's does (the schema's defaults, as
+# conf/style/robot.yaml): the execution gap closed; what the hand's geometry forces on the plan
+# stays (docs/demonstrators.md).
+name: matched
