@@ -112,10 +112,12 @@ def test_every_eval_option_composes(control, task):
 
 @pytest.mark.parametrize("task", GROUPS["task"])
 @pytest.mark.parametrize("embodiment", GROUPS["embodiment"])
-def test_every_collect_option_composes(task, embodiment):
-    cfg = composed("collect", [f"task={task}", f"embodiment={embodiment}", "out=/tmp/x"])
-    typed = OmegaConf.to_object(cfg)
+@pytest.mark.parametrize("style", GROUPS["style"])
+def test_every_collect_option_composes(task, embodiment, style):
+    overrides = [f"task={task}", f"embodiment={embodiment}", f"style@embodiment.style={style}"]
+    typed = OmegaConf.to_object(composed("collect", [*overrides, "out=/tmp/x"]))
     assert typed.task.name == task and typed.embodiment.name == embodiment
+    assert typed.embodiment.style.name == style
 
 
 def sweep_params(name: str) -> dict[str, list[str]]:

@@ -1,0 +1,92 @@
+"""The demonstrator's style (``conf/style/``): ``matched`` executes a plan as the robot's
+demonstrator does, ``natural`` (the hand's default) as a person would; the store key tells them
+apart. Checked on the plans and the per-step targets themselves, in the drawer task."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mtpi.data.cache import store_name
+from mtpi.sim.config import DemoStyleConfig
+from mtpi.sim.experts import DRAWER_CONTACT, ScriptedExpert, Waypoint, style_preset
+from mtpi.sim.tasks import TABLE_TOP, make_env
+
+
+@pytest.fixture(scope="module")
+def drawers():
+    envs = {
+        e: make_env("drawer", e, task_options={"direction": "left"}) for e in ("robot", "human")
+    }
+    for env in envs.values():
+        env.reset(seed=3)
+    yield envs
+    for env in envs.values():
+        env.close()
+
+
+def targets(env, style: DemoStyleConfig, start: np.ndarray) -> list[np.ndarray]:
+    """The tool point's per-step targets of the approach (plan waypoints 0 and 1) from ``start``."""
+    expert = ScriptedExpert(env, np.random.default_rng([3, 1]), style)
+    expert.current = Waypoint(start, expert.plan[0].yaw, expert.plan[0].grip)
+    out = []
+    for wp in expert.plan[:2]:
+        segment = expert._segment(wp)
+        expert.current = segment[-1]
+        out += [t.pos for t in segment]
+    return out
+
+
+def test_matched_hand_follows_the_robots_targets_where_its_geometry_allows(drawers):
+    robot, human = drawers["robot"], drawers["human"]
+    start = np.array([0.0, -0.25, TABLE_TOP + 0.2])
+    by_robot = targets(robot, style_preset("robot"), start)
+    matched = targets(human, style_preset("matched"), start)
+    natural = targets(human, style_preset("natural"), start)
+    # same timing and the same path but for the start's side offset the hand's thumb forces
+    assert len(matched) == len(by_robot) and len(natural) < len(by_robot)  # natural: faster
+    offset = DRAWER_CONTACT["human"].clearance - DRAWER_CONTACT["robot"].clearance
+    np.testing.assert_allclose(matched[-1] - by_robot[-1], [0, -offset, 0], atol=1e-9)  # left: +y
+    # the push height: the robot's under matched, low on the door under natural
+    assert matched[-1][2] == pytest.approx(by_robot[-1][2])
+    assert natural[-1][2] == pytest.approx(TABLE_TOP + style_preset("natural").push_height)
+    # min-jerk (natural) starts slower than the constant speed (matched) over the same path
+    steps = np.linalg.norm(np.diff(np.array(natural[: len(natural) // 4]), axis=0), axis=1)
+    assert steps[0] < steps[-1]
+
+
+def test_the_store_key_tells_styles_apart():
+    def key(style: str) -> str:
+        emb = {"name": "human", "style": vars(style_preset(style))}
+        collect = {"task": {"name": "drawer"}, "embodiment": emb, "record": {}}
+        return store_name({**collect, "num_episodes": 10, "seed": 0})
+
+    assert key("matched") != key("natural")
+    assert key("matched").rsplit("_", 1)[0] == key("natural").rsplit("_", 1)[0]  # same name
+
+
+def test_matched_is_the_robots_execution_and_a_bad_style_fails_loudly():
+    robot, matched = vars(style_preset("robot")), vars(style_preset("matched"))
+    assert {k: v for k, v in matched.items() if k != "name"} == {
+        k: v for k, v in robot.items() if k != "name"
+    }
+    with pytest.raises(ValueError, match="unknown demonstrator style 'fast'"):
+        style_preset("fast")
+    with pytest.raises(ValueError, match="speed_jitter"):
+        DemoStyleConfig(speed_jitter=1.5)
+
+
+def test_a_run_chooses_the_human_style_by_one_override_and_its_store_changes():
+    from mtpi.config import typed
+    from tests.test_configs import composed
+
+    default = composed("run", ["task=drawer", "out=/tmp/x"])
+    matched = composed(
+        "run",
+        ["task=drawer", "out=/tmp/x", "style@collect.human.embodiment.style=matched"],
+    )
+    assert typed(default).collect.human.embodiment.style == style_preset("natural")
+    assert typed(matched).collect.human.embodiment.style == style_preset("matched")
+    assert typed(matched).collect.robot.embodiment.style == style_preset("robot")
+    assert matched.data.human_path != default.data.human_path
+    assert matched.data.robot_path == default.data.robot_path
