@@ -90,3 +90,23 @@ def test_a_run_chooses_the_human_style_by_one_override_and_its_store_changes():
     assert typed(matched).collect.robot.embodiment.style == style_preset("robot")
     assert matched.data.human_path != default.data.human_path
     assert matched.data.robot_path == default.data.robot_path
+
+
+def test_the_demonstrators_page_is_what_the_code_generates():
+    """docs/demonstrators.md lists every difference from the code and the bodies: regenerated
+    here, so a changed constant, a new style field or a moved keypoint shows as a diff."""
+    from pathlib import Path
+
+    from mtpi.sim import differences
+
+    assert set(differences.STYLE_MEANING) == {f for f in vars(DemoStyleConfig()) if f != "name"}, (
+        "every style field needs its row"
+    )
+    page = Path(__file__).resolve().parents[1] / "docs" / "demonstrators.md"
+    assert page.read_text() == differences.page(), (
+        "docs/demonstrators.md is stale: python -m mtpi.sim.differences --page docs/demonstrators.md"
+    )
+    # the measured reasons agree with the contact they justify
+    extent = differences.hand_extent(DRAWER_CONTACT["human"].grip)
+    assert extent["thumb_side"] < DRAWER_CONTACT["human"].clearance
+    assert extent["thumb_side"] > DRAWER_CONTACT["robot"].clearance  # the robot's would not do
