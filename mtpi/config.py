@@ -120,6 +120,9 @@ class DataConfig:
     # paint over the robot arm / human hand in the views (masks from FK + the robot model and
     # from the tracked hand joints: data/embodiment_mask.py); evaluation paints the robot too
     mask_embodiment: bool = False
+    # fill gaps of at most this many frames in each keypoint's track by linear interpolation
+    # before windows are cut (0: none; the collect summary counts the gaps: data/gaps.py)
+    fill_gaps: int = 0
     augment: AugmentConfig = field(default_factory=AugmentConfig)
 
     def __post_init__(self):
@@ -127,6 +130,8 @@ class DataConfig:
             raise ValueError(f"data.image_size must be >= 16 pixels, got {self.image_size}")
         if self.horizon < 1:
             raise ValueError(f"data.horizon must be >= 1 track steps, got {self.horizon}")
+        if self.fill_gaps < 0:
+            raise ValueError(f"data.fill_gaps must be >= 0 frames, got {self.fill_gaps}")
         if not 0.0 <= self.human_fraction <= 1.0:
             raise ValueError(f"data.human_fraction must be in [0, 1], got {self.human_fraction}")
         for name in ("robot_demos", "human_demos", "val_demos"):

@@ -100,3 +100,24 @@ def test_mixed_batches_hold_the_human_fraction(stores):
     robot_only = MixedBatchSampler(len(robot), 0, 8, 0.5)
     assert all(i < len(robot) for b in robot_only for i in b)
     assert schema.EMBODIMENTS == ("robot", "human")
+
+
+def test_a_short_gap_filled_makes_its_frame_an_anchor(tmp_path):
+    """Frame 2 lost in every view (an inner gap of one frame): without data.fill_gaps it is no
+    anchor; with fill_gaps=1 it is, at the midpoint of frames 1 and 3 (resized as stored)."""
+    ep = make_episode(seed=3, T=6, embodiment="robot")
+    for v in ep.attrs.views:
+        ep.arrays[f"views/{v}/keypoints"][2] = np.nan
+    store = EpisodeStore.create_or_open(tmp_path / "s", "lift", "robot")
+    store.write_episode(0, ep)
+    plain = WindowDataset(tmp_path / "s", horizon=2, image_size=32)
+    filled = WindowDataset(tmp_path / "s", horizon=2, image_size=32, fill_gaps=1)
+    assert 2 not in plain.index[:, 1] and 2 in filled.index[:, 1]
+    assert len(filled) == len(plain) + len(ep.attrs.views)
+    assert plain.filled_keypoints == 0 and filled.filled_keypoints == 5 * len(ep.attrs.views)
+
+    def anchor(ds, t):  # the first view's sample at frame t
+        return ds[int(np.flatnonzero((ds.index[:, 0] == 0) & (ds.index[:, 1] == t))[0])]
+
+    midpoint = (anchor(plain, 1)["keypoints"] + anchor(plain, 3)["keypoints"]) / 2
+    torch.testing.assert_close(anchor(filled, 2)["keypoints"], midpoint)

@@ -18,6 +18,7 @@ from mtpi.core import schema
 from mtpi.core.errors import UserError
 from mtpi.core.parallel import run_jobs
 from mtpi.core.seeds import episode_seed
+from mtpi.data.gaps import SHORT_GAP_FRAMES, gap_counts
 from mtpi.data.recorder import Recorder
 
 
@@ -62,6 +63,24 @@ def _stats(index: int, ep: schema.Episode, failures: int, seconds: float) -> dic
         "agreement": float(np.mean(agree)),
         "seconds": seconds,
     }
+
+
+def visibility(store) -> dict:
+    """Over every episode of ``store``: ``all_visible`` the share of frames whose 5 keypoints
+    are all in both views (finite: tracked and inside the image), and the keypoint gaps of the
+    views (``mtpi.data.gaps.gap_counts``: short, long, at an end)."""
+    visible, frames = 0, 0
+    gaps = {"short": 0, "long": 0, "edge": 0}
+    for ep in store.episode_indices():
+        kps = [
+            np.asarray(store.read_array(ep, f"views/{v}/keypoints"))
+            for v in store.read_attrs(ep).views
+        ]
+        visible += int(np.logical_and.reduce([np.isfinite(k).all(axis=(1, 2)) for k in kps]).sum())
+        frames += len(kps[0])
+        for k in kps:
+            gaps = {n: gaps[n] + c for n, c in gap_counts(k).items()}
+    return {"all_visible": visible / frames if frames else None, "gaps": gaps}
 
 
 def collect(cfg: CollectConfig) -> dict:
@@ -116,20 +135,32 @@ def _fill(cfg: CollectConfig) -> dict:
         "grasp_label_agreement": float(np.mean([r["agreement"] for r in ok])) if ok else None,
         "wall_s": wall,
         "workers": workers,
+        "visibility": visibility(store),
     }
 
 
 def format_summary(s: dict) -> str:
-    """One line: what was collected, retries, frame rate, grasp-label agreement."""
+    """One line: what was collected, retries, frame rate, grasp-label agreement, then the
+    store's keypoint visibility and gaps."""
     if s["attempts"] == 0:
-        return (
+        line = (
             f"{s['task']}/{s['embodiment']}: {s['in_store']} episodes in store, nothing to collect"
         )
-    agree = s["grasp_label_agreement"]
+    else:
+        agree = s["grasp_label_agreement"]
+        line = (
+            f"{s['task']}/{s['embodiment']}: {s['collected']} collected now, {s['in_store']} in "
+            f"store (requested {s['requested']}); retries {s['retries']} "
+            f"(demonstrator success {100 * s['demo_success_rate']:.0f}%); "
+            f"mean length {s['mean_length_frames']:.1f} frames; {s['frames_per_s']:.1f} frames/s; "
+            f"grasp-label agreement {'n/a' if agree is None else f'{100 * agree:.1f}%'}"
+        )
+    vis = s.get("visibility") or {}
+    if vis.get("all_visible") is None:
+        return line
+    g = vis["gaps"]
     return (
-        f"{s['task']}/{s['embodiment']}: {s['collected']} collected now, {s['in_store']} in store "
-        f"(requested {s['requested']}); retries {s['retries']} "
-        f"(demonstrator success {100 * s['demo_success_rate']:.0f}%); "
-        f"mean length {s['mean_length_frames']:.1f} frames; {s['frames_per_s']:.1f} frames/s; "
-        f"grasp-label agreement {'n/a' if agree is None else f'{100 * agree:.1f}%'}"
+        f"{line}\n  keypoints: all 5 in both views in {100 * vis['all_visible']:.1f}% of frames; "
+        f"gaps (per keypoint and view) of <= {SHORT_GAP_FRAMES} frames {g['short']}, longer "
+        f"{g['long']}, at an episode's start or end {g['edge']}"
     )

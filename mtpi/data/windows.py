@@ -2,8 +2,9 @@
 
 A sample is ``(episode, view, t)``: the image at t, the keypoints at t and the keypoints and
 grasps at t+1..t+H (the last frame repeated past the end of the episode, as Diffusion Policy
-pads). Each view is its own sample (the model is viewpoint-agnostic). Frames whose current
-keypoints contain NaN are never anchors; NaN future points are masked out of the loss. Only
+pads). Each view is its own sample (the model is viewpoint-agnostic). Short gaps in a track are
+filled first when ``fill_gaps`` > 0 (``data/gaps.py``); then frames whose current keypoints
+contain NaN are never anchors and NaN future points are masked out of the loss. Only
 ``views/*/{rgb,keypoints,grasp}`` are read (images resized by ``data/images.py``, the resize
 ``predict`` uses too): camera calibration is never used (human video has none).
 
@@ -20,6 +21,7 @@ from torch.utils.data import Dataset, Sampler
 
 from mtpi.core import schema
 from mtpi.data.embodiment_mask import masked_frames
+from mtpi.data.gaps import fill_short_gaps
 from mtpi.data.images import keypoint_scale, resize_frames
 from mtpi.data.store import EpisodeStore
 
@@ -77,18 +79,22 @@ class WindowDataset(BatchedDataset):
         horizon: int = 16,
         image_size: int = 128,
         mask_embodiment: bool = False,
+        fill_gaps: int = 0,
     ):
         store = EpisodeStore.open(path)
         self.embodiment = store.embodiment
         self.horizon, self.image_size = horizon, image_size
         episodes = store.episode_indices() if episodes is None else episodes
         rgbs, kps, grasps, index, seq_episode = [], [], [], [], []
+        self.filled_keypoints = 0  # keypoint-frames filled in by fill_short_gaps
         for ep in episodes:
             for v in store.read_attrs(ep).views:
                 rgb = np.asarray(store.read_array(ep, f"views/{v}/rgb"))
                 if mask_embodiment:  # the arm / hand painted over (data/embodiment_mask.py)
                     rgb = masked_frames(store, ep, v, rgb)
                 kp = np.asarray(store.read_array(ep, f"views/{v}/keypoints"), dtype=np.float32)
+                kp, filled = fill_short_gaps(kp, fill_gaps)  # data.fill_gaps (data/gaps.py)
+                self.filled_keypoints += int(filled.sum())
                 kp = kp * keypoint_scale(*rgb.shape[1:3], image_size)
                 rgb = resize_frames(rgb, image_size)
                 anchors = np.flatnonzero(np.isfinite(kp).all(axis=(1, 2)))

@@ -111,7 +111,7 @@ def make_windows(policy, path: str, episodes: list[int], cfg: TrainConfig):
         mask_embodiment=cfg.data.mask_embodiment,
     )
     if policy.spec.predicts == "tracks":
-        return WindowDataset(path, episodes, **kw)
+        return WindowDataset(path, episodes, fill_gaps=cfg.data.fill_gaps, **kw)
     return ActionWindowDataset(
         path, episodes, cameras=policy.cameras, obs_horizon=policy.spec.obs_horizon, **kw
     )
@@ -154,6 +154,8 @@ def load_windows(
     if len(train) == 0:
         raise UserError(f"no training windows in {path} (episodes {train_eps})")
     info = {"train_episodes": train_eps, "val_episodes": val_eps, "train_windows": len(train)}
+    if isinstance(train, WindowDataset):  # keypoint-frames filled in (data.fill_gaps)
+        info["filled_keypoints"] = train.filled_keypoints
     return train, val, info
 
 
