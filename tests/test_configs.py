@@ -188,8 +188,8 @@ def test_typo_in_a_key_fails_at_composition():
 def test_oracle_predicts_the_configured_shapes():
     """The eval config's oracle builds and answers with (V, H, K, 2) tracks on a real scene."""
     from mtpi.policies.base import EpisodeContext, Observation
-    from mtpi.sim.cameras import camera_params
-    from mtpi.sim.tasks import DEFAULT_CAMERAS, make_env
+    from mtpi.sim.cameras import DEFAULT_CAMERAS, camera_params
+    from mtpi.sim.tasks import make_env
 
     cfg = composed("eval", ["task=lift", "policy=oracle"])
     policy = instantiate(OmegaConf.to_container(cfg.policy, resolve=True))

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from mtpi.geometry.camera import project
-from mtpi.sim.cameras import camera_params
+from mtpi.sim.cameras import DEFAULT_CAMERAS, camera_params
 from mtpi.sim.config import PerturbConfig
 from mtpi.sim.perturb import ScenePerturbation
 from mtpi.sim.rendering import FastRenderer
-from mtpi.sim.tasks import DEFAULT_CAMERAS, make_env
+from mtpi.sim.tasks import make_env
 
 VIEWS = [c.name for c in DEFAULT_CAMERAS]
 

@@ -312,6 +312,19 @@ def test_demonstrator_succeeds(recorded, task, embodiment):
             assert ep.arrays[f"views/{v}/rgb"].std() > 5  # not a blank render
 
 
+@pytest.mark.parametrize(("task", "embodiment"), COMBOS)
+def test_all_keypoints_stay_in_both_views(recorded, task, embodiment):
+    """The task's cameras frame both embodiments' demos: all 5 exact keypoint projections are
+    inside both images in at least 98% of the frames of episodes 0 and 1."""
+    inside = []
+    for index in (0, 1):
+        ep = recorded(task, embodiment, index).ep
+        views = [ep.arrays[f"truth/views/{v}/keypoints"] for v in VIEWS]
+        inside.append(np.logical_and.reduce([inside_image(k, 128, 128).all(-1) for k in views]))
+    share = np.concatenate(inside).mean()
+    assert share >= 0.98, f"{task}/{embodiment}: all keypoints in both views in {share:.1%}"
+
+
 def test_demonstrator_rgb_matches_segmentation(recorded):
     """The stored RGB shows the scene the masks describe: the red cube is where its mask is."""
     r = recorded("lift", "robot")
@@ -522,7 +535,7 @@ def test_stored_cameras_match_renderer_with_viewpoint_jitter():
 
 def look_at_default(view: str) -> np.ndarray:
     from mtpi.geometry import look_at
-    from mtpi.sim.tasks import DEFAULT_CAMERAS
+    from mtpi.sim.cameras import DEFAULT_CAMERAS
 
     spec = {c.name: c for c in DEFAULT_CAMERAS}[view]
     return look_at(np.asarray(spec.eye), np.asarray(spec.target))

@@ -5,7 +5,8 @@ jobs that differ in any of these never mix.
     data.robot_path: ${mtpi.store:collect.robot}    (conf/run.yaml)
     -> data/cache/lift/robot_27x_seed0_1f3a9c2e
 
-The hash covers the task (name, options, max_steps), the embodiment and the recording settings;
+The hash covers the task (name, options, max_steps) and its cameras, the embodiment (and its
+demonstrator's style) and the recording settings;
 the count and the seed are in the name too. Collection fills a store under a file lock
 (``data/collection.py``), so parallel jobs wait for one another instead of collecting the same
 episodes twice, and none reads a store while another writes it.
@@ -13,6 +14,7 @@ episodes twice, and none reads a store while another writes it.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 
@@ -22,8 +24,12 @@ RESOLVER = "mtpi.store"
 
 
 def store_name(collect: dict) -> str:
-    """``{task}/{embodiment}_{N}x_seed{S}_{hash8}`` of a collect config (as plain data)."""
+    """``{task}/{embodiment}_{N}x_seed{S}_{hash8}`` of a collect config (as plain data); the
+    hash also covers the task's calibrated views (``sim.cameras.task_cameras``)."""
+    from mtpi.sim.cameras import task_cameras
+
     keyed = {k: collect[k] for k in ("task", "embodiment", "record")}
+    keyed["cameras"] = [dataclasses.asdict(c) for c in task_cameras(collect["task"]["name"])]
     digest = hashlib.sha256(json.dumps(keyed, sort_keys=True).encode()).hexdigest()[:8]
     task, emb = collect["task"]["name"], collect["embodiment"]["name"]
     return f"{task}/{emb}_{collect['num_episodes']}x_seed{collect['seed']}_{digest}"

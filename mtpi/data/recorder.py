@@ -48,14 +48,14 @@ class Recorder:
 
     def __init__(self, task: TaskConfig, embodiment: EmbodimentConfig, record: RecordConfig):
         from mtpi.sim.rendering import FastRenderer
-        from mtpi.sim.tasks import DEFAULT_CAMERAS, make_env
+        from mtpi.sim.tasks import make_env
 
         self.task, self.emb, self.rec = task, embodiment, record
         self.env = make_env(task.name, embodiment.name, task_options=task.options())
         cam = record.camera
         self.renderer = FastRenderer(self.env.mj_model, cam.width, cam.height, shadows=cam.shadows)
-        self.specs = {c.name: c for c in DEFAULT_CAMERAS}
-        self.views = [c.name for c in DEFAULT_CAMERAS]
+        self.specs = {c.name: c for c in self.env.camera_specs}
+        self.views = list(self.specs)
         self.human = embodiment.name == "human"
         self.store_wrist = cam.wrist and not self.human
 

@@ -43,7 +43,7 @@ class Evaluator:
 
     def __init__(self, cfg: EvalConfig, policy, video_dir: str | None = None):
         from mtpi.sim.rendering import FastRenderer
-        from mtpi.sim.tasks import DEFAULT_CAMERAS, make_env
+        from mtpi.sim.tasks import make_env
 
         self.cfg, self.policy, self.video_dir = cfg, policy, video_dir  # video: an mp4 per episode
         self.task, self.task_options = cfg.task.name, cfg.task.options()
@@ -51,7 +51,7 @@ class Evaluator:
         w, h = cfg.camera.width, cfg.camera.height
         self.env = make_env(self.task, "robot", task_options=self.task_options)
         self.renderer = FastRenderer(self.env.mj_model, w, h)
-        self.views = [c.name for c in DEFAULT_CAMERAS]
+        self.views = [c.name for c in self.env.camera_specs]
         self.env.reset(seed=0)
         self.cameras = self.calibrate()
         self.masker = None  # paints the robot over, as the policy was trained (mask_embodiment)

@@ -31,6 +31,25 @@ class CameraSpec:
     fovy: float = 45.0
 
 
+DEFAULT_CAMERAS = (
+    CameraSpec("cam_left", eye=(0.55, 0.42, 1.30), target=(-0.04, 0.0, 0.95), fovy=38.0),
+    CameraSpec("cam_right", eye=(0.55, -0.42, 1.30), target=(-0.04, 0.0, 0.95), fovy=38.0),
+)
+TASK_CAMERAS = {  # a task's own views where the default ones lose its keypoints
+    # wider and higher: the hand starts its push up to ~0.33 m to the side of the door, where the
+    # default views lost a keypoint in a third of the hand's frames (test_sim checks >= 98%)
+    "drawer": (
+        CameraSpec("cam_left", eye=(0.55, 0.42, 1.40), target=(-0.04, 0.0, 0.90), fovy=46.0),
+        CameraSpec("cam_right", eye=(0.55, -0.42, 1.40), target=(-0.04, 0.0, 0.90), fovy=46.0),
+    ),
+}
+
+
+def task_cameras(task: str) -> tuple[CameraSpec, ...]:
+    """The two calibrated views of ``task``'s scenes, as recorded and as evaluated."""
+    return TASK_CAMERAS.get(task, DEFAULT_CAMERAS)
+
+
 def mujoco_camera_pose(cam_to_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """OpenCV camera-to-world (4, 4) -> MuJoCo camera (pos (3,), quat wxyz (4,))."""
     R_mj = cam_to_world[:3, :3] @ _CV_FROM_MJ

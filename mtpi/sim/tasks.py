@@ -23,14 +23,10 @@ from robosuite.models.tasks import ManipulationTask
 
 from mtpi.core.schema import DEFAULT_HAND_SUBSET, DIRECTIONS, TASKS
 from mtpi.sim import hand as hand_model
-from mtpi.sim.cameras import CameraSpec, camera_xml
+from mtpi.sim.cameras import camera_xml, task_cameras
 from mtpi.sim.outcomes import CONTROL_HZ
 
 TABLE_TOP = 0.8
-DEFAULT_CAMERAS = (
-    CameraSpec("cam_left", eye=(0.55, 0.42, 1.30), target=(-0.04, 0.0, 0.95), fovy=38.0),
-    CameraSpec("cam_right", eye=(0.55, -0.42, 1.30), target=(-0.04, 0.0, 0.95), fovy=38.0),
-)
 # robot keypoints: (body, local offset) for [anchor, a1, a2, b1, b2]; a = the finger on +y at reset
 _PANDA_KEYPOINTS = (
     ("gripper0_right_right_gripper", (0.0, 0.0, 0.0524)),
@@ -92,11 +88,11 @@ class MtpiEnv(ManipulationEnv):
     graspable: tuple[str, ...] = ()  # body names the hand may weld to
     task_object = ""  # the body whose mask drives the grasp heuristic
 
-    def __init__(self, embodiment="robot", cameras=DEFAULT_CAMERAS, task_options=None, **kwargs):
+    def __init__(self, embodiment="robot", cameras=None, task_options=None, **kwargs):
         if embodiment not in ("robot", "human"):
             raise ValueError(f"embodiment must be 'robot' or 'human', got {embodiment!r}")
         self.embodiment = embodiment
-        self.camera_specs = tuple(cameras)
+        self.camera_specs = tuple(cameras or task_cameras(self.task_name))
         self.task_options = dict(task_options or {})
         self.table_full_size = (0.8, 1.0, 0.05)
         self.table_offset = np.array((0.0, 0.0, TABLE_TOP))
