@@ -271,3 +271,40 @@ def test_the_commands_refuse_malicious_checkpoints_without_running_them(tmp_path
         code, err = proc.returncode, proc.stderr.strip().splitlines()
         assert code == 2 and len(err) == 1 and words in err[0], err
     assert not marker.exists()
+
+
+def test_a_checkpoint_trained_on_other_views_is_refused_before_evaluating(tmp_path):
+    """The drawer's views changed: a model trained with the old (default) ones is refused with
+    one line; one trained with the drawer's views now passes; a checkpoint without views (from
+    before they were kept) is not checked."""
+    from mtpi.config import EvalConfig
+    from mtpi.core.errors import UserError
+    from mtpi.evaluation.run import prepare
+    from mtpi.geometry import intrinsics_from_fovy, look_at
+    from mtpi.sim.cameras import DEFAULT_CAMERAS, task_cameras
+    from mtpi.sim.config import TaskConfig
+
+    def views(specs) -> dict:
+        return {
+            c.name: {
+                "K": intrinsics_from_fovy(c.fovy, 128, 128).tolist(),
+                "cam_to_world": look_at(np.array(c.eye), np.array(c.target)).tolist(),
+                "width": 128,
+                "height": 128,
+            }
+            for c in specs
+        }
+
+    cfg, policy = smoke_policy()
+    drawer = EvalConfig(task=TaskConfig(name="drawer"))
+    for name, cams in (("old", views(DEFAULT_CAMERAS)), ("now", views(task_cameras("drawer"))),
+                       ("unkept", None)):  # fmt: skip
+        path = tmp_path / f"{name}.safetensors"
+        payload = {"policy_config": cfg, "state_dict": policy.state_dict(), "task": "drawer"}
+        save_checkpoint(path, {**payload, **({"cameras": cams} if cams else {})})
+        drawer.checkpoint = str(path)
+        if name == "old":
+            with pytest.raises(UserError, match="trained with other drawer views.*cam_left is"):
+                prepare(drawer)
+        else:
+            assert prepare(drawer)[0].checkpoint == str(path)

@@ -15,6 +15,7 @@ from omegaconf import OmegaConf
 from mtpi.config import register
 from mtpi.core.checkpoint import checkpoint_path, read_checkpoint
 from mtpi.core.errors import UserError
+from mtpi.data.store import EpisodeStore
 from mtpi.data.windows import WindowDataset
 from mtpi.policies.base import load_policy
 from mtpi.training import pipeline
@@ -95,6 +96,9 @@ def test_checkpoint_holds_ema_weights_and_reloads_identically(stores, tmp_path):
     assert again["track_px"] == pytest.approx(ckpt["metrics"]["val/robot/track_px"], abs=1e-5)
     assert torch.equal(policy.offset_half_range, ema["offset_half_range"])
     assert policy.retargeter is not None and "retargeter.mlp.0.weight" in ema
+    # the views it was trained with: the robot store's calibration, which evaluation checks
+    first = result["data"]["robot"]["train_episodes"][0]
+    assert ckpt["cameras"] == EpisodeStore.open(stores / "robot").read_attrs(first).cameras
 
 
 @pytest.mark.parametrize("prefetch", [0, 2])  # inline, and batches from the background thread

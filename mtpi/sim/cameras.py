@@ -50,6 +50,28 @@ def task_cameras(task: str) -> tuple[CameraSpec, ...]:
     return TASK_CAMERAS.get(task, DEFAULT_CAMERAS)
 
 
+def views_differ(stored: dict[str, dict], task: str) -> str | None:
+    """How views a model was trained with (``EpisodeAttrs.cameras``: name -> K, cam_to_world,
+    width, height) differ from ``task``'s calibrated views now, or None when they agree (1 mm,
+    0.01 rad, 0.5 px)."""
+    for spec in task_cameras(task):
+        if spec.name not in stored:
+            return f"{spec.name} was not a training view"
+        cam = stored[spec.name]
+        T = np.asarray(cam["cam_to_world"])
+        want = look_at(np.array(spec.eye), np.array(spec.target))
+        moved = float(np.linalg.norm(T[:3, 3] - want[:3, 3]))
+        turned = float(Rotation.from_matrix(T[:3, :3].T @ want[:3, :3]).magnitude())
+        focal = intrinsics_from_fovy(spec.fovy, cam["width"], cam["height"])[1, 1]
+        zoomed = abs(float(np.asarray(cam["K"])[1][1]) - focal)
+        if moved > 1e-3 or turned > 1e-2 or zoomed > 0.5:
+            return (
+                f"{spec.name} is {moved:.3f} m away, turned {turned:.3f} rad, focal length "
+                f"{zoomed:.1f} px apart"
+            )
+    return None
+
+
 def mujoco_camera_pose(cam_to_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """OpenCV camera-to-world (4, 4) -> MuJoCo camera (pos (3,), quat wxyz (4,))."""
     R_mj = cam_to_world[:3, :3] @ _CV_FROM_MJ

@@ -117,6 +117,15 @@ def make_windows(policy, path: str, episodes: list[int], cfg: TrainConfig):
     )
 
 
+def training_views(cfg: TrainConfig, robot_info: dict) -> dict | None:
+    """The calibrated views of the robot demos trained on (``EpisodeAttrs.cameras`` of the first
+    one), or None without robot demos (human video has no calibration)."""
+    episodes = robot_info.get("train_episodes")
+    if not episodes:
+        return None
+    return EpisodeStore.open(cfg.data.robot_path).read_attrs(episodes[0]).cameras
+
+
 def load_windows(
     cfg: TrainConfig, embodiment: str, policy
 ) -> tuple[WindowDataset | None, WindowDataset | None, dict]:
@@ -291,6 +300,7 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
             "config": record,
             "retargeter_metrics": result.get("retargeter"),
             "domain_probe_init": result.get("domain_probe_init"),
+            "cameras": training_views(c, robot_info),  # evaluation checks its views against them
         },
         transform=partial(augment, cfg=c.data.augment),
         validate=validate,
