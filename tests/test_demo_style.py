@@ -110,3 +110,7 @@ def test_the_demonstrators_page_is_what_the_code_generates():
     extent = differences.hand_extent(DRAWER_CONTACT["human"].grip)
     assert extent["thumb_side"] < DRAWER_CONTACT["human"].clearance
     assert extent["thumb_side"] > DRAWER_CONTACT["robot"].clearance  # the robot's would not do
+    # hand_anchor=palm puts the hand's anchor where the robot's sits, within a centimetre
+    anchors = differences.keypoint_anchors()
+    assert np.linalg.norm(anchors["palm"] - anchors["robot"]) < 0.01
+    assert np.linalg.norm(anchors["human"] - anchors["robot"]) > 0.05  # the wrist does not

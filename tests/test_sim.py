@@ -161,7 +161,7 @@ def test_stored_keypoints_triangulate_to_truth(recorded, task, embodiment):
     truth = ep.arrays["truth/keypoints_3d"].astype(np.float64)
     X, reproj = triangulate(uv, P)
     both = np.isfinite(uv).all(-1).all(0)  # seen (inside the image) in both views
-    # measured: lift 100%, serve ~100%, drawer 85% (the gripper leaves cam_right's image)
+    # (test_all_keypoints_stay_in_both_views holds the cameras to >= 98% of frames)
     assert both.mean() > 0.75, f"only {both.mean():.0%} of keypoints are seen in both views"
     assert np.isfinite(X[both]).all()
     err = np.linalg.norm(X[both] - truth[both], axis=-1)
@@ -169,6 +169,34 @@ def test_stored_keypoints_triangulate_to_truth(recorded, task, embodiment):
     assert np.nanmax(reproj[both]) < 0.05  # px: stored 2D and stored cameras agree
     # the keypoints move (a frozen scene would triangulate trivially)
     assert np.ptp(truth[:, 0], axis=0).max() > 0.05
+
+
+def test_a_palm_anchor_is_rigid_in_the_hand_and_triangulates(tmp_path):
+    """``hand_anchor=palm``: the anchor keypoint is ``PALM_ANCHOR`` in the hand frame, so in
+    every frame it sits |PALM_ANCHOR| from the wrist joint; its stored pixels triangulate to it;
+    the other four keypoints are the same hand joints as with the wrist anchor."""
+    from mtpi.sim.hand import PALM_ANCHOR
+
+    seed = episode_seed(SEED, "human", 0)
+    emb = EmbodimentConfig(name="human", tracker=EXACT, hand_anchor="palm")
+    rec = Recorder(TaskConfig(name="lift"), emb, RecordConfig())
+    try:
+        ep = rec.record(seed)
+    finally:
+        rec.close()
+    assert ep is not None and ep.attrs.hand_subset == [schema.NUM_HAND_JOINTS, 2, 4, 5, 8]
+    truth = ep.arrays["truth/keypoints_3d"].astype(np.float64)
+    wrist = ep.arrays["truth/hand_joints_3d"][:, 0].astype(np.float64)
+    np.testing.assert_allclose(
+        np.linalg.norm(truth[:, 0] - wrist, axis=-1), np.linalg.norm(PALM_ANCHOR), atol=1e-5
+    )
+    joints = ep.arrays["truth/hand_joints_3d"][:, [2, 4, 5, 8]]
+    np.testing.assert_allclose(truth[:, 1:], joints, atol=1e-6)
+    uv = np.stack([ep.arrays[f"views/{v}/keypoints"][:, 0] for v in VIEWS]).astype(np.float64)
+    X, _ = triangulate(uv, stored_projections(ep))
+    seen = np.isfinite(uv).all(-1).all(0)
+    assert seen.mean() > 0.9
+    assert np.linalg.norm(X[seen] - truth[seen, 0], axis=-1).max() < 1e-3
 
 
 # ----------------------------------------------------------------------------- keypoints on masks

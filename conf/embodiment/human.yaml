@@ -4,6 +4,7 @@ defaults:
   - _self_
 
 name: human
+hand_anchor: wrist  # the paper's; palm: where the robot's anchor sits (docs/demonstrators.md)
 tracker:
   noise_px: 0.8
   jitter_px: 1.0

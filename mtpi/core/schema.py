@@ -44,7 +44,9 @@ HAND_JOINT_NAMES = (
     "ring_mcp", "ring_pip", "ring_dip", "ring_tip",
     "pinky_mcp", "pinky_pip", "pinky_dip", "pinky_tip",
 )  # fmt: skip
-# Default 5-point subset of the 21 joints: wrist, thumb base+tip, index base+tip.
+NUM_HAND_JOINTS = len(HAND_JOINT_NAMES)
+# Default 5-point subset of the 21 joints: wrist, thumb base+tip, index base+tip. In a store's
+# ``hand_subset``, NUM_HAND_JOINTS stands for the palm anchor (``embodiment.hand_anchor=palm``).
 DEFAULT_HAND_SUBSET = (0, 2, 4, 5, 8)
 TASKS = ("lift", "serve", "drawer")
 DIRECTIONS = ("left", "right", "both")  # drawer: the push direction, or either drawn per episode

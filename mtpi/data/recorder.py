@@ -26,10 +26,19 @@ class EmbodimentConfig:
     style: DemoStyleConfig = field(default_factory=DemoStyleConfig)  # conf/style/
     tracker: TrackerConfig | None = None  # human only
     grasp_label: GraspLabelConfig = field(default_factory=GraspLabelConfig)
+    # human only: the anchor keypoint, the wrist (the paper's) or a palm point placed where the
+    # robot's anchor sits relative to its tool point (sim/hand.py PALM_ANCHOR)
+    hand_anchor: str = "wrist"
 
     def __post_init__(self):
+        from mtpi.sim.hand import HAND_ANCHORS
+
         if self.name not in (*schema.EMBODIMENTS, MISSING):
             raise ValueError(f"unknown embodiment {self.name!r}; choose robot or human")
+        if self.hand_anchor not in HAND_ANCHORS:
+            raise ValueError(
+                f"embodiment.hand_anchor must be {' or '.join(HAND_ANCHORS)}, got {self.hand_anchor!r}"
+            )
 
 
 @dataclass
@@ -57,6 +66,7 @@ class Recorder:
         self.specs = {c.name: c for c in self.env.camera_specs}
         self.views = list(self.specs)
         self.human = embodiment.name == "human"
+        self.palm_anchor = self.human and embodiment.hand_anchor == "palm"
         self.store_wrist = cam.wrist and not self.human
 
     def close(self) -> None:
@@ -104,7 +114,10 @@ class Recorder:
             if step % self.rec.frame_skip == 0:
                 for v in rgb:
                     rgb[v].append(self.renderer.rgb(env.mj_data, v))
-                frames["kp3d"].append(env.keypoints_3d())
+                kp3d = env.keypoints_3d()
+                if self.palm_anchor:
+                    kp3d[0] = env.hand.palm_anchor_3d(env.mj_data)
+                frames["kp3d"].append(kp3d)
                 frames["contact"].append(env.in_contact())
                 frames["grip"].append(expert.grip_closed)
                 if self.human:
@@ -157,6 +170,9 @@ class Recorder:
             j3d = np.asarray(frames["joints3d"], dtype=np.float32)
             arrays["truth/hand_joints_3d"] = j3d
         subset = list(schema.DEFAULT_HAND_SUBSET)
+        if self.palm_anchor:  # tracked as a 22nd joint, the anchor in place of the wrist
+            j3d = np.concatenate([j3d, kp3d[:, :1]], axis=1)
+            subset[0] = schema.NUM_HAND_JOINTS
         for v in self.views:
             K, T_cw = P[v]
             pts = j3d if self.human else kp3d
@@ -166,10 +182,11 @@ class Recorder:
                 tracked = track(
                     exact, cam.width, cam.height, self.emb.tracker or TrackerConfig(), tracker_rng
                 )
-                arrays[f"views/{v}/hand_joints"] = tracked
+                arrays[f"views/{v}/hand_joints"] = tracked[:, : schema.NUM_HAND_JOINTS]
                 kp = tracked[:, subset]
                 arrays[f"truth/views/{v}/keypoints"] = exact[:, subset]
-                grasp = grasp_labels(tracked, np.asarray(dist[v]), self.emb.grasp_label)
+                hand = tracked[:, : schema.NUM_HAND_JOINTS]
+                grasp = grasp_labels(hand, np.asarray(dist[v]), self.emb.grasp_label)
             else:
                 kp = exact.copy()
                 kp[~in_image(kp, cam.width, cam.height)] = np.nan
@@ -198,6 +215,7 @@ class Recorder:
             fps=float(self.env.control_freq / self.rec.frame_skip),
             cameras={v: c.__dict__ for v, c in cams.items()},
             views=list(self.views),
+            hand_subset=subset,
             task_info=dict(self.env.episode_info),
         )
         return schema.Episode(attrs=attrs, arrays=arrays)

@@ -65,7 +65,8 @@ def hand_extent(curl: float) -> dict[str, float]:
 
 def keypoint_anchors() -> dict[str, np.ndarray]:
     """The anchor keypoint minus the tool point, world metres, in the lift task's first frame
-    (both embodiments at yaw 0: the gripper pointing down, the hand palm down)."""
+    (both embodiments at yaw 0: the gripper pointing down, the hand palm down): ``robot``,
+    ``human`` (the wrist) and ``palm`` (the hand's ``hand_anchor=palm``)."""
     from mtpi.sim.tasks import make_env
 
     out = {}
@@ -77,6 +78,7 @@ def keypoint_anchors() -> dict[str, np.ndarray]:
             if embodiment == "human":
                 pos, (w, x, y, z) = env.hand_home()
                 tool = pos + Rotation.from_quat([x, y, z, w]).apply(hand_model.GRASP_POINT)
+                out["palm"] = env.hand.palm_anchor_3d(env.mj_data) - tool
             else:
                 tool = env.eef_pose()[0]
             out[embodiment] = anchor - tool
@@ -132,6 +134,8 @@ def keypoint_table(anchors: dict[str, np.ndarray]) -> list[str]:
         "| anchor keypoint | the finger base (`_PANDA_KEYPOINTS`) | the wrist (hand joint 0) |",
         f"| anchor minus the tool point (world, at rest) | {where(anchors['robot'])} | "
         f"{where(anchors['human'])} |",
+        f"| the same with `collect.human.embodiment.hand_anchor=palm` | - | "
+        f"{where(anchors['palm'])} (`hand.PALM_ANCHOR`) |",
         "| finger keypoints | two points per finger (a1, a2 / b1, b2) | thumb joints 2, 4 and "
         "index joints 5, 8 (`DEFAULT_HAND_SUBSET`) |",
         "| 2D keypoints | exact projections of forward kinematics | an emulated hand tracker: "

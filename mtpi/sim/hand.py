@@ -37,6 +37,11 @@ _THUMB_CURL = (20, 35, 40)
 REST_CURL = 0.12
 # Where a grasped object's centre sits in the hand frame when the hand is closed.
 GRASP_POINT = np.array([0.085, 0.012, -0.033])  # fingertips stay above the table
+# ``embodiment.hand_anchor=palm``: an anchor keypoint where the robot's sits relative to its tool
+# point, 4.4 cm above it (the finger base; docs/demonstrators.md measures both): in the palm,
+# above the grasp, instead of the wrist 8.6 cm behind it
+PALM_ANCHOR = GRASP_POINT + np.array([0.0, 0.0, 0.044])
+HAND_ANCHORS = ("wrist", "palm")
 
 
 def _q(euler_xyz_deg) -> str:
@@ -172,6 +177,11 @@ class HandController:
     def joints_3d(self, data: mujoco.MjData) -> np.ndarray:
         """(21, 3) world positions of the hand joints, OpenPose order."""
         return data.site_xpos[self.ids.joint_sites].copy()
+
+    def palm_anchor_3d(self, data: mujoco.MjData) -> np.ndarray:
+        """(3,) world position of ``PALM_ANCHOR``, fixed in the hand frame."""
+        R = data.xmat[self.root_body].reshape(3, 3)
+        return data.xpos[self.root_body] + R @ PALM_ANCHOR
 
 
 def _is_hand_body(model: mujoco.MjModel, body: int) -> bool:
