@@ -52,18 +52,24 @@ def test_counts_split_short_long_and_edge_gaps():
 def test_the_collect_summary_reports_a_stores_visibility_and_gaps(tmp_path):
     """Two episodes of 5 frames, keypoint 1 lost at frame 0 of each view (make_episode); the
     second also loses keypoint 3 at frame 2 in one view: 7 of 10 frames have every keypoint in
-    both views; gaps: 4 at an episode's start, 1 short inner one."""
+    both views as tracked, 9 of 10 as framed (one exact projection off the image); gaps: 4 at an
+    episode's start, 1 short inner one."""
     from mtpi.data.collection import format_summary, visibility
     from mtpi.data.store import EpisodeStore
     from tests.test_store import make_episode
 
     store = EpisodeStore.create_or_open(tmp_path / "s", "lift", "robot")
-    store.write_episode(0, make_episode(seed=0))
-    second = make_episode(seed=1)
+    first, second = make_episode(seed=0), make_episode(seed=1)
     second.arrays["views/cam_right/keypoints"][2, 3] = np.nan
+    for ep in (first, second):  # exact projections: inside the image but one of the second's
+        for v in ep.attrs.views:
+            ep.arrays[f"truth/views/{v}/keypoints"] = np.full((5, 5, 2), 4.0, np.float32)
+    second.arrays["truth/views/cam_left/keypoints"][4, 0] = -3.0  # off the image's left edge
+    store.write_episode(0, first)
     store.write_episode(1, second)
     vis = visibility(store)
-    assert vis == {"all_visible": 0.7, "gaps": {"short": 1, "long": 0, "edge": 4}}
+    assert vis == {"all_framed": 0.9, "all_visible": 0.7,
+                   "gaps": {"short": 1, "long": 0, "edge": 4}}  # fmt: skip
     line = format_summary({"attempts": 0, "task": "lift", "embodiment": "robot", "in_store": 2,
                            "visibility": vis})  # fmt: skip
-    assert "all 5 in both views in 70.0% of frames" in line and "<= 3 frames 1" in line
+    assert "90.0% of frames (framing), 70.0% as tracked" in line and "<= 3 frames 1" in line

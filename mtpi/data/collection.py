@@ -66,21 +66,29 @@ def _stats(index: int, ep: schema.Episode, failures: int, seconds: float) -> dic
 
 
 def visibility(store) -> dict:
-    """Over every episode of ``store``: ``all_visible`` the share of frames whose 5 keypoints
-    are all in both views (finite: tracked and inside the image), and the keypoint gaps of the
-    views (``mtpi.data.gaps.gap_counts``: short, long, at an end)."""
-    visible, frames = 0, 0
+    """Over every episode of ``store``, the share of frames whose 5 keypoints are all in both
+    views: ``all_framed`` by the exact projections (the cameras' framing), ``all_visible`` by
+    the stored ones (tracked: also the tracker's drops); and the gaps of the stored tracks
+    (``mtpi.data.gaps.gap_counts``: short, long, at an end)."""
+    from mtpi.geometry.camera import in_image
+
+    visible, framed, frames = 0, 0, 0
     gaps = {"short": 0, "long": 0, "edge": 0}
     for ep in store.episode_indices():
-        kps = [
-            np.asarray(store.read_array(ep, f"views/{v}/keypoints"))
-            for v in store.read_attrs(ep).views
-        ]
+        attrs = store.read_attrs(ep)
+        kps, inside = [], []
+        for v in attrs.views:
+            kps.append(np.asarray(store.read_array(ep, f"views/{v}/keypoints")))
+            exact = np.asarray(store.read_array(ep, f"truth/views/{v}/keypoints"))
+            cam = attrs.cameras[v]
+            inside.append(in_image(exact, cam["width"], cam["height"]).all(-1))
         visible += int(np.logical_and.reduce([np.isfinite(k).all(axis=(1, 2)) for k in kps]).sum())
+        framed += int(np.logical_and.reduce(inside).sum())
         frames += len(kps[0])
         for k in kps:
             gaps = {n: gaps[n] + c for n, c in gap_counts(k).items()}
-    return {"all_visible": visible / frames if frames else None, "gaps": gaps}
+    share = (lambda n: n / frames) if frames else (lambda n: None)
+    return {"all_framed": share(framed), "all_visible": share(visible), "gaps": gaps}
 
 
 def collect(cfg: CollectConfig) -> dict:
@@ -160,7 +168,8 @@ def format_summary(s: dict) -> str:
         return line
     g = vis["gaps"]
     return (
-        f"{line}\n  keypoints: all 5 in both views in {100 * vis['all_visible']:.1f}% of frames; "
+        f"{line}\n  keypoints: all 5 in both views in {100 * vis['all_framed']:.1f}% of frames "
+        f"(framing), {100 * vis['all_visible']:.1f}% as tracked; "
         f"gaps (per keypoint and view) of <= {SHORT_GAP_FRAMES} frames {g['short']}, longer "
         f"{g['long']}, at an episode's start or end {g['edge']}"
     )
