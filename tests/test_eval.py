@@ -31,6 +31,27 @@ def test_oracle_succeeds_on_lift(lift_evaluator):
     results = [lift_evaluator.run_episode(i, episode_seed(0, "eval", i)) for i in range(3)]
     assert all(r["success"] for r in results), results
     assert all(r["cycles"] >= 2 for r in results)  # really closed loop: several plans
+    assert all(r["plans_all_held"] == 0 for r in results)  # its two views always agree
+
+
+def test_tracks_whose_views_disagree_are_held_and_counted():
+    """The oracle's tracks with cam_left's moved 40 px down (across the epipolar lines): the views no
+    longer triangulate (reprojection > control.max_reproj_px), every predicted step is held,
+    the arm never moves, and the episode counts each such plan."""
+
+    class Disagree(OraclePolicy):
+        def predict(self, obs):
+            pred = super().predict(obs)
+            pred.tracks[0, :, :, 1] += 40.0
+            return pred
+
+    ev = Evaluator(EvalConfig(task=TaskConfig(name="lift"), max_steps=60), Disagree())
+    try:
+        r = ev.run_episode(0, episode_seed(0, "eval", 0))
+    finally:
+        ev.close()
+    assert not r["success"] and r["cycles"] >= 2
+    assert r["plans_all_held"] == r["cycles"]
 
 
 def test_oracle_without_its_tracks_fails(lift_evaluator):

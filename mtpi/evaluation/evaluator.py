@@ -142,6 +142,7 @@ class Evaluator:
         s, n_hist = self.cfg.control.steps_per_track_step, self.spec.obs_horizon - 1
         history: deque[Observation] = deque(maxlen=n_hist)
         step, cycles, success, stopped, trace = 0, 0, False, False, []
+        all_held = 0  # plans whose every predicted step the track gates rejected: no motion
         while step < self.max_steps and not success and not stopped:
             t0 = time.perf_counter()
             obs = self.observe(step, views=writer is not None or on_plan is not None)
@@ -162,6 +163,8 @@ class Evaluator:
                 on_plan(obs.images, obs.keypoints, pred)
             if self.cfg.trace:
                 trace.append(self._trace_point(step))
+            held = ctrl.last_plan.held if ctrl.last_plan is not None else np.zeros(0)
+            all_held += bool(held.size and held.all())
             cycles += 1
             while not ctrl.done and step < self.max_steps:
                 t4 = time.perf_counter()
@@ -195,6 +198,7 @@ class Evaluator:
             "length_steps": step,
             "stopped_stuck": stopped,
             "cycles": cycles,
+            "plans_all_held": all_held,
             "task_info": dict(env.episode_info),
             "perturbation": perturbed,
             "seconds": clock,
