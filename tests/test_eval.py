@@ -52,6 +52,11 @@ def test_tracks_whose_views_disagree_are_held_and_counted():
         ev.close()
     assert not r["success"] and r["cycles"] >= 2
     assert r["plans_all_held"] == r["cycles"]
+    from mtpi.evaluation.summary import summary
+
+    metrics = {"num_episodes": 1, "episodes": [r], "outcomes": {"never_touched": 1},
+               "stuck_at_end": 1, "timing_ms_per_cycle": {"render": 1, "policy": 1, "geometry": 1}}  # fmt: skip
+    assert "1 never moved: the track gates held every plan" in summary("lift", metrics)
 
 
 def test_oracle_without_its_tracks_fails(lift_evaluator):

@@ -29,9 +29,13 @@ def summary(task: str, metrics: dict) -> str:
         else ""
     )
     t = metrics["timing_ms_per_cycle"]
+    held = sum(  # every plan of the episode held by the track gates: the arm was never moved
+        e.get("plans_all_held", 0) == e["cycles"] > 0 for e in metrics["episodes"]
+    )
+    gated = f", {held} never moved: the track gates held every plan" if held else ""
     return (
         f"{task}: success {100 * k / n:.0f}% ({k}/{n}, 95% CI {100 * lo:.0f}-{100 * hi:.0f}%); "
-        f"failures: {failures or 'none'} ({metrics['stuck_at_end']} stuck at the end){grasp}; "
+        f"failures: {failures or 'none'} ({metrics['stuck_at_end']} stuck at the end{gated}){grasp}; "
         f"per cycle render {t['render']:.1f} ms, policy {t['policy']:.1f} ms, "
         f"geometry {t['geometry']:.2f} ms"
     )
