@@ -20,6 +20,7 @@ policy:
   latent_dim: 32
   kl_weight: 10.0
   dropout: 0.1
+  attention_dropout: null
   temporal_ensemble_coeff: null
   encoder:
     _partial_: true
@@ -203,12 +204,13 @@ evaluate:
   num_episodes: 100
   episodes: null
   seed: 0
+  split: test
   workers: 2
   video: false
   resume: false
   mask_embodiment: null
   max_steps: null
-  stop_when_stuck: false
+  stop_still_s: 5.0
   trace: false
   progress: ${progress}
 cache_dir: data/cache

@@ -206,12 +206,13 @@ evaluate:
   num_episodes: 100
   episodes: null
   seed: 0
+  split: test
   workers: 2
   video: false
   resume: false
   mask_embodiment: null
   max_steps: null
-  stop_when_stuck: false
+  stop_still_s: 5.0
   trace: false
   progress: ${progress}
 cache_dir: data/cache

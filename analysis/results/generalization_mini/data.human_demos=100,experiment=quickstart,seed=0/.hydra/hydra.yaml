@@ -5,7 +5,18 @@ hydra:
     dir: multirun/${hydra.job.config_name}
     subdir: ${mtpi.job_dir:${hydra.sweeper.params},${hydra.overrides.task}}
   launcher:
-    _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
+    _target_: hydra_plugins.hydra_joblib_launcher.joblib_launcher.JoblibLauncher
+    n_jobs: 2
+    backend: null
+    prefer: processes
+    require: null
+    verbose: 0
+    timeout: null
+    pre_dispatch: 2*n_jobs
+    batch_size: auto
+    temp_folder: null
+    max_nbytes: null
+    mmap_mode: r
   sweeper:
     _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper
     max_batch_size: null
@@ -112,7 +123,9 @@ hydra:
   callbacks: {}
   output_subdir: .hydra
   overrides:
-    hydra: []
+    hydra:
+    - hydra/launcher=joblib
+    - hydra.launcher.n_jobs=2
     task:
     - experiment=quickstart
     - data.human_demos=100
@@ -121,7 +134,7 @@ hydra:
     name: run
     chdir: false
     override_dirname: data.human_demos=100,experiment=quickstart,seed=0
-    id: '1'
+    id: run_1
     num: 1
     config_name: generalization_mini
     env_set: {}
@@ -169,6 +182,6 @@ hydra:
       hydra/hydra_help: default
       hydra/help: default
       hydra/sweeper: basic
-      hydra/launcher: basic
+      hydra/launcher: joblib
       hydra/output: default
   verbose: false

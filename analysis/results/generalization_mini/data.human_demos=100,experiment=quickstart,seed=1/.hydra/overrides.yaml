@@ -1,3 +1,0 @@
-- experiment=quickstart
-- data.human_demos=100
-- seed=1
