@@ -1,0 +1,2 @@
+- checkpoint='multirun/generalization_mini/data.human_demos=0,experiment=quickstart_dp,seed=0/train/checkpoints/last.safetensors'
+- control=sixdof
