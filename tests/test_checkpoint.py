@@ -275,8 +275,8 @@ def test_the_commands_refuse_malicious_checkpoints_without_running_them(tmp_path
 
 def test_a_checkpoint_trained_on_other_views_is_refused_before_evaluating(tmp_path):
     """The drawer's views changed: a model trained with the old (default) ones is refused with
-    one line; one trained with the drawer's views now passes; a checkpoint without views (from
-    before they were kept) is not checked."""
+    one line, and so is a drawer checkpoint without views (from before they were kept, when
+    every task had the default views); one trained with the drawer's views now passes."""
     from mtpi.config import EvalConfig
     from mtpi.core.errors import UserError
     from mtpi.evaluation.run import prepare
@@ -305,6 +305,9 @@ def test_a_checkpoint_trained_on_other_views_is_refused_before_evaluating(tmp_pa
         drawer.checkpoint = str(path)
         if name == "old":
             with pytest.raises(UserError, match="trained with other drawer views.*cam_left is"):
+                prepare(drawer)
+        elif name == "unkept":
+            with pytest.raises(UserError, match="other drawer views \\(the default views\\)"):
                 prepare(drawer)
         else:
             assert prepare(drawer)[0].checkpoint == str(path)

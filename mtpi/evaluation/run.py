@@ -25,7 +25,7 @@ def prepare(cfg: EvalConfig):
     from mtpi.core.checkpoint import read_checkpoint_info
     from mtpi.policies.base import load_policy
     from mtpi.policies.registry import check_policy_config
-    from mtpi.sim.cameras import views_differ
+    from mtpi.sim.cameras import DEFAULT_CAMERAS, task_cameras, views_differ
 
     if cfg.checkpoint is not None:
         ckpt = read_checkpoint_info(cfg.checkpoint)  # fail here, once, with a one-line error
@@ -35,8 +35,12 @@ def prepare(cfg: EvalConfig):
                 f"checkpoint {cfg.checkpoint} was trained on task {ckpt['task']!r}, "
                 f"not {cfg.task.name!r}"
             )
-        moved = views_differ(ckpt["cameras"], cfg.task.name) if ckpt.get("cameras") else None
-        if moved:  # a model trained on other views (checkpoints before views were kept: unchecked)
+        moved = (
+            views_differ(ckpt["cameras"], cfg.task.name)
+            if ckpt.get("cameras")  # before checkpoints kept them, every task had the default views
+            else (None if task_cameras(cfg.task.name) == DEFAULT_CAMERAS else "the default views")
+        )
+        if moved:  # a model trained on other views
             raise UserError(
                 f"checkpoint {cfg.checkpoint} was trained with other {cfg.task.name} views ({moved}); "
                 "evaluate it with the code that trained it, or train again"
