@@ -150,14 +150,13 @@ def factor_changes(episodes: pd.DataFrame, keys: list[str]) -> dict[str, pd.Data
     scene) pairs, within each cell of the other coordinates (``paired_change``). A factor whose
     default was not run is left out."""
     ok = episodes[episodes["status"] == "ok"]
+    entries = ok["entry"].dropna().unique() if "entry" in ok else []
     changes = {}
     for factor in keys:
         if factor in (ROBOT, HUMAN, "direction", "split") or factor not in ok:
             continue
-        entries = ok["entry"].dropna().unique()
         base = default_setting(str(entries[0]), factor) if len(entries) == 1 else None
-        values = ok[factor].dropna()
-        base = next((v for v in values.unique() if str(v) == str(base)), None)
+        base = next((v for v in ok[factor].dropna().unique() if str(v) == str(base)), None)
         if base is None:
             continue
         group = ["method", *[k for k in keys if k != factor and k in ok]]

@@ -35,6 +35,7 @@ from mtpi.core.errors import exit_with_error
 from mtpi.core.parallel import CORES_ENV, available_cores, core_seconds
 
 CONF = str(paths.CONF)
+GIT = ["git", "-C", str(paths.REPO)]  # this repository's git (worktrees of --against)
 TINY = [  # seconds, not minutes: the pipeline end to end on 32 px, 2 steps, one short episode
     "trainer.steps=2",
     "trainer.warmup_steps=1",
@@ -149,9 +150,8 @@ def cell_figures(checkout: Path, out: Path, batch: int, wall: float) -> dict:
 def worktree(rev: str, root: Path) -> Path:
     """A checkout of ``rev`` (a commit, branch or tag of this repository) under ``root``."""
     path = root / "against"
-    git = ["git", "-C", str(paths.REPO)]
     proc = subprocess.run(
-        [*git, "worktree", "add", "--detach", str(path), rev], capture_output=True, text=True
+        [*GIT, "worktree", "add", "--detach", str(path), rev], capture_output=True, text=True
     )
     if proc.returncode != 0:
         exit_with_error(f"cannot check out {rev!r}: {proc.stderr.strip().splitlines()[-1]}")
@@ -248,15 +248,7 @@ def main(argv: list[str] | None = None) -> None:
     finally:
         if args.against:
             subprocess.run(
-                [
-                    "git",
-                    "-C",
-                    str(paths.REPO),
-                    "worktree",
-                    "remove",
-                    "--force",
-                    str(runs[args.against]),
-                ],
+                [*GIT, "worktree", "remove", "--force", str(runs[args.against])],
                 capture_output=True,
             )
     if args.against:

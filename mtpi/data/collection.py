@@ -87,8 +87,9 @@ def visibility(store) -> dict:
         frames += len(kps[0])
         for k in kps:
             gaps = {n: gaps[n] + c for n, c in gap_counts(k).items()}
-    share = (lambda n: n / frames) if frames else (lambda n: None)
-    return {"all_framed": share(framed), "all_visible": share(visible), "gaps": gaps}
+    if not frames:
+        return {"all_framed": None, "all_visible": None, "gaps": gaps}
+    return {"all_framed": framed / frames, "all_visible": visible / frames, "gaps": gaps}
 
 
 def collect(cfg: CollectConfig) -> dict:

@@ -182,10 +182,10 @@ class Recorder:
                 tracked = track(
                     exact, cam.width, cam.height, self.emb.tracker or TrackerConfig(), tracker_rng
                 )
-                arrays[f"views/{v}/hand_joints"] = tracked[:, : schema.NUM_HAND_JOINTS]
+                hand = tracked[:, : schema.NUM_HAND_JOINTS]  # without a palm anchor's column
+                arrays[f"views/{v}/hand_joints"] = hand
                 kp = tracked[:, subset]
                 arrays[f"truth/views/{v}/keypoints"] = exact[:, subset]
-                hand = tracked[:, : schema.NUM_HAND_JOINTS]
                 grasp = grasp_labels(hand, np.asarray(dist[v]), self.emb.grasp_label)
             else:
                 kp = exact.copy()

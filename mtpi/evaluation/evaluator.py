@@ -163,7 +163,7 @@ class Evaluator:
                 on_plan(obs.images, obs.keypoints, pred)
             if self.cfg.trace:
                 trace.append(self._trace_point(step))
-            held = ctrl.last_plan.held if ctrl.last_plan is not None else np.zeros(0)
+            held = ctrl.last_plan.held  # (H,); an action chunk's: all False
             all_held += bool(held.size and held.all())
             cycles += 1
             while not ctrl.done and step < self.max_steps:

@@ -117,15 +117,6 @@ def make_windows(policy, path: str, episodes: list[int], cfg: TrainConfig):
     )
 
 
-def training_views(cfg: TrainConfig, robot_info: dict) -> dict | None:
-    """The calibrated views of the robot demos trained on (``EpisodeAttrs.cameras`` of the first
-    one), or None without robot demos (human video has no calibration)."""
-    episodes = robot_info.get("train_episodes")
-    if not episodes:
-        return None
-    return EpisodeStore.open(cfg.data.robot_path).read_attrs(episodes[0]).cameras
-
-
 def load_windows(
     cfg: TrainConfig, embodiment: str, policy
 ) -> tuple[WindowDataset | None, WindowDataset | None, dict]:
@@ -163,6 +154,8 @@ def load_windows(
     if len(train) == 0:
         raise UserError(f"no training windows in {path} (episodes {train_eps})")
     info = {"train_episodes": train_eps, "val_episodes": val_eps, "train_windows": len(train)}
+    if embodiment == "robot":  # the calibrated views trained on (human video has none)
+        info["views"] = store.read_attrs(train_eps[0]).cameras
     if isinstance(train, WindowDataset):  # keypoint-frames filled in (data.fill_gaps)
         info["filled_keypoints"] = train.filled_keypoints
     return train, val, info
@@ -300,7 +293,7 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
             "config": record,
             "retargeter_metrics": result.get("retargeter"),
             "domain_probe_init": result.get("domain_probe_init"),
-            "cameras": training_views(c, robot_info),  # evaluation checks its views against them
+            "cameras": robot_info.get("views"),  # evaluation checks its views against them
         },
         transform=partial(augment, cfg=c.data.augment),
         validate=validate,
