@@ -13,14 +13,13 @@ import json
 import time
 from pathlib import Path
 
-from hydra.utils import get_class
-
 from mtpi.config import RunConfig
 from mtpi.core.errors import UserError
 from mtpi.core.parallel import core_seconds
 from mtpi.core.status import finished
 from mtpi.data.collection import collect, format_summary
 from mtpi.evaluation.run import run_eval
+from mtpi.policies.registry import declared_spec
 from mtpi.report import write_report
 from mtpi.training.pipeline import train
 
@@ -49,8 +48,7 @@ def run_experiment(
     if cfg.resume and finished(out):
         print(f"{out}: this run already finished (see {out / 'report.md'}); nothing to do")
         return None
-    learns_from = getattr(get_class(cfg.policy["_target_"]), "learns_from", ("robot", "human"))
-    if "human" not in learns_from and cfg.data.human_demos:
+    if "human" not in declared_spec(cfg.policy["_target_"]).learns_from and cfg.data.human_demos:
         # a sweep's robot-only method (DP, ACT) in a human > 0 column: its human = 0 job is the
         # cell, so nothing to train here
         why = f"{cfg.policy['_target_']} learns from robot demos only"

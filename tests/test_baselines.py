@@ -10,7 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+import yaml
 from hydra import compose, initialize_config_dir
+from hydra.utils import get_class
 from omegaconf import OmegaConf
 
 from mtpi.config import register
@@ -20,7 +22,7 @@ from mtpi.core.seeds import episode_seed
 from mtpi.data.action_windows import ActionWindowDataset
 from mtpi.data.actions import eef_delta_actions
 from mtpi.data.recorder import EmbodimentConfig, RecordConfig, Recorder
-from mtpi.policies.base import load_policy
+from mtpi.policies.learned import LearnedPolicy, load_policy
 from mtpi.sim.config import TaskConfig
 from mtpi.training import pipeline
 from mtpi.training.validation import validate_actions
@@ -39,6 +41,16 @@ TINY = {
             "policy.d_model=32", "policy.dim_feedforward=64", "policy.n_heads=2",
             "policy.n_encoder_layers=1", "policy.n_vae_layers=1"],
 }  # fmt: skip
+
+
+def test_every_learned_policy_of_the_registry_has_a_tiny_size_here():
+    """A new policy yaml in conf/policy/ whose class is trained gets the tests below."""
+    learned = set()
+    for f in (Path(CONF) / "policy").glob("*.yaml"):
+        target = yaml.safe_load(f.read_text())["_target_"]
+        if issubclass(get_class(target), LearnedPolicy):
+            learned.add(f.stem)
+    assert learned == set(TINY), "add the new policy's tiny sizes to TINY"
 
 
 STORE_EPISODES = (4, 3)  # robot, human lift episodes of the `stores` fixture (conftest)

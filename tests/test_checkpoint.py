@@ -25,7 +25,7 @@ from mtpi.core.checkpoint import (
 )
 from mtpi.core.errors import UserError
 from mtpi.policies import registry
-from mtpi.policies.base import load_policy
+from mtpi.policies.learned import load_policy
 from mtpi.training import pipeline
 from mtpi.training.rng import rng_state
 from tests.cli import run_cli
@@ -213,6 +213,33 @@ def test_only_registered_policies_are_built(tmp_path):
         assert registry.build_policy(mine, "test") == {}
     finally:
         registry._registered["policy"].discard("collections.OrderedDict")
+
+
+def test_the_declared_spec_is_read_only_from_registered_classes():
+    """A sweep decides what a policy learns from and a table names it from the class's declared
+    spec, read through the registry; a record naming an unregistered class imports nothing."""
+    from mtpi.analysis.sweep import method_label
+
+    act = registry.declared_spec("mtpi.policies.act.ACTPolicy")
+    assert (act.label, act.learns_from, act.predicts) == ("ACT", ("robot",), "actions")
+    assert registry.declared_spec("mtpi.policies.mtpi.MTPiPolicy").learns_from == (
+        "robot",
+        "human",
+    )
+    assert registry.declared_spec("mtpi.policies.oracle.OraclePolicy").learns_from == ()
+    with pytest.raises(UserError, match="'os.system' is not a registered policy"):
+        registry.declared_spec("os.system")
+    assert method_label("mtpi.policies.diffusion_policy.DiffusionPolicy") == "DP"
+    assert method_label("a_module_that_is_not_installed.Policy") == "Policy"
+
+
+def test_a_checkpoint_of_a_policy_without_weights_is_refused(tmp_path):
+    """The oracle is registered but has nothing to load: a checkpoint naming it is one line."""
+    path = tmp_path / "oracle.safetensors"
+    oracle = {"_target_": "mtpi.policies.oracle.OraclePolicy"}
+    save_checkpoint(path, {"policy_config": oracle, "state_dict": {}, "task": "lift"})
+    with pytest.raises(UserError, match="names OraclePolicy, which has no weights"):
+        load_policy(str(path))
 
 
 def test_an_old_checkpoint_converts_without_running_code(tmp_path, capsys):

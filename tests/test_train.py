@@ -17,7 +17,7 @@ from mtpi.core.checkpoint import checkpoint_path, read_checkpoint
 from mtpi.core.errors import UserError
 from mtpi.data.store import EpisodeStore
 from mtpi.data.windows import WindowDataset
-from mtpi.policies.base import load_policy
+from mtpi.policies.learned import load_policy
 from mtpi.training import pipeline
 from mtpi.training.diagnostics import term_grad_norms
 from mtpi.training.loggers import read_metrics

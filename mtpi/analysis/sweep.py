@@ -25,16 +25,19 @@ import pandas as pd
 import yaml
 
 from mtpi.analysis.stats import cell_estimate, mcnemar, paired_difference, wilson_interval
+from mtpi.core.errors import UserError
+from mtpi.policies.registry import declared_spec
 
 
 def method_label(target: str | None) -> str | None:
-    """A policy class's name in tables (its ``label``: ``MT-π``, ``DP``, ...)."""
+    """A policy's name in tables (its spec's ``label``: ``MT-π``, ``DP``, ...); a class outside
+    the registry (a record of someone else's policy) by its class name, without importing it."""
     if not target:
         return None
-    from hydra.utils import get_class
-
-    cls = get_class(target)
-    return getattr(cls, "label", cls.__name__)
+    try:
+        return declared_spec(target).label
+    except UserError:
+        return target.rpartition(".")[2]
 
 
 def _value(text: str):

@@ -80,8 +80,7 @@ class Evaluator:
         if self.masker is not None:
             self.masker.close()
         self.env.close()
-        if hasattr(self.policy, "close"):
-            self.policy.close()
+        self.policy.close()
 
     def render_views(self) -> np.ndarray:
         """(V, H, W, 3) uint8 images of the calibrated views (the robot painted over with

@@ -23,7 +23,7 @@ def prepare(cfg: EvalConfig):
     from hydra.utils import instantiate
 
     from mtpi.core.checkpoint import read_checkpoint_info
-    from mtpi.policies.base import load_policy
+    from mtpi.policies.learned import load_policy
     from mtpi.policies.registry import check_policy_config
     from mtpi.sim.cameras import DEFAULT_CAMERAS, task_cameras, views_differ
 

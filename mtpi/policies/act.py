@@ -15,6 +15,8 @@ controller's look-ahead. Actions and proprioception are mean / std normalised.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import torch
 from torch import nn
@@ -22,6 +24,7 @@ from torch.nn import functional
 
 from mtpi.data.actions import ACTION_DIM, PROPRIO_DIM
 from mtpi.policies.base import Observation, PolicySpec, Prediction
+from mtpi.policies.learned import LearnedPolicy
 from mtpi.policies.observations import Normaliser, stack_observations
 
 
@@ -38,7 +41,7 @@ def sinusoid_2d(h: int, w: int, dim: int) -> torch.Tensor:
     return functional.pad(pe, (0, dim - pe.shape[-1]))
 
 
-class ACTPolicy(nn.Module):
+class ACTPolicy(LearnedPolicy):
     """Args:
     encoder: zero-argument factory of an image encoder with ``feature_map`` / ``map_channels``
         (a ``_partial_`` config), called once per camera.
@@ -51,8 +54,10 @@ class ACTPolicy(nn.Module):
     temporal_ensemble_coeff: None (execute chunks) or the ensembling weight (0.01 in the paper).
     """
 
-    label = "ACT"  # in tables and figures
-    learns_from = ("robot",)  # robot actions, no human demos (a class attribute: sweeps read it)
+    # robot actions, no human demos; an instance adds the wrist view when it has cam_wrist
+    spec = PolicySpec(
+        label="ACT", observes=("views", "proprio"), predicts="actions", learns_from=("robot",)
+    )
 
     def __init__(
         self,
@@ -88,10 +93,9 @@ class ACTPolicy(nn.Module):
         self.image_size, self.latent_dim, self.kl_weight = image_size, latent_dim, kl_weight
         self.ensemble_coeff = temporal_ensemble_coeff
         wrist = "cam_wrist" in self.cameras
-        self.spec = PolicySpec(
+        self.spec = replace(
+            type(self).spec,
             observes=("views", "proprio", *(("wrist",) if wrist else ())),
-            predicts="actions",
-            learns_from=self.learns_from,
             obs_horizon=1,
         )
         self.encoders = nn.ModuleList(encoder() for _ in self.cameras)

@@ -1,20 +1,24 @@
-"""The interface every policy implements, what it declares, and loading one from a checkpoint.
+"""The interface every policy implements and what it declares.
 
-    policy.spec                           # PolicySpec: what it observes, what it predicts
+    policy.spec                           # PolicySpec: its label, whom it learns from, what it
+                                          # observes and predicts
     policy.reset(context)                 # start of an episode
     prediction = policy.predict(obs)      # Observation -> Prediction
+    policy.close()                        # end of an evaluation
 
 A policy is a ``_target_`` in ``conf/policy/`` (the registry: ``policy=mtpi|oracle|...``) whose
-class carries a ``spec``. The evaluator renders what ``spec.observes`` lists and executes what
-``spec.predicts`` names; the training pipeline loads the data the spec needs and refuses
-embodiments outside ``spec.learns_from``. Learned policies also implement
-``compute_loss(batch, progress)`` for the trainer and keep their normalisers in their state.
+class subclasses ``Policy`` and declares a class-level ``spec``; an instance may refine the parts
+its arguments decide (``observes``, ``obs_horizon``). The registry reads the declared spec before
+anything is built (``mtpi.policies.registry.declared_spec``: sweeps skip what a policy cannot
+learn from, tables print its label). The evaluator renders what ``spec.observes`` lists and
+executes what ``spec.predicts`` names; the training pipeline loads the data the spec needs and
+refuses embodiments outside ``spec.learns_from``. Trained policies subclass
+``mtpi.policies.learned.LearnedPolicy``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
 
 import numpy as np
 
@@ -32,6 +36,7 @@ PREDICTIONS = ("tracks", "actions")
 class PolicySpec:
     """What a policy needs from the evaluator and the data, and what it returns."""
 
+    label: str  # in tables and figures (MT-π, DP, ACT, oracle)
     observes: tuple[str, ...] = ("views", "keypoints")  # of OBSERVATIONS
     predicts: str = "tracks"  # of PREDICTIONS
     learns_from: tuple[str, ...] = ("robot", "human")  # embodiments whose demos it trains on
@@ -39,6 +44,8 @@ class PolicySpec:
     # earlier ones, one stored frame (steps_per_track_step control steps) apart
 
     def __post_init__(self):
+        object.__setattr__(self, "observes", tuple(self.observes))
+        object.__setattr__(self, "learns_from", tuple(self.learns_from))
         unknown = [o for o in self.observes if o not in OBSERVATIONS]
         if unknown or self.predicts not in PREDICTIONS or self.obs_horizon < 1:
             raise ValueError(
@@ -80,23 +87,18 @@ class Prediction:
     execute: int | None = None  # of the N actions, how many to execute (None: all)
 
 
-class Policy(Protocol):
+class Policy:
+    """What the evaluator drives. Subclasses set ``spec`` (class-level) and implement
+    ``predict``; ``reset`` and ``close`` do nothing unless the policy holds episode state or
+    resources (the oracle's private simulator)."""
+
     spec: PolicySpec
 
-    def reset(self, context: EpisodeContext) -> None: ...
+    def reset(self, context: EpisodeContext) -> None:
+        """Start of an episode."""
 
-    def predict(self, obs: Observation) -> Prediction: ...
+    def predict(self, obs: Observation) -> Prediction:
+        raise NotImplementedError
 
-
-def load_policy(path: str):
-    """Rebuild the policy stored in a checkpoint (config + weights), in eval mode. Only a
-    registered policy is built (``mtpi.policies.registry``); reading builds no other object."""
-    from mtpi.core.checkpoint import read_checkpoint
-    from mtpi.policies.registry import build_policy
-
-    ckpt = read_checkpoint(path)
-    policy = build_policy(ckpt["policy_config"], f"checkpoint {path}")
-    policy.load_state_dict(ckpt["state_dict"])
-    if hasattr(policy, "eval"):
-        policy.eval()
-    return policy
+    def close(self) -> None:
+        """End of an evaluation: release what ``reset`` opened."""

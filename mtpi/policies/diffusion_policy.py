@@ -14,6 +14,8 @@ current frame; the policy returns the first ``n_action_steps``, all executed.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import torch
 from torch import nn
@@ -21,10 +23,11 @@ from torch import nn
 from mtpi.data.actions import ACTION_DIM, PROPRIO_DIM
 from mtpi.models.diffusion import diffusion_loss, diffusion_sample, make_schedulers
 from mtpi.policies.base import Observation, PolicySpec, Prediction
+from mtpi.policies.learned import LearnedPolicy
 from mtpi.policies.observations import Normaliser, stack_observations
 
 
-class DiffusionPolicy(nn.Module):
+class DiffusionPolicy(LearnedPolicy):
     """Args:
     encoder: a zero-argument factory of an image encoder with ``out_dim`` (a ``_partial_``
         config), called once per camera.
@@ -35,8 +38,10 @@ class DiffusionPolicy(nn.Module):
     image_size: S, pixels of the encoder's input images.
     """
 
-    label = "DP"  # in tables and figures
-    learns_from = ("robot",)  # robot actions, no human demos (a class attribute: sweeps read it)
+    # robot actions, no human demos; an instance adds the wrist view when it has cam_wrist
+    spec = PolicySpec(
+        label="DP", observes=("views", "proprio"), predicts="actions", learns_from=("robot",)
+    )
 
     def __init__(
         self,
@@ -59,10 +64,9 @@ class DiffusionPolicy(nn.Module):
         self.cameras, self.obs_horizon, self.horizon = tuple(cameras), obs_horizon, horizon
         self.n_action_steps, self.image_size = n_action_steps, image_size
         wrist = "cam_wrist" in self.cameras
-        self.spec = PolicySpec(
+        self.spec = replace(
+            type(self).spec,
             observes=("views", "proprio", *(("wrist",) if wrist else ())),
-            predicts="actions",
-            learns_from=self.learns_from,
             obs_horizon=obs_horizon,
         )
         self.encoders = nn.ModuleList(encoder() for _ in self.cameras)

@@ -30,9 +30,10 @@ from mtpi.models.alignment import DomainAdversarial, KLAlignment
 from mtpi.models.diffusion import diffusion_loss, diffusion_sample, make_schedulers
 from mtpi.models.retargeter import KeypointRetargeter
 from mtpi.policies.base import Observation, PolicySpec, Prediction
+from mtpi.policies.learned import LearnedPolicy
 
 
-class MTPiPolicy(nn.Module):
+class MTPiPolicy(LearnedPolicy):
     """Args:
     encoder: an image encoder module with ``out_dim``.
     backbone: a callable ``(input_dim, cond_dim) -> module`` (a ``_partial_`` config).
@@ -50,9 +51,8 @@ class MTPiPolicy(nn.Module):
     prediction_type: what the backbone predicts, ``epsilon`` (the paper's) or ``sample`` (x0).
     """
 
-    label = "MT-π"  # in tables and figures
-
-    spec = PolicySpec(observes=("views", "keypoints"), predicts="tracks")
+    spec = PolicySpec(label="MT-π", observes=("views", "keypoints"), predicts="tracks")
+    embeds_images = True
 
     def __init__(
         self,

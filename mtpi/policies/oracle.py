@@ -13,12 +13,11 @@ from __future__ import annotations
 import numpy as np
 
 from mtpi.geometry.camera import project
-from mtpi.policies.base import EpisodeContext, Observation, PolicySpec, Prediction
+from mtpi.policies.base import EpisodeContext, Observation, Policy, PolicySpec, Prediction
 
 
-class OraclePolicy:
-    label = "oracle"  # in tables and figures
-    spec = PolicySpec(observes=("keypoints",), predicts="tracks", learns_from=())
+class OraclePolicy(Policy):
+    spec = PolicySpec(label="oracle", observes=("keypoints",), predicts="tracks", learns_from=())
 
     def __init__(
         self, horizon: int = 16, steps_per_track_step: int = 2, noise_px: float = 0.0, seed: int = 0

@@ -7,6 +7,7 @@ Python, by ``register_policy("mypkg.MyPolicy")`` / ``register_component("mypkg.M
 
     check_policy_config(cfg, source)   # one-line UserError for anything else
     policy = build_policy(cfg, source) # checked, then hydra.utils.instantiate
+    spec = declared_spec(target)       # the class's PolicySpec, read before building anything
 
 A checkpoint's ``policy_config`` is built only through ``build_policy``: a ``_target_`` outside
 the registry (``os.system``, ``shutil.rmtree``, ...) is refused before anything is instantiated.
@@ -109,3 +110,17 @@ def build_policy(cfg: dict, source: str):
 
     check_policy_config(cfg, source)
     return instantiate(cfg)
+
+
+def declared_spec(target: str):
+    """The ``PolicySpec`` a registered policy class declares (its label, whom it learns from,
+    what it predicts), without building it: how a sweep skips a job and a table names a method.
+    A ``target`` outside the registry is refused (one-line ``UserError``), nothing imported."""
+    from hydra.utils import get_class
+
+    if target not in policy_targets():
+        raise UserError(
+            f"policy {target!r} is not a registered policy (the policies of conf/policy/ or "
+            "those given to mtpi.policies.registry.register_policy)"
+        )
+    return get_class(target).spec

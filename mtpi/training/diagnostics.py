@@ -20,11 +20,12 @@ import torch
 
 
 def term_grad_norms(policy, losses: dict, progress: float) -> dict[str, float]:
-    """{``grad/<term>``: L2 norm, ``grad/<term>_over_diffusion``: ratio}; {} for a policy without
-    ``loss_terms`` / ``probe_parameters``. The graph is retained for the training backward."""
-    if not (hasattr(policy, "loss_terms") and hasattr(policy, "probe_parameters")):
-        return {}
+    """{``grad/<term>``: L2 norm, ``grad/<term>_over_diffusion``: ratio}; {} for a policy whose
+    ``loss_terms`` or ``probe_parameters`` are empty. The graph is retained for the training
+    backward."""
     params = list(policy.probe_parameters())
+    if not params:
+        return {}
     out = {}
     for name, term in policy.loss_terms(losses, progress).items():
         if not term.requires_grad:

@@ -46,6 +46,7 @@ from mtpi.data.windows import (
     split_demos,
 )
 from mtpi.models.retargeter import spacing, train_retargeter
+from mtpi.policies.learned import LearnedPolicy
 from mtpi.training.domain_probe import domain_probe, keypoint_probe
 from mtpi.training.loggers import RunLogger
 from mtpi.training.trainer import Trainer, pick_device
@@ -207,11 +208,17 @@ def build_policy(cfg: TrainConfig):
     if cfg.retarget.enabled:
         policy_cfg["retargeter"] = cfg.retarget.model
     try:
-        return policy_cfg, instantiate(policy_cfg)
+        policy = instantiate(policy_cfg)
     except InstantiationException as e:
         if isinstance(e.__cause__, ValueError):  # the policy's own check of its arguments
             raise UserError(str(e.__cause__)) from None
         raise
+    if not isinstance(policy, LearnedPolicy):
+        raise UserError(
+            f"{type(policy).__name__} has nothing to train: evaluate it directly "
+            f"(python -m mtpi.eval policy=..., e.g. policy=oracle)"
+        )
+    return policy_cfg, policy
 
 
 def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None = None) -> Trainer:
@@ -242,7 +249,7 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
         result["retargeter"] = prepare_retargeter(
             c, policy.retargeter, human_train, robot_train, ckpt
         )
-    if hasattr(policy, "fit_normaliser") and ckpt is None:
+    if ckpt is None:
         train_sets = [d for d in (robot_train, human_train) if d is not None]
         data = [d.normaliser_data() for d in train_sets]
         policy.fit_normaliser(**{k: np.concatenate([d[k] for d in data]) for k in data[0]})
@@ -256,7 +263,7 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
 
     def probe(p) -> dict:
         """Balanced accuracy of a linear probe telling human from robot features (0.5 = chance)."""
-        if not hasattr(p, "embed"):
+        if not p.embeds_images:
             return {}
         m = domain_probe(p, robot_val, human_val, n_val, seed=c.seed)
         return {"val/domain_probe_acc": m["balanced_acc"]} if "balanced_acc" in m else {}
@@ -275,7 +282,7 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
         result["domain_probe_init"] = probe(policy).get("val/domain_probe_acc")
     else:
         result["domain_probe_init"] = ckpt.get("domain_probe_init")
-    if hasattr(policy, "embed"):  # does the keypoint condition give the embodiment away?
+    if policy.embeds_images:  # does the keypoint condition give the embodiment away?
         result["keypoint_probe"] = keypoint_probe(policy, robot_val, human_val, n_val, c.seed)
 
     record = config_record(c)
