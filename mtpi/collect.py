@@ -9,13 +9,12 @@ work is ``mtpi.data.collection.collect``.
 
 from __future__ import annotations
 
-import json
 import sys
-from pathlib import Path
 
 from omegaconf import DictConfig
 
 from mtpi.cli import entry_point, hydra_overrides, run_dir
+from mtpi.core.records import write_record
 
 
 @entry_point("collect")
@@ -26,7 +25,7 @@ def main(cfg: DictConfig) -> None:
     summary = collect(typed(cfg))
     print(format_summary(summary))
     result = {"status": "ok", "metrics": summary, "overrides": hydra_overrides()}
-    (Path(run_dir()) / "results.json").write_text(json.dumps(result, indent=2))
+    write_record(run_dir(), "collect", result)
     if summary["failed_episodes"]:
         print(
             f"error: episodes {summary['failed_episodes']} failed after all retries",

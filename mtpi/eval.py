@@ -21,7 +21,7 @@ from mtpi.cli import config_choices, entry_point, hydra_overrides, run_dir
 @entry_point("eval")
 def main(cfg: DictConfig) -> None:
     from mtpi.config import typed
-    from mtpi.core.status import finished
+    from mtpi.core.records import finished
     from mtpi.evaluation.run import run_eval
 
     ecfg, out = typed(cfg), Path(run_dir())

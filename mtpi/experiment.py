@@ -9,14 +9,13 @@ In ``cfg.out``: ``train/`` (checkpoint, metrics), ``eval/results.json`` and ``ev
 from __future__ import annotations
 
 import dataclasses
-import json
 import time
 from pathlib import Path
 
 from mtpi.config import RunConfig
 from mtpi.core.errors import UserError
 from mtpi.core.parallel import core_seconds
-from mtpi.core.status import finished
+from mtpi.core.records import finished, write_record
 from mtpi.data.collection import collect, format_summary
 from mtpi.evaluation.run import run_eval
 from mtpi.policies.registry import declared_spec
@@ -65,10 +64,8 @@ def run_experiment(
 
 def _record_status(cfg: RunConfig, overrides, choices, **fields) -> None:
     """``results.json`` of a run that did not finish (skipped / failed), for the sweep tables."""
-    out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
     record = {**fields, "overrides": overrides or [], "choices": choices, "task": cfg.task.name}
-    (out / "results.json").write_text(json.dumps(record, indent=2))
+    write_record(cfg.out, "run", record)
 
 
 def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) -> dict:
@@ -113,7 +110,7 @@ def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) 
         "wall_s": wall,
         "core_s": cpu,  # CPU seconds of each stage, its worker processes included
     }
-    (out / "results.json").write_text(json.dumps(result, indent=2))
+    write_record(out, "run", result)
     control = choices.get("control@evaluate.control", "custom")
     print(write_report(out, cfg, trained, evaluation, wall, control))
     print(f"report: {out / 'report.md'}")

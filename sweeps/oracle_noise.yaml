@@ -2,7 +2,7 @@
 #   python -m mtpi.eval --config-dir sweeps --config-name oracle_noise
 # Results: multirun/oracle_noise/<date>/<job>/results.json (each episode's outcome too); the
 # drawer's two directions are swept apart in oracle_noise_drawer.yaml. Table:
-#   python -m mtpi.analysis.results multirun/oracle_noise/DATE --rows task,control --cols policy.noise_px
+#   python -m mtpi.analysis.sweep multirun/oracle_noise/DATE --rows task,control --cols policy.noise_px
 defaults:
   - eval
   - override policy: oracle

@@ -1,7 +1,7 @@
 # MT-π ablations at the quickstart scale (lift, 25 robot + 100 human demos, CPU-sized model):
 # alignment losses x retargeting. Each job collects nothing once data/quickstart exists.
 #   python -m mtpi.run --config-dir sweeps --config-name quickstart_ablations
-#   python -m mtpi.analysis.results multirun/quickstart_ablations/DATE --rows loss --cols retarget
+#   python -m mtpi.analysis.sweep multirun/quickstart_ablations/DATE --rows loss --cols retarget
 # Slurm: add hydra/launcher=submitit_slurm hydra.launcher.partition=... (the submitit plugin is installed).
 defaults:
   - run

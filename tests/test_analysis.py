@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from mtpi.analysis.results import load_episodes, load_runs, main, wilson_interval
-from mtpi.analysis.sweep import paired_change
+from mtpi.analysis.stats import wilson_interval
+from mtpi.analysis.sweep import load_episodes, load_runs, main, paired_change
 
 
 def test_wilson_interval_matches_the_formula():

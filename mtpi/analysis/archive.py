@@ -12,13 +12,13 @@ The notebooks read ``multirun/NAME`` where a sweep ran, else this record (``swee
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import shutil
 from pathlib import Path
 
 from mtpi.analysis.sweep import job_folders
 from mtpi.core.errors import exit_with_error
+from mtpi.core.records import read_record
 
 HYDRA_FILES = ("overrides.yaml", "hydra.yaml", "config.yaml")
 RECORD = Path("analysis") / "results"  # the committed records, relative to the repository
@@ -39,7 +39,7 @@ def archive_sweep(sweep: str | Path, out: str | Path) -> list[Path]:
         results = job / "results.json"
         if results.exists():
             files.append(Path("results.json"))
-            named = json.loads(results.read_text()).get("eval_results")
+            named = (read_record(results) or {}).get("eval_results")
             if named and not Path(named).is_absolute():
                 files.append(Path(named))
         files.append(Path("train") / "metrics.jsonl")

@@ -13,11 +13,11 @@ lost; a failure ends at that step instead of at its last. Episodes evaluated wit
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import pandas as pd
 
+from mtpi.core.records import find_records
 from mtpi.sim.outcomes import STILL_WINDOWS_S
 
 
@@ -26,8 +26,8 @@ def still_episodes(roots: list[str | Path]) -> pd.DataFrame:
     and a ``still_W`` column (first still step or NaN) per window W (s)."""
     rows = []
     for root in roots:
-        for path in sorted(Path(root).rglob("results.json")):
-            episodes = (json.loads(path.read_text()).get("metrics") or {}).get("episodes", [])
+        for path, record in find_records(root, "eval"):
+            episodes = (record.get("metrics") or {}).get("episodes", [])
             for ep in episodes:
                 if "first_still_step" not in ep or ep.get("stopped_stuck"):
                     continue

@@ -13,10 +13,21 @@ job that was killed, or is still running, is a row too (``status`` ``incomplete`
 interval), validation metrics (``val/robot/track_px``, ...), wall times (``wall_train_s``,
 ``wall_eval_s``), the training's ``torch_threads``, per-cycle times (``policy_ms``,
 ``render_ms``) and the median training throughput (``samples_per_s``).
+
+Any folder of runs (a sweep, dated ``multirun/`` folders, a single run), from its records:
+
+    python -m mtpi.analysis.sweep multirun/oracle_noise/DATE --rows task,direction --cols policy.noise_px
+    python -m mtpi.analysis.sweep multirun/quickstart_ablations/DATE --rows loss --cols retarget \
+        --metrics val/robot/track_px,val/domain_probe_acc
+
+``load_episodes`` gives one row per evaluated episode with its run's config-group choices and
+overrides as columns (``task``, ``policy.noise_px``, ...) and the episode's ``task_info`` (the
+drawer's ``direction``); ``load_runs`` one row per training run with its metrics.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 
@@ -25,7 +36,8 @@ import pandas as pd
 import yaml
 
 from mtpi.analysis.stats import cell_estimate, mcnemar, paired_difference, wilson_interval
-from mtpi.core.errors import UserError
+from mtpi.core.errors import UserError, exit_with_error
+from mtpi.core.records import find_records, read_record
 from mtpi.policies.registry import declared_spec
 
 
@@ -46,13 +58,6 @@ def _value(text: str):
         return yaml.safe_load(text)
     except yaml.YAMLError:
         return text
-
-
-def _read_json(path: Path) -> dict | None:
-    try:
-        return json.loads(path.read_text())
-    except (FileNotFoundError, json.JSONDecodeError):
-        return None
 
 
 def _median_samples_per_s(metrics_jsonl: Path) -> float | None:
@@ -87,7 +92,7 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
         row[key] = _value(value)
     row["overridden"] = ",".join(row)[len("job,entry,sweep,") :]
     row.update({k: v for k, v in choices.items() if v is not None and not k.startswith("hydra")})
-    res = _read_json(job / "results.json")
+    res = read_record(job / "results.json")
     composed = yaml.safe_load((job / ".hydra" / "config.yaml").read_text()) or {}
     target = ((composed.get("policy") or {}).get("_target_")) or (res or {}).get("policy")
     row["method"] = method_label(target)  # a checkpoint's policy: in results.json (mtpi.eval)
@@ -95,7 +100,7 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     row["error"] = (res or {}).get("error") or (res or {}).get("reason")
     if row["status"] != "ok":
         return [row] if episodes else row
-    evaluation = _read_json(job / res["eval_results"]) if "eval_results" in res else res
+    evaluation = read_record(job / res["eval_results"]) if "eval_results" in res else res
     metrics = evaluation["metrics"]
     row["split"] = metrics.get("split", "dev")  # before the split existed: the dev stream
     trained = res.get("trained") or {}  # an mtpi.eval job: what its checkpoint was trained on
@@ -301,3 +306,122 @@ def format_rate(row) -> str:
         f"{100 * row['success_rate']:.0f}% [{100 * row['ci_low']:.0f}, {100 * row['ci_high']:.0f}]"
         f" ({row['successes']}/{row['episodes']}, {seeds} seed{'s' if seeds != 1 else ''})"
     )
+
+
+# ---- tables of any folder of runs (not only a sweep's job folders) ---------------------------
+def _overrides(items: list[str]) -> dict:
+    out = {}
+    for item in items:
+        key, _, value = item.lstrip("+~").partition("=")
+        out[key] = value
+    return out
+
+
+def load_episodes(root: str | Path) -> pd.DataFrame:
+    """One row per episode of every evaluation ``results.json`` below ``root``."""
+    rows = []
+    for path, res in find_records(root, "eval"):
+        metrics = res.get("metrics") or {}
+        base = {
+            "run": str(path.parent),
+            "status": res.get("status"),
+            **res.get("choices", {}),  # every config group's option, overridden or default
+            **_overrides(res.get("overrides", [])),
+        }
+        base.setdefault("task", metrics.get("task"))
+        for ep in metrics.get("episodes", []):
+            rows.append(
+                {
+                    **base,
+                    **ep.get("task_info", {}),
+                    **{k: ep[k] for k in ("index", "seed", "success", "length_steps")},
+                    **{k: ep[k] for k in ("outcome", "stuck") if k in ep},
+                }
+            )
+    if not rows:
+        raise FileNotFoundError(f"no evaluation results.json with episodes below {root}")
+    return pd.DataFrame(rows)
+
+
+def _cell(s: pd.Series) -> str:
+    k, n = int(s.sum()), len(s)
+    lo, hi = wilson_interval(k, n)
+    return f"{100 * k / n:.0f}% [{100 * lo:.0f}, {100 * hi:.0f}] ({k}/{n})"
+
+
+def success_table(df: pd.DataFrame, rows: list[str], cols: list[str]) -> pd.DataFrame:
+    """Success rate, its 95% Wilson interval and the episode count per cell, e.g.
+    rows=[task, direction], cols=[noise]: ``94% [84, 98] (47/50)``."""
+    return df.groupby(rows + cols)["success"].apply(_cell).unstack(cols)
+
+
+def load_runs(root: str | Path) -> pd.DataFrame:
+    """One row per training run below ``root`` (each ``results.json`` written by the training
+    pipeline, also inside ``mtpi.run``'s ``train/``): its choices and overrides as columns, then
+    every metric (``val/robot/track_px``, ``val/domain_probe_acc``, ...), ``domain_probe_init``
+    and the number of alarms."""
+    rows = []
+    for path, res in find_records(root, "train"):
+        if "diagnostics" not in res:  # not finished (or from before diagnostics existed)
+            continue
+        metrics, diag = res.get("metrics") or {}, res["diagnostics"]
+        rows.append(
+            {
+                "run": str(path.parent),
+                **res.get("choices", {}),
+                **_overrides(res.get("overrides", [])),
+                **{k: v for k, v in metrics.items() if isinstance(v, int | float)},
+                "domain_probe_init": diag.get("domain_probe_init"),
+                "alarms": len(diag.get("alarms", [])),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def outcome_table(df: pd.DataFrame, rows: list[str]) -> pd.DataFrame:
+    """Episodes per outcome (columns, the failure stages and ``success``) for each row group."""
+    if "outcome" not in df.columns:
+        raise KeyError("these results have no per-episode outcome (evaluated before outcomes)")
+    return df.groupby(rows)["outcome"].value_counts().unstack(fill_value=0)
+
+
+def metrics_table(df: pd.DataFrame, rows: list[str], cols: list[str], metrics: list[str]):
+    """Mean of each metric per cell (over seeds / repeated runs), one column block per metric."""
+    missing = [m for m in metrics if m not in df.columns]
+    if missing:
+        raise KeyError(f"no runs report {', '.join(missing)}; known: {', '.join(df.columns)}")
+    return df.groupby(rows + cols)[metrics].mean().unstack(cols).round(3)
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("root", help="a folder of runs (results.json records below it)")
+    p.add_argument("--rows", default="task", help="columns for the rows, comma-separated")
+    p.add_argument("--cols", default="policy.noise_px", help="columns for the columns")
+    p.add_argument(
+        "--metrics", default="", help="training metrics to tabulate too, comma-separated"
+    )
+    a = p.parse_args(argv)
+    try:
+        df = load_episodes(a.root)
+        missing = [c for c in a.cols.split(",") if c not in df.columns]
+        if missing:
+            raise KeyError(f"no column {missing} in these runs; known: {', '.join(df.columns)}")
+    except (FileNotFoundError, KeyError, UserError) as e:
+        exit_with_error(str(e).strip("'\""))
+    rows = [r for r in a.rows.split(",") if r in df.columns]
+    df = df.fillna({r: "-" for r in rows})
+    print("closed-loop success [95% Wilson interval] (successes/episodes)")
+    print(success_table(df, rows, a.cols.split(",")).to_string())
+    if "outcome" in df.columns:
+        print()
+        print("episodes per outcome")
+        print(outcome_table(df, rows + a.cols.split(",")).to_string())
+    if a.metrics:
+        runs = load_runs(a.root).fillna({r: "-" for r in rows})
+        print()
+        print(metrics_table(runs, rows, a.cols.split(","), a.metrics.split(",")).to_string())
+
+
+if __name__ == "__main__":
+    main()

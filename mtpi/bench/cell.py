@@ -33,6 +33,7 @@ from pathlib import Path
 from mtpi.core import paths
 from mtpi.core.errors import exit_with_error
 from mtpi.core.parallel import CORES_ENV, available_cores, core_seconds
+from mtpi.core.records import read_record
 
 CONF = str(paths.CONF)
 GIT = ["git", "-C", str(paths.REPO)]  # this repository's git (worktrees of --against)
@@ -127,8 +128,8 @@ def run_cells(
 
 def cell_figures(checkout: Path, out: Path, batch: int, wall: float) -> dict:
     """One finished cell's figures (run in ``checkout``, written to ``out``), from its results."""
-    result = json.loads((out / "results.json").read_text())
-    evaluation = json.loads((out / result["eval_results"]).read_text())
+    result = read_record(out / "results.json")
+    evaluation = read_record(out / result["eval_results"])
     em, steps = evaluation["metrics"], result["train"]["steps"]
     eval_steps = sum(e["length_steps"] for e in em["episodes"])
     return {

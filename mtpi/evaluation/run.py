@@ -5,21 +5,22 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import json
 import traceback
 from pathlib import Path
 
 from mtpi.config import EvalConfig
 from mtpi.core.errors import UserError
 from mtpi.core.provenance import code_version
+from mtpi.core.records import write_record
 from mtpi.evaluation.evaluator import evaluate
 from mtpi.evaluation.summary import summary
 
 
 def prepare(cfg: EvalConfig):
-    """``(cfg, factory, target)``: the config with ``mask_embodiment`` decided (None: as the
-    checkpoint was trained), a picklable zero-argument builder of the policy (each worker builds
-    its own) and the policy's class (``_target_``)."""
+    """``(cfg, factory, target, trained)``: the config with ``mask_embodiment`` decided (None: as
+    the checkpoint was trained), a picklable zero-argument builder of the policy (each worker
+    builds its own), the policy's class (``_target_``) and which model it is (the checkpoint's
+    training seed and demo counts; {} for a policy without one)."""
     from hydra.utils import instantiate
 
     from mtpi.core.checkpoint import read_checkpoint_info
@@ -47,14 +48,21 @@ def prepare(cfg: EvalConfig):
             )
         factory = functools.partial(load_policy, cfg.checkpoint)
         target = ckpt["policy_config"]["_target_"]
-        trained_masked = ckpt.get("config", {}).get("data", {}).get("mask_embodiment", False)
+        train_cfg = ckpt.get("config", {})
+        data = train_cfg.get("data", {})
+        trained_masked = data.get("mask_embodiment", False)
+        trained = {
+            "seed": train_cfg.get("seed"),
+            "robot_demos": data.get("robot_demos"),
+            "human_demos": data.get("human_demos"),
+        }
     elif cfg.policy is not None:
         factory = functools.partial(instantiate, cfg.policy)
-        target, trained_masked = cfg.policy["_target_"], False
+        target, trained_masked, trained = cfg.policy["_target_"], False, {}
     else:
         raise UserError("give a policy: checkpoint=PATH or policy=oracle")
     mask = trained_masked if cfg.mask_embodiment is None else cfg.mask_embodiment
-    return dataclasses.replace(cfg, mask_embodiment=bool(mask)), factory, target
+    return dataclasses.replace(cfg, mask_embodiment=bool(mask)), factory, target, trained
 
 
 def machine() -> dict:
@@ -76,18 +84,7 @@ def run_eval(
 ) -> dict:
     """Evaluate; writes ``results.json`` (``video``: ``videos/``; ``picture``: ``plans.png``, the
     predicted tracks at successive plans of the first scene) into ``run_dir``."""
-    cfg, factory, target = prepare(cfg)
-    trained = {}  # which model: a checkpoint's training seed and demo counts
-    if cfg.checkpoint is not None:
-        from mtpi.core.checkpoint import read_checkpoint_info
-
-        train_cfg = read_checkpoint_info(cfg.checkpoint).get("config", {})
-        data = train_cfg.get("data", {})
-        trained = {
-            "seed": train_cfg.get("seed"),
-            "robot_demos": data.get("robot_demos"),
-            "human_demos": data.get("human_demos"),
-        }
+    cfg, factory, target, trained = prepare(cfg)
     run_dir.mkdir(parents=True, exist_ok=True)
     video_dir = str(run_dir / "videos") if cfg.video else None
     picture_path = str(run_dir / "plans.png") if picture else None
@@ -108,6 +105,6 @@ def run_eval(
         result["error"] = traceback.format_exc(limit=3)
         raise
     finally:
-        (run_dir / "results.json").write_text(json.dumps(result, indent=2))
+        write_record(run_dir, "eval", result)
     print(summary(cfg.task.name, metrics) + f"; results in {run_dir / 'results.json'}")
     return metrics

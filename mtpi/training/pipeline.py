@@ -12,7 +12,6 @@ The normaliser is fitted on the training offsets of both embodiments. Writes int
 from __future__ import annotations
 
 import dataclasses
-import json
 import random
 import shutil
 import time
@@ -35,6 +34,7 @@ from mtpi.core.checkpoint import (
 )
 from mtpi.core.errors import UserError
 from mtpi.core.provenance import code_version
+from mtpi.core.records import read_record, write_record
 from mtpi.data.action_windows import ActionWindowDataset
 from mtpi.data.augment import augment
 from mtpi.data.store import EpisodeStore, StoreError
@@ -342,7 +342,7 @@ def train(
     ckpt = prepare_run_dir(c)
     if ckpt is not None and ckpt["finished"]:
         print(f"{out}: run already finished; nothing to do (overwrite=true trains again)")
-        return json.loads((out / "results.json").read_text())
+        return read_record(out / "results.json")
     out.mkdir(parents=True, exist_ok=True)
     result = {
         "status": "failed",
@@ -354,7 +354,7 @@ def train(
     t_start = time.time()
     try:
         trainer = setup(c, ckpt, result, (policy_cfg, policy))
-        (out / "results.json").write_text(json.dumps({**result, "status": "running"}, indent=2))
+        write_record(out, "train", {**result, "status": "running"})
         metrics = trainer.fit()
         result.update(
             status="ok",
@@ -381,4 +381,4 @@ def train(
     finally:
         if trainer is not None:
             trainer.logger.close()
-        (out / "results.json").write_text(json.dumps(result, indent=2))
+        write_record(out, "train", result)

@@ -1,0 +1,59 @@
+"""results.json records: one writer and reader, a header with kind and version, the committed
+records (written before the header) read as the kind they are."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from mtpi.core.errors import UserError
+from mtpi.core.records import VERSION, find_records, finished, read_record, write_record
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_a_record_reads_back_with_its_header_and_leaves_no_temporary_file(tmp_path):
+    record = {"status": "ok", "metrics": {"failed_episodes": []}, "overrides": ["seed=1"]}
+    path = write_record(tmp_path / "run", "collect", record)
+    assert read_record(path) == {"kind": "collect", "version": VERSION, **record}
+    assert [p.name for p in path.parent.iterdir()] == ["results.json"]
+    assert finished(tmp_path / "run") and not finished(tmp_path / "elsewhere")
+
+
+def test_a_finished_record_without_its_fields_is_not_written(tmp_path):
+    with pytest.raises(ValueError, match=r"finished eval record lacks \['policy', 'trained'\]"):
+        write_record(tmp_path, "eval", {"status": "ok", "metrics": {}})
+    with pytest.raises(ValueError, match="kind 'evaluation'"):
+        write_record(tmp_path, "evaluation", {"status": "failed"})
+    write_record(tmp_path, "eval", {"status": "failed", "error": "boom"})  # unfinished: any
+    assert not (tmp_path / "results.json").read_text().count("metrics")
+
+
+def test_a_cut_record_is_unreadable_and_a_newer_one_is_one_line(tmp_path):
+    (tmp_path / "results.json").write_text('{"status": "ok", "metr')
+    assert read_record(tmp_path / "results.json") is None and not finished(tmp_path)
+    (tmp_path / "results.json").write_text(json.dumps({"version": VERSION + 1, "status": "ok"}))
+    with pytest.raises(UserError, match=f"version {VERSION + 1} record, newer"):
+        read_record(tmp_path / "results.json")
+
+
+def test_the_committed_records_read_as_the_kind_each_file_is():
+    """Written before the header: a job's results.json is its entry point's (Hydra's job name:
+    mtpi.run or mtpi.eval); eval/ holds the evaluation's."""
+    found = find_records(ROOT / "analysis" / "results")
+    assert len(found) > 50
+    kinds = set()
+    for path, record in found:
+        if path.parent.name in ("train", "eval"):
+            want = path.parent.name
+        elif (path.parent / ".hydra" / "hydra.yaml").exists():
+            hydra = yaml.safe_load((path.parent / ".hydra" / "hydra.yaml").read_text())
+            want = hydra["hydra"]["job"]["name"]
+        else:
+            continue  # a benchmark's own runs
+        assert record["kind"] == want, path
+        kinds.add(want)
+    assert kinds == {"run", "eval"}  # an archive keeps a training's metrics.jsonl, not its record
