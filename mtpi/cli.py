@@ -5,40 +5,10 @@ the run (its directory, the overrides given, the option picked in each group).""
 from __future__ import annotations
 
 import functools
-import hashlib
 import sys
 
-from omegaconf import OmegaConf
-
+from mtpi import resolvers  # noqa: F401  (registers the ${mtpi.*:...} resolvers, for workers too)
 from mtpi.core.paths import CONF
-
-
-def job_dir(params, overrides) -> str:
-    """``hydra.sweep.subdir`` of a sweep job: its values of the sweep file's parameters
-    (``data.human_demos=0,data.robot_demos=5,experiment=quickstart,seed=0``), then, if the
-    command line gave other overrides, a hash of them (``_1f3a9c2e``): the same command gives the
-    same folders (so a relaunch resumes them), other overrides (or a key swept on the command
-    line) other folders, and no name grows past the file system's limit."""
-    keys = set(params or {})
-    cell = sorted(o for o in overrides if o.lstrip("+~").split("=", 1)[0] in keys)
-    rest = sorted(o for o in overrides if o not in cell)
-    name = ",".join(cell) or "job"
-    if rest:
-        name += "_" + hashlib.sha256("\n".join(rest).encode()).hexdigest()[:8]
-    return name.replace("/", "_")
-
-
-def register_resolvers() -> None:
-    """The ``${mtpi.*:...}`` resolvers of the configs; at import, so that the worker processes
-    of a launcher (joblib, submitit) have them when they resolve their job's config."""
-    from mtpi.data.cache import register_resolver
-
-    register_resolver()
-    if not OmegaConf.has_resolver("mtpi.job_dir"):
-        OmegaConf.register_new_resolver("mtpi.job_dir", job_dir)
-
-
-register_resolvers()
 
 
 def one_line_errors(fn):

@@ -21,7 +21,7 @@ hydra:
   mode: MULTIRUN
   sweep:
     dir: multirun/${hydra.job.config_name}
-    subdir: ${mtpi.job_dir:${hydra.sweeper.params},${hydra.overrides.task}}  # mtpi/cli.py
+    subdir: ${mtpi.job_dir:${hydra.sweeper.params},${hydra.overrides.task}}  # mtpi/resolvers.py
   sweeper:
     params:
       checkpoint: >-

@@ -40,7 +40,7 @@ hydra:
   mode: MULTIRUN
   sweep:
     dir: multirun/${hydra.job.config_name}
-    subdir: ${mtpi.job_dir:${hydra.sweeper.params},${hydra.overrides.task}}  # mtpi/cli.py
+    subdir: ${mtpi.job_dir:${hydra.sweeper.params},${hydra.overrides.task}}  # mtpi/resolvers.py
   sweeper:
     params:  # jobs run row by row: every method at 5 robot demos first
       data.robot_demos: 5,10,25,50

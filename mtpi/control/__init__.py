@@ -6,34 +6,31 @@ views' grasp predictions with the official hysteresis vote. See ``tracks_to_acti
 ``actions`` executes the action chunks of the baselines with the same low-level control.
 """
 
-from mtpi.control.actions import ActionController, chain_deltas
-from mtpi.control.gripper import GRIP_CLOSE, GRIP_OPEN, grip_command, vote_gripper
-from mtpi.control.tracks_to_actions import (
-    ControlConfig,
-    Plan,
-    TrackController,
-    deltas_to_actions,
-    ee_targets,
-    fit_step_transforms,
-    interpolate_targets,
-    projection_matrices,
-    triangulate_tracks,
-)
+import importlib
 
-__all__ = [
-    "ActionController",
-    "chain_deltas",
-    "GRIP_CLOSE",
-    "GRIP_OPEN",
-    "ControlConfig",
-    "Plan",
-    "TrackController",
-    "deltas_to_actions",
-    "ee_targets",
-    "fit_step_transforms",
-    "grip_command",
-    "interpolate_targets",
-    "projection_matrices",
-    "triangulate_tracks",
-    "vote_gripper",
-]
+# name -> the module that defines it, imported on first use (so ``mtpi.control.config``, which
+# the torch-free configs import, does not pull in the controllers)
+_EXPORTS = {
+    "ActionController": "actions",
+    "chain_deltas": "actions",
+    "GRIP_CLOSE": "gripper",
+    "GRIP_OPEN": "gripper",
+    "grip_command": "gripper",
+    "vote_gripper": "gripper",
+    "ControlConfig": "config",
+    "Plan": "tracks_to_actions",
+    "TrackController": "tracks_to_actions",
+    "deltas_to_actions": "tracks_to_actions",
+    "ee_targets": "tracks_to_actions",
+    "fit_step_transforms": "tracks_to_actions",
+    "interpolate_targets": "tracks_to_actions",
+    "projection_matrices": "tracks_to_actions",
+    "triangulate_tracks": "tracks_to_actions",
+}
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
+from mtpi.control.config import ControlConfig
 from mtpi.control.gripper import grip_command, vote_gripper
 from mtpi.geometry import (
     apply_rigid,
@@ -57,83 +58,6 @@ __all__ = [
     "projection_matrices",
     "triangulate_tracks",
 ]
-
-
-ROTATION_MODES = ("full", "yaw", "none")
-
-
-@dataclass
-class ControlConfig:
-    """Knobs of the track -> action conversion.
-
-    Attributes:
-        pos_scale: metres per unit of position action (robosuite BASIC OSC_POSE: 0.05).
-        rot_scale: radians per unit of rotation action (BASIC OSC_POSE: 0.5).
-        max_reproj_px: 3D points whose mean triangulation reprojection error exceeds this are
-            outliers (dropped from the rigid fit).
-        max_jump_px: a predicted point farther than this from the current keypoint of its view
-            is an outlier observation (the official code's rule).
-        max_residual_m: after a first rigid fit, the worst point of a step is dropped and the
-            step refitted while its residual exceeds this (and > 3 points remain); None: off.
-        action_horizon: track steps executed before predicting again.
-        steps_per_track_step: control steps per predicted track step (10 fps tracks, 20 Hz).
-        gain_pos, gain_rot: proportional gains on the position / orientation error (fraction of
-            the error commanded per control step).
-        lead_steps: the command aims at the target this many control steps beyond the next one.
-            robosuite's OSC (kp 150, critically damped) needs a standing offset of about 3.3
-            control steps of motion to keep moving, so a pure P command lags; aiming ahead
-            supplies that offset (gain_pos * (1 + lead_steps) ~ 3.3 removes the steady lag).
-            Defaults (gain 1, lead 3) from a sweep in the lift env: at 0.15 m/s the EE stays
-            within ~0.6 cm of the moving target (mean ~0.3 cm) and ends within ~0.6 cm; a pure
-            P command (lead 0) lags ~2 cm at gain 1 and ~5 cm at gain 0.5; higher gains with
-            less lead overshoot more (a 4 cm jump: 7 % at gain 1 / lead 3, 12 % at 1.3 / 2).
-        grasp_threshold: a view says "close" when its grasp prediction is above this.
-        smooth_degree: if set, after the outlier gates each keypoint's triangulated 3D track
-            is replaced by a least-squares polynomial of this degree in time and the steps are
-            refitted: per-step prediction noise averages out, smooth motion is kept, a motion
-            that stops inside the horizon is rounded a little. Chosen with the oracle under
-            pixel noise (``sweeps/oracle_noise.yaml``, dev scenes) and the closed-loop sim test
-            of a motion that stops inside the horizon (``tests/test_control.py``), where degree
-            4 rounds the stop less than 3. None: off (the raw per-step fit).
-        rotation: which part of each fitted rotation (of an action chunk: each predicted step's
-            rotation) the targets keep. ``full``: all of it (the
-            paper's 6-DoF recovery). ``yaw``: only the turn about the world vertical, nearest
-            to the fit, for top-down tasks whose demonstrations never tilt the gripper; ``none``:
-            orientation held, translation only. Either way the translation is refitted so the
-            kept rotation still carries the keypoints' centroid to its predicted place.
-        replan_at_grip_change: end a chunk (tracks or actions) just before the step where the plan would close or
-            open the gripper (if that is not its first step), so the grasp / release is decided
-            again from an image taken at the approach, not ``action_horizon`` steps earlier.
-    """
-
-    pos_scale: float = 0.05
-    rot_scale: float = 0.5
-    max_reproj_px: float = 10.0
-    max_jump_px: float = 100.0
-    max_residual_m: float | None = 0.02
-    action_horizon: int = 8
-    steps_per_track_step: int = 2
-    gain_pos: float = 1.0
-    gain_rot: float = 1.0
-    lead_steps: int = 3
-    grasp_threshold: float = 0.5
-    smooth_degree: int | None = 4
-    rotation: str = "full"
-    replan_at_grip_change: bool = False
-
-    def __post_init__(self):
-        if self.rotation not in ROTATION_MODES:
-            raise ValueError(
-                f"rotation must be one of {', '.join(ROTATION_MODES)}, got {self.rotation!r}"
-            )
-        if self.pos_scale <= 0 or self.rot_scale <= 0:
-            raise ValueError("pos_scale and rot_scale must be > 0")
-        if self.action_horizon < 1 or self.steps_per_track_step < 1:
-            raise ValueError("action_horizon and steps_per_track_step must be >= 1")
-        if self.lead_steps < 0:
-            raise ValueError("lead_steps must be >= 0")
-        if self.gain_pos <= 0 or self.gain_rot <= 0:
-            raise ValueError("gain_pos and gain_rot must be > 0")
 
 
 # ----------------------------------------------------------------------------- helpers

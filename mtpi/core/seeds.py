@@ -32,3 +32,9 @@ def _split(split: str) -> tuple[str, str]:
     if split not in SPLITS:
         raise ValueError(f"split must be one of {', '.join(SPLITS)}, got {split!r}")
     return SPLITS[split]
+
+
+def check_seed(seed: int) -> None:
+    """Seeds feed numpy's SeedSequence (core/seeds.py), which takes non-negative integers."""
+    if seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got seed={seed}")

@@ -10,19 +10,10 @@ thread and a resumed run sees the same augmentations.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import torch
 from torch.nn import functional
 
-
-@dataclass
-class AugmentConfig:
-    enabled: bool = True
-    brightness: float = 0.2  # factor drawn from 1 +- brightness
-    contrast: float = 0.2  # factor drawn from 1 +- contrast, around each image's mean
-    noise_std: float = 0.02  # Gaussian noise, fraction of full scale
-    shift_px: int = 0  # max shift of image + keypoints together, pixels (0 = off)
+from mtpi.data.config import AugmentConfig
 
 
 def augment(

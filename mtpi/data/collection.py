@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 from filelock import FileLock
 
-from mtpi.config import CollectConfig
 from mtpi.core import schema
 from mtpi.core.errors import UserError
 from mtpi.core.parallel import run_jobs
 from mtpi.core.seeds import episode_seed
+from mtpi.data.config import CollectConfig
 from mtpi.data.gaps import SHORT_GAP_FRAMES, gap_counts
 from mtpi.data.recorder import Recorder
 

@@ -8,20 +8,12 @@ touching. Frames without a tracked hand never touch.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import cv2
 import numpy as np
 
+from mtpi.data.config import GraspLabelConfig
+
 THUMB_TIP = 4
-OTHER_TIPS = (8, 12, 16, 20)
-
-
-@dataclass
-class GraspLabelConfig:
-    radius_px: float = 6.0
-    consecutive: int = 3
-    other_tips: list[int] = field(default_factory=lambda: list(OTHER_TIPS))
 
 
 def mask_distance(mask: np.ndarray) -> np.ndarray:

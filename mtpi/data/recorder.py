@@ -7,49 +7,15 @@ robot state; human episodes store tracked hand joints and grasp labels from the 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
-from omegaconf import MISSING
 from scipy.spatial.transform import Rotation
 
 from mtpi.core import schema
-from mtpi.data.grasp_label import GraspLabelConfig, grasp_labels, mask_distance
+from mtpi.data.config import EmbodimentConfig, RecordConfig
+from mtpi.data.grasp_label import grasp_labels, mask_distance
 from mtpi.geometry.camera import in_image, project
-from mtpi.sim.config import CameraConfig, DemoStyleConfig, TaskConfig
+from mtpi.sim.config import TaskConfig
 from mtpi.sim.tracker import TrackerConfig, track
-
-
-@dataclass
-class EmbodimentConfig:
-    name: str = "???"
-    style: DemoStyleConfig = field(default_factory=DemoStyleConfig)  # conf/style/
-    tracker: TrackerConfig | None = None  # human only
-    grasp_label: GraspLabelConfig = field(default_factory=GraspLabelConfig)
-    # human only: the anchor keypoint, the wrist (the paper's) or a palm point placed where the
-    # robot's anchor sits relative to its tool point (sim/hand.py PALM_ANCHOR)
-    hand_anchor: str = "wrist"
-
-    def __post_init__(self):
-        from mtpi.sim.hand import HAND_ANCHORS
-
-        if self.name not in (*schema.EMBODIMENTS, MISSING):
-            raise ValueError(f"unknown embodiment {self.name!r}; choose robot or human")
-        if self.hand_anchor not in HAND_ANCHORS:
-            raise ValueError(
-                f"embodiment.hand_anchor must be {' or '.join(HAND_ANCHORS)}, got {self.hand_anchor!r}"
-            )
-
-
-@dataclass
-class RecordConfig:
-    frame_skip: int = 2  # store every n-th control step (20 Hz control -> 10 fps)
-    hold_frames: int = 3  # frames recorded after the demonstrator finishes
-    camera: CameraConfig = field(default_factory=CameraConfig)
-
-    def __post_init__(self):
-        if self.frame_skip < 1:
-            raise ValueError("record.frame_skip must be >= 1")
 
 
 class Recorder:

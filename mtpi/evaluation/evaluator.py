@@ -19,11 +19,11 @@ from dataclasses import asdict
 
 import numpy as np
 
-from mtpi.config import EvalConfig
 from mtpi.control import ActionController, TrackController
 from mtpi.core.parallel import run_jobs
 from mtpi.core.seeds import perturb_seed, scene_seed
 from mtpi.data.actions import proprio_vector
+from mtpi.evaluation.config import EvalConfig
 from mtpi.evaluation.video import VideoWriter, plans_picture, tracks_frame
 from mtpi.geometry.camera import project
 from mtpi.policies.base import EpisodeContext, Observation

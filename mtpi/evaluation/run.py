@@ -8,10 +8,10 @@ import functools
 import traceback
 from pathlib import Path
 
-from mtpi.config import EvalConfig
 from mtpi.core.errors import UserError
 from mtpi.core.provenance import code_version
 from mtpi.core.records import write_record
+from mtpi.evaluation.config import EvalConfig
 from mtpi.evaluation.evaluator import evaluate
 from mtpi.evaluation.summary import summary
 

@@ -11,14 +11,12 @@ divided by a fixed ``scale_px`` (no data-dependent offset), at training and at p
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
-
 import numpy as np
 import torch
 from torch import nn
 
 from mtpi.core.schema import NUM_KEYPOINTS
+from mtpi.models.config import RetargetConfig
 
 
 class KeypointRetargeter(nn.Module):
@@ -48,27 +46,6 @@ class KeypointRetargeter(nn.Module):
         for p in self.parameters():
             p.requires_grad_(False)
         return self
-
-
-@dataclass
-class RetargetConfig:
-    """``retarget=on|off``: the network (a ``_target_`` node, built into the policy) and how it
-    is trained on the human keypoints before the policy."""
-
-    enabled: bool = True
-    model: Any = field(default_factory=lambda: {"_target_": f"{__name__}.KeypointRetargeter"})
-    noise_px: float = 8.0  # uniform noise U(-n, n) pixels on every point but the anchor
-    epochs: int = 300
-    batch_size: int = 64
-    lr: float = 1e-3
-    val_fraction: float = 0.1  # human episodes held out to report the denoising error
-
-    def __post_init__(self):
-        if self.epochs < 1 or self.batch_size < 1 or self.lr <= 0:
-            raise ValueError(
-                f"retarget.epochs and batch_size must be >= 1 and lr > 0, got {self.epochs}, "
-                f"{self.batch_size}, {self.lr}"
-            )
 
 
 def add_noise(kp: torch.Tensor, noise_px: float, generator: torch.Generator) -> torch.Tensor:

@@ -8,6 +8,8 @@ from omegaconf import MISSING
 
 from mtpi.core import schema
 
+HAND_ANCHORS = ("wrist", "palm")  # the human anchor keypoint (sim/hand.py places the palm's)
+
 
 @dataclass
 class CameraConfig:
@@ -92,3 +94,12 @@ class TaskConfig:
     def options(self) -> dict:
         """The env's task options (``make_env(..., task_options=...)``): the drawer's direction."""
         return {"direction": self.direction} if self.name == "drawer" else {}
+
+
+@dataclass
+class TrackerConfig:
+    noise_px: float = 0.8
+    jitter_px: float = 1.0
+    jitter_corr: float = 0.85
+    drop_prob: float = 0.02
+    drop_len: int = 3

@@ -41,7 +41,6 @@ GRASP_POINT = np.array([0.085, 0.012, -0.033])  # fingertips stay above the tabl
 # point, 4.4 cm above it (the finger base; docs/demonstrators.md measures both): in the palm,
 # above the grasp, instead of the wrist 8.6 cm behind it
 PALM_ANCHOR = GRASP_POINT + np.array([0.0, 0.0, 0.044])
-HAND_ANCHORS = ("wrist", "palm")
 
 
 def _q(euler_xyz_deg) -> str:

@@ -9,20 +9,10 @@ A real tracker (HaMeR on video) gives 2D joints with per-frame noise, slowly wan
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from mtpi.geometry.camera import in_image
-
-
-@dataclass
-class TrackerConfig:
-    noise_px: float = 0.8
-    jitter_px: float = 1.0
-    jitter_corr: float = 0.85
-    drop_prob: float = 0.02
-    drop_len: int = 3
+from mtpi.sim.config import TrackerConfig
 
 
 def track(

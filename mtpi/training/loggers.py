@@ -7,19 +7,9 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
-
-@dataclass
-class LoggerConfig:
-    name: str = "jsonl"  # jsonl | wandb
-    project: str = "mtpi"
-    entity: str | None = None
-    mode: str = "offline"  # wandb mode: offline (default, no network) | online | disabled
-    run_name: str | None = None
-    group: str | None = None  # wandb group: a sweep's runs (sweeps set it to the sweep's name)
-    tags: list[str] = field(default_factory=list)  # wandb tags: a sweep job's overrides (its cell)
+from mtpi.training.config import LoggerConfig
 
 
 class RunLogger:

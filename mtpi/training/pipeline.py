@@ -25,7 +25,6 @@ from hydra.errors import InstantiationException
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from mtpi.config import TrainConfig, typed
 from mtpi.core.checkpoint import (
     checkpoint_path,
     legacy_checkpoint_path,
@@ -35,6 +34,7 @@ from mtpi.core.checkpoint import (
 from mtpi.core.errors import UserError
 from mtpi.core.provenance import code_version
 from mtpi.core.records import read_record, write_record
+from mtpi.core.typed import typed
 from mtpi.data.action_windows import ActionWindowDataset
 from mtpi.data.augment import augment
 from mtpi.data.store import EpisodeStore, StoreError
@@ -47,6 +47,7 @@ from mtpi.data.windows import (
 )
 from mtpi.models.retargeter import spacing, train_retargeter
 from mtpi.policies.learned import LearnedPolicy
+from mtpi.training.config import TrainConfig
 from mtpi.training.domain_probe import domain_probe, keypoint_probe
 from mtpi.training.loggers import RunLogger
 from mtpi.training.trainer import Trainer, pick_device

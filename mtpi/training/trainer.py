@@ -15,7 +15,6 @@ import queue
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -27,48 +26,11 @@ from tqdm import tqdm
 from mtpi.core.checkpoint import checkpoint_path, save_checkpoint
 from mtpi.core.errors import UserError
 from mtpi.data.windows import keep_batch
+from mtpi.training.config import TrainerConfig
 from mtpi.training.diagnostics import FeatureAlarm, term_grad_norms
 from mtpi.training.ema import EMA
 from mtpi.training.loggers import RunLogger
 from mtpi.training.rng import rng_state, set_rng_state
-
-
-@dataclass
-class TrainerConfig:
-    steps: int = 20000  # optimizer steps
-    batch_size: int = 64
-    lr: float = 1e-4
-    weight_decay: float = 1e-6
-    warmup_steps: int = 500
-    grad_clip: float = 5.0  # max gradient norm (0 = off)
-    ema_power: float = 0.75
-    ema_max_decay: float = 0.9999
-    log_every: int = 50
-    val_every: int = 1000  # 0 = only at the end
-    ckpt_every: int = 1000
-    num_workers: int = 0  # DataLoader worker processes (windows are in memory: 0 is usually best)
-    # batches prepared ahead in a background thread; None = 2 on CUDA, 0 (inline) on the CPU,
-    # where the thread's kernels compete with the step's for the same cores (measured: slower)
-    prefetch: int | None = None
-    device: str = "auto"  # auto (cuda when present) | cpu | cuda
-    progress: bool = True
-    probe_grads: bool = True  # per-term gradient norms on the encoder at each log step
-    alarm_low: float = 0.05  # feature std below this x its running median: collapse warning
-    alarm_high: float = 20.0  # ... above this x: inflation warning
-
-    def __post_init__(self):
-        if self.steps < 1 or self.batch_size < 1:
-            raise ValueError(
-                f"trainer.steps and batch_size must be >= 1, got {self.steps}, {self.batch_size}"
-            )
-        if self.lr <= 0 or self.weight_decay < 0 or self.warmup_steps < 0 or self.grad_clip < 0:
-            raise ValueError(
-                f"trainer.lr must be > 0 and weight_decay, warmup_steps, grad_clip >= 0, got "
-                f"lr={self.lr}, weight_decay={self.weight_decay}, warmup_steps={self.warmup_steps}, "
-                f"grad_clip={self.grad_clip}"
-            )
-        if self.log_every < 1 or self.ckpt_every < 1 or self.val_every < 0:
-            raise ValueError("trainer.log_every and ckpt_every must be >= 1, val_every >= 0")
 
 
 def pick_device(name: str) -> torch.device:
