@@ -1,5 +1,7 @@
 """The ``${mtpi.*:...}`` resolvers of the configs, in one place: ``mtpi.store`` (a collect
-config's cached store, ``mtpi.data.cache``) and ``mtpi.job_dir`` (a sweep job's folder name).
+config's cached store, ``mtpi.data.cache``), ``mtpi.job_dir`` (a sweep job's folder name) and
+``mtpi.with_val`` (``collect.robot.num_episodes: ${mtpi.with_val:10}``: a store that trains on
+10 demos beside the run's ``data.val_demos`` validation episodes).
 Registered when this module is imported (``mtpi.cli`` and ``mtpi.config.register`` do)."""
 
 from __future__ import annotations
@@ -24,6 +26,14 @@ def job_dir(params, overrides) -> str:
     return name.replace("/", "_")
 
 
+def with_val(n, *, _root_) -> int:
+    """Episodes a store must hold to train on ``n`` demos beside the validation pool of the
+    run's ``data.val_demos`` (``mtpi.data.config.episodes_needed``)."""
+    from mtpi.data.config import episodes_needed
+
+    return episodes_needed(int(n), int(_root_.data.val_demos))
+
+
 def register_resolvers() -> None:
     """The ``${mtpi.*:...}`` resolvers of the configs; at import, so that the worker processes
     of a launcher (joblib, submitit) have them when they resolve their job's config."""
@@ -32,6 +42,8 @@ def register_resolvers() -> None:
     register_resolver()
     if not OmegaConf.has_resolver("mtpi.job_dir"):
         OmegaConf.register_new_resolver("mtpi.job_dir", job_dir)
+    if not OmegaConf.has_resolver("mtpi.with_val"):
+        OmegaConf.register_new_resolver("mtpi.with_val", with_val)
 
 
 register_resolvers()  # at import: a launcher's worker process imports this with mtpi.cli

@@ -27,9 +27,9 @@ data:
   human_path: ${mtpi.store:collect.human}
 collect:
   robot:
-    num_episodes: 27  # 25 counted + data.val_demos
+    num_episodes: ${mtpi.with_val:25}  # 25 counted + the data.val_demos validation pool
   human:
-    num_episodes: 102
+    num_episodes: ${mtpi.with_val:100}
     task:
       direction: both
 evaluate:

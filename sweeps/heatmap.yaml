@@ -8,7 +8,7 @@
 #   status "skipped" (their human = 0 job is the cell).
 # - The same command again finishes what is missing: finished jobs are kept (resume=true), an
 #   interrupted one continues from its last checkpoint. Job folders are named by their overrides.
-# - One robot store (52 = 50 counted + data.val_demos) and one human store (102) serve every
+# - One robot store (50 counted + data.val_demos) and one human store (100 + data.val_demos) serve every
 #   job (data/cache, under a file lock); the demo subsets are nested (the 5 inside the 10).
 #   Every job is evaluated on the same 50 scenes of the test split (evaluate.split, evaluate.seed).
 defaults:
@@ -29,9 +29,9 @@ data:  # the cached stores, also under presets that name their own (cpu_budget)
   human_path: ${mtpi.store:collect.human}
 collect:
   robot:
-    num_episodes: 52
+    num_episodes: ${mtpi.with_val:50}
   human:
-    num_episodes: 102
+    num_episodes: ${mtpi.with_val:100}
 evaluate:
   num_episodes: 50
   split: test  # reported: the held-out scenes, never used to choose a setting

@@ -10,9 +10,9 @@ defaults:
 
 collect:
   robot:
-    num_episodes: 12  # 10 counted + data.val_demos
+    num_episodes: ${mtpi.with_val:10}  # 10 counted + the data.val_demos validation pool
   human:
-    num_episodes: 52
+    num_episodes: ${mtpi.with_val:50}
 
 hydra:
   sweeper:

@@ -120,3 +120,9 @@ class DataConfig:
             n = getattr(self, name)
             if n is not None and n < 0:
                 raise ValueError(f"data.{name} must be >= 0 (or null for all), got {n}")
+
+
+def episodes_needed(n: int | None, val_demos: int) -> int:
+    """Episodes a store must hold to train on ``n`` demos (None: all, at least one) beside its
+    validation pool."""
+    return val_demos + (n if n is not None else 1)

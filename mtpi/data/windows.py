@@ -20,16 +20,11 @@ import torch
 from torch.utils.data import Dataset, Sampler
 
 from mtpi.core import schema
+from mtpi.data.config import episodes_needed
 from mtpi.data.embodiment_mask import masked_frames
 from mtpi.data.gaps import fill_short_gaps
 from mtpi.data.images import keypoint_scale, resize_frames
 from mtpi.data.store import EpisodeStore
-
-
-def episodes_needed(n: int | None, val_demos: int) -> int:
-    """Episodes a store must hold to train on ``n`` demos (None: all, at least one) beside its
-    validation pool."""
-    return val_demos + (n if n is not None else 1)
 
 
 def split_demos(

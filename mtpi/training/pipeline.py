@@ -37,12 +37,12 @@ from mtpi.core.records import read_record, write_record
 from mtpi.core.typed import typed
 from mtpi.data.action_windows import ActionWindowDataset
 from mtpi.data.augment import augment
+from mtpi.data.config import episodes_needed
 from mtpi.data.store import EpisodeStore, StoreError
 from mtpi.data.windows import (
     MixedBatchSampler,
     MixedWindows,
     WindowDataset,
-    episodes_needed,
     split_demos,
 )
 from mtpi.models.retargeter import spacing, train_retargeter
