@@ -19,7 +19,7 @@ defaults:
 
 out: ${hydra:runtime.output_dir}
 seed: 0
-data:  # one store per task + options, embodiment, recording, seed and count (mtpi/data/cache.py)
+data:  # one store per task + options, embodiment, recording, seed and count (mtpi/data/store_key.py)
   robot_path: ${mtpi.store:collect.robot}
   human_path: ${mtpi.store:collect.human}
 

@@ -36,7 +36,9 @@ class RunConfig(TrainConfig):
 
     collect: RunCollectConfig = field(default_factory=RunCollectConfig)
     evaluate: EvalConfig = field(default_factory=EvalConfig)  # its checkpoint: the trained one
-    cache_dir: str = "data/cache"  # the stores ${mtpi.store:collect.robot} names (data/cache.py)
+    cache_dir: str = (
+        "data/cache"  # the stores ${mtpi.store:collect.robot} names (data/store_key.py)
+    )
     progress: bool = True
 
 

@@ -6,7 +6,7 @@
 
 Writes ``results.json`` (success rate, per-episode success / outcome / length / seed, outcome
 counts, timing per stage) and, with ``video=true``, ``videos/episode_NNN.mp4`` into the Hydra
-run dir. The work is ``mtpi.evaluation.run.run_eval``.
+run dir. The work is ``mtpi.evaluation.job.run_eval``.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from mtpi.cli import config_choices, entry_point, hydra_overrides, run_dir
 def main(cfg: DictConfig) -> None:
     from mtpi.config import typed
     from mtpi.core.records import finished
-    from mtpi.evaluation.run import run_eval
+    from mtpi.evaluation.job import run_eval
 
     ecfg, out = typed(cfg), Path(run_dir())
     if ecfg.resume and finished(out):

@@ -17,9 +17,9 @@ from mtpi.core.errors import UserError
 from mtpi.core.parallel import core_seconds
 from mtpi.core.records import finished, write_record
 from mtpi.data.collection import collect, format_summary
-from mtpi.evaluation.run import run_eval
+from mtpi.evaluation.job import run_eval
 from mtpi.policies.registry import declared_spec
-from mtpi.report import write_report
+from mtpi.run_report import write_report
 from mtpi.training.pipeline import train
 
 

@@ -1,5 +1,5 @@
 """The ``${mtpi.*:...}`` resolvers of the configs, in one place: ``mtpi.store`` (a collect
-config's cached store, ``mtpi.data.cache``), ``mtpi.job_dir`` (a sweep job's folder name) and
+config's cached store, ``mtpi.data.store_key``), ``mtpi.job_dir`` (a sweep job's folder name) and
 ``mtpi.with_val`` (``collect.robot.num_episodes: ${mtpi.with_val:10}``: a store that trains on
 10 demos beside the run's ``data.val_demos`` validation episodes).
 Registered when this module is imported (``mtpi.cli`` and ``mtpi.config.register`` do)."""
@@ -37,7 +37,7 @@ def with_val(n, *, _root_) -> int:
 def register_resolvers() -> None:
     """The ``${mtpi.*:...}`` resolvers of the configs; at import, so that the worker processes
     of a launcher (joblib, submitit) have them when they resolve their job's config."""
-    from mtpi.data.cache import register_resolver
+    from mtpi.data.store_key import register_resolver
 
     register_resolver()
     if not OmegaConf.has_resolver("mtpi.job_dir"):

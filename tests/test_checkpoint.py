@@ -306,7 +306,7 @@ def test_a_checkpoint_trained_on_other_views_is_refused_before_evaluating(tmp_pa
     every task had the default views); one trained with the drawer's views now passes."""
     from mtpi.config import EvalConfig
     from mtpi.core.errors import UserError
-    from mtpi.evaluation.run import prepare
+    from mtpi.evaluation.job import prepare
     from mtpi.geometry import intrinsics_from_fovy, look_at
     from mtpi.sim.cameras import DEFAULT_CAMERAS, task_cameras
     from mtpi.sim.config import TaskConfig

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mtpi.data.cache import store_name
+from mtpi.data.store_key import store_name
 from mtpi.sim.config import DemoStyleConfig
 from mtpi.sim.experts import DRAWER_CONTACT, ScriptedExpert, Waypoint, style_preset
 from mtpi.sim.tasks import TABLE_TOP, make_env
