@@ -10,6 +10,8 @@ import hashlib
 
 from omegaconf import OmegaConf
 
+from mtpi.core.overrides import split_override
+
 
 def job_dir(params, overrides) -> str:
     """``hydra.sweep.subdir`` of a sweep job: its values of the sweep file's parameters
@@ -18,7 +20,7 @@ def job_dir(params, overrides) -> str:
     same folders (so a relaunch resumes them), other overrides (or a key swept on the command
     line) other folders, and no name grows past the file system's limit."""
     keys = set(params or {})
-    cell = sorted(o for o in overrides if o.lstrip("+~").split("=", 1)[0] in keys)
+    cell = sorted(o for o in overrides if split_override(o)[0] in keys)
     rest = sorted(o for o in overrides if o not in cell)
     name = ",".join(cell) or "job"
     if rest:

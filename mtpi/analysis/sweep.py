@@ -37,6 +37,7 @@ import yaml
 
 from mtpi.analysis.stats import cell_estimate, mcnemar, paired_difference, wilson_interval
 from mtpi.core.errors import UserError, exit_with_error
+from mtpi.core.overrides import override_dict
 from mtpi.core.records import find_records, read_record
 from mtpi.policies.registry import declared_spec
 
@@ -87,8 +88,7 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
         job_cfg.get("name"),
         job_cfg.get("config_name"),
     )  # run, heatmap_mini
-    for item in overrides:
-        key, _, value = item.lstrip("+~").partition("=")
+    for key, value in override_dict(overrides).items():
         row[key] = _value(value)
     row["overridden"] = ",".join(row)[len("job,entry,sweep,") :]
     row.update({k: v for k, v in choices.items() if v is not None and not k.startswith("hydra")})
@@ -309,14 +309,6 @@ def format_rate(row) -> str:
 
 
 # ---- tables of any folder of runs (not only a sweep's job folders) ---------------------------
-def _overrides(items: list[str]) -> dict:
-    out = {}
-    for item in items:
-        key, _, value = item.lstrip("+~").partition("=")
-        out[key] = value
-    return out
-
-
 def load_episodes(root: str | Path) -> pd.DataFrame:
     """One row per episode of every evaluation ``results.json`` below ``root``."""
     rows = []
@@ -326,7 +318,7 @@ def load_episodes(root: str | Path) -> pd.DataFrame:
             "run": str(path.parent),
             "status": res.get("status"),
             **res.get("choices", {}),  # every config group's option, overridden or default
-            **_overrides(res.get("overrides", [])),
+            **override_dict(res.get("overrides", [])),
         }
         base.setdefault("task", metrics.get("task"))
         for ep in metrics.get("episodes", []):
@@ -369,7 +361,7 @@ def load_runs(root: str | Path) -> pd.DataFrame:
             {
                 "run": str(path.parent),
                 **res.get("choices", {}),
-                **_overrides(res.get("overrides", [])),
+                **override_dict(res.get("overrides", [])),
                 **{k: v for k, v in metrics.items() if isinstance(v, int | float)},
                 "domain_probe_init": diag.get("domain_probe_init"),
                 "alarms": len(diag.get("alarms", [])),

@@ -32,6 +32,7 @@ from pathlib import Path
 
 from mtpi.core import paths
 from mtpi.core.errors import exit_with_error
+from mtpi.core.overrides import split_override
 from mtpi.core.parallel import CORES_ENV, available_cores, core_seconds
 from mtpi.core.records import read_record
 
@@ -223,8 +224,8 @@ def main(argv: list[str] | None = None) -> None:
     root = Path(args.out or tempfile.mkdtemp(prefix="mtpi_bench_cell_"))
     overrides = cell_overrides(args)
     stores, batch = collect_stores(overrides)
-    named = {s.split("=", 1)[0] for s in stores}  # a given store path, now absolute
-    overrides = [o for o in overrides if o.split("=", 1)[0] not in named] + stores
+    named = {split_override(s)[0] for s in stores}  # a given store path, now absolute
+    overrides = [o for o in overrides if split_override(o)[0] not in named] + stores
     print(f"bench.cell: {' '.join(overrides)}")
     runs = {"this checkout": paths.REPO}
     if args.against:
