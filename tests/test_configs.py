@@ -203,3 +203,18 @@ def test_oracle_predicts_the_configured_shapes():
     finally:
         env.close()
         getattr(policy, "close", lambda: None)()
+
+
+def test_the_configs_import_without_torch_or_the_simulator():
+    """Composing and checking a config needs neither (the layering contract of pyproject.toml
+    checks the imports statically; this runs them)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, mtpi.config; from mtpi.config import register; register(); "
+        "print(sorted(m for m in ('torch', 'diffusers', 'robosuite', 'mujoco', 'cv2') "
+        "if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
