@@ -338,3 +338,14 @@ def test_a_checkpoint_trained_on_other_views_is_refused_before_evaluating(tmp_pa
                 prepare(drawer)
         else:
             assert prepare(drawer)[0].checkpoint == str(path)
+
+    # one predicted step is one stored frame: 10 fps frames at 20 Hz control are 2 control
+    # steps each, and a control that plays them at another rate is refused
+    path = tmp_path / "rate.safetensors"
+    payload = {"policy_config": cfg, "state_dict": policy.state_dict(), "task": "drawer"}
+    save_checkpoint(path, {**payload, "cameras": views(task_cameras("drawer")), "fps": 10.0})
+    drawer.checkpoint = str(path)
+    assert prepare(drawer)[0].checkpoint == str(path)
+    drawer.control.steps_per_track_step = 3
+    with pytest.raises(UserError, match="10 fps frames.*steps_per_track_step=2, not 3"):
+        prepare(drawer)

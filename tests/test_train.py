@@ -99,6 +99,7 @@ def test_checkpoint_holds_ema_weights_and_reloads_identically(stores, tmp_path):
     # the views it was trained with: the robot store's calibration, which evaluation checks
     first = result["data"]["robot"]["train_episodes"][0]
     assert ckpt["cameras"] == EpisodeStore.open(stores / "robot").read_attrs(first).cameras
+    assert ckpt["fps"] == 10.0  # record.frame_skip 2 at 20 Hz: what evaluation's control checks
 
 
 @pytest.mark.parametrize("prefetch", [0, 2])  # inline, and batches from the background thread

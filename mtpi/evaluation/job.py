@@ -46,6 +46,7 @@ def prepare(cfg: EvalConfig):
                 f"checkpoint {cfg.checkpoint} was trained with other {cfg.task.name} views ({moved}); "
                 "evaluate it with the code that trained it, or train again"
             )
+        check_frame_rate(ckpt.get("fps"), cfg.control.steps_per_track_step, cfg.checkpoint)
         factory = functools.partial(load_policy, cfg.checkpoint)
         target = ckpt["policy_config"]["_target_"]
         train_cfg = ckpt.get("config", {})
@@ -63,6 +64,22 @@ def prepare(cfg: EvalConfig):
         raise UserError("give a policy: checkpoint=PATH or policy=oracle")
     mask = trained_masked if cfg.mask_embodiment is None else cfg.mask_embodiment
     return dataclasses.replace(cfg, mask_embodiment=bool(mask)), factory, target, trained
+
+
+def check_frame_rate(fps: float | None, steps_per_track_step: int, checkpoint: str) -> None:
+    """One predicted step is one stored frame (``record.frame_skip`` control steps at
+    ``CONTROL_HZ``): refuse a control that would play the model's steps at another rate. None:
+    a checkpoint from before it kept its frame rate (every store then had 10 fps)."""
+    from mtpi.sim.outcomes import CONTROL_HZ
+
+    if fps is None or steps_per_track_step * fps == CONTROL_HZ:
+        return
+    want = CONTROL_HZ / fps
+    raise UserError(
+        f"checkpoint {checkpoint} was trained on {fps:g} fps frames, one per predicted step: "
+        f"at {CONTROL_HZ} Hz control that is control.steps_per_track_step={want:g}, not "
+        f"{steps_per_track_step}"
+    )
 
 
 def machine() -> dict:

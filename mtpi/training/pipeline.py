@@ -156,8 +156,10 @@ def load_windows(
     if len(train) == 0:
         raise UserError(f"no training windows in {path} (episodes {train_eps})")
     info = {"train_episodes": train_eps, "val_episodes": val_eps, "train_windows": len(train)}
+    attrs = store.read_attrs(train_eps[0])
+    info["fps"] = attrs.fps  # stored frames per second: one predicted step is one frame
     if embodiment == "robot":  # the calibrated views trained on (human video has none)
-        info["views"] = store.read_attrs(train_eps[0]).cameras
+        info["views"] = attrs.cameras
     if isinstance(train, WindowDataset):  # keypoint-frames filled in (data.fill_gaps)
         info["filled_keypoints"] = train.filled_keypoints
     return train, val, info
@@ -245,6 +247,12 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
     if robot_train is None and human_train is None:
         raise UserError("no data: give data.robot_path=... and/or data.human_path=...")
     result["data"] = {"robot": robot_info, "human": human_info}
+    rates = {emb: info["fps"] for emb, info in result["data"].items() if "fps" in info}
+    if len(set(rates.values())) > 1:
+        raise UserError(
+            f"the stores were recorded at different frame rates ({rates} fps): one predicted "
+            "step must be one frame of both; collect them with the same record.frame_skip"
+        )
     result["retargeter"] = None  # retarget=off
     if getattr(policy, "retargeter", None) is not None:
         result["retargeter"] = prepare_retargeter(
@@ -302,6 +310,7 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
             "retargeter_metrics": result.get("retargeter"),
             "domain_probe_init": result.get("domain_probe_init"),
             "cameras": robot_info.get("views"),  # evaluation checks its views against them
+            "fps": next(iter(rates.values()), None),  # and its control rate against this
         },
         transform=partial(augment, cfg=c.data.augment),
         validate=validate,
