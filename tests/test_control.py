@@ -14,10 +14,10 @@ import pytest
 from mtpi.control import (
     ControlConfig,
     TrackController,
-    deltas_to_actions,
     ee_targets,
     fit_step_transforms,
     grip_command,
+    tracks_to_actions,
     triangulate_tracks,
     vote_gripper,
 )
@@ -220,6 +220,27 @@ def test_jump_gate_and_hold(scene):
     # the 3D current-keypoint input gives the same plan
     plan3 = TrackController(RAW).plan(tracks, None, CAMS, kp, EE_POS, EE_R)
     assert np.allclose(plan3.target_pos, plan.target_pos, atol=1e-9)
+
+
+def deltas_to_actions(target_pos, target_R, ee_pos, ee_R, grip=None, config=None) -> np.ndarray:
+    """Open-loop chunk of OSC_POSE delta actions (N, 7), N = action_horizon * steps_per_track_step.
+
+    Each action is the step between consecutive interpolated targets (``interpolate_targets``):
+    ``[dp / pos_scale, rotvec(R_{c+1} R_c^T) / rot_scale, grip]``, clipped to [-1, 1]. ``grip``:
+    (H,) bool closed state per track step (None: open). This assumes the robot reaches every
+    setpoint; robosuite's OSC lags behind open-loop deltas, which is why ``TrackController``
+    closes the loop: here it checks the interpolation and the action scaling."""
+    cfg = config or ControlConfig()
+    s = cfg.steps_per_track_step
+    pos, rot = tracks_to_actions.interpolate_targets(ee_pos, ee_R, target_pos, target_R, s)
+    n = min(cfg.action_horizon, len(np.asarray(target_pos))) * s
+    out = np.empty((n, 7))
+    out[:, :6] = tracks_to_actions._pose_action(
+        pos[1 : n + 1], rot[1 : n + 1], pos[:n], rot[:n], 1.0, 1.0, cfg
+    )
+    closed = np.zeros(len(np.asarray(target_pos)), bool) if grip is None else np.asarray(grip, bool)
+    out[:, 6] = grip_command(closed[np.arange(n) // s])
+    return out
 
 
 def test_open_loop_deltas_reach_target(scene):

@@ -20,7 +20,6 @@ _EXPORTS = {
     "ControlConfig": "config",
     "Plan": "tracks_to_actions",
     "TrackController": "tracks_to_actions",
-    "deltas_to_actions": "tracks_to_actions",
     "ee_targets": "tracks_to_actions",
     "fit_step_transforms": "tracks_to_actions",
     "interpolate_targets": "tracks_to_actions",

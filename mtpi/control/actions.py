@@ -24,7 +24,6 @@ import numpy as np
 from mtpi.control.tracks_to_actions import (
     Plan,
     TrackController,
-    interpolate_targets,
     rotation_part,
 )
 from mtpi.geometry import axis_angle_to_matrix
@@ -62,25 +61,4 @@ class ActionController(TrackController):
         if not 1 <= self._execute <= len(a):
             raise ValueError(f"execute must be in 1..{len(a)}, got {execute}")
         tp, tR = chain_deltas(a, ee_pos, ee_R, self.config.rotation)
-        closed = a[:, 6] > 0
-        cpos, cR = interpolate_targets(ee_pos, ee_R, tp, tR, self.config.steps_per_track_step)
-        n = len(a)
-        self.timings = {"total": time.perf_counter() - t0}
-        self.last_plan = Plan(
-            current_3d=np.zeros((0, 3)),
-            points_3d=np.zeros((n, 0, 3)),
-            reproj_err=np.zeros((n, 0)),
-            used=np.zeros((n, 0), bool),
-            held=np.zeros(n, bool),
-            R=np.broadcast_to(np.eye(3), (n, 3, 3)),
-            t=tp - np.asarray(ee_pos),
-            target_pos=tp,
-            target_R=tR,
-            closed=closed,
-            ctrl_pos=cpos,
-            ctrl_R=cR,
-            timings=dict(self.timings),
-        )
-        self._closed_at_plan = self.gripper_closed
-        self._i = 0
-        return self.last_plan
+        return self._start(ee_pos, ee_R, tp, tR, a[:, 6] > 0, np.zeros(len(a), bool), t0, {})

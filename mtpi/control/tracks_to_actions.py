@@ -50,7 +50,6 @@ __all__ = [
     "ControlConfig",
     "Plan",
     "TrackController",
-    "deltas_to_actions",
     "constrain_rotation",
     "ee_targets",
     "fit_step_transforms",
@@ -336,45 +335,27 @@ def _pose_action(target_pos, target_R, pos, R, gain_pos, gain_rot, cfg: ControlC
     return np.clip(a, -1.0, 1.0)
 
 
-def deltas_to_actions(target_pos, target_R, ee_pos, ee_R, grip=None, config=None) -> np.ndarray:
-    """Open-loop chunk of OSC_POSE delta actions (N, 7), N = action_horizon * steps_per_track_step.
-
-    Each action is the step between consecutive interpolated targets (``interpolate_targets``):
-    ``[dp / pos_scale, rotvec(R_{c+1} R_c^T) / rot_scale, grip]``, clipped to [-1, 1]. ``grip``:
-    (H,) bool closed state per track step (None: open). This assumes the robot reaches every
-    setpoint; robosuite's OSC lags behind open-loop deltas, so prefer ``TrackController``.
-    """
-    cfg = config or ControlConfig()
-    s = cfg.steps_per_track_step
-    pos, rot = interpolate_targets(ee_pos, ee_R, target_pos, target_R, s)
-    n = min(cfg.action_horizon, len(_np(target_pos))) * s
-    out = np.empty((n, 7))
-    out[:, :6] = _pose_action(pos[1 : n + 1], rot[1 : n + 1], pos[:n], rot[:n], 1.0, 1.0, cfg)
-    closed = np.zeros(len(_np(target_pos)), bool) if grip is None else np.asarray(grip, bool)
-    out[:, 6] = grip_command(closed[np.arange(n) // s])
-    return out
-
-
 # ----------------------------------------------------------------------------- controller
 
 
 @dataclass
 class Plan:
-    """What ``TrackController.plan`` computed (H predicted steps, K keypoints)."""
+    """What a controller's ``plan`` computed for H predicted steps (K keypoints): the targets
+    it executes, and for tracks the geometry they came from (None for an action chunk)."""
 
-    current_3d: np.ndarray  # (K, 3) triangulated current keypoints [m]
-    points_3d: np.ndarray  # (H, K, 3) triangulated predictions [m]
-    reproj_err: np.ndarray  # (H, K) [px]
-    used: np.ndarray  # (H, K) points the rigid fits used
-    held: np.ndarray  # (H,) steps that held the previous transform
-    R: np.ndarray  # (H, 3, 3) current -> step transforms
-    t: np.ndarray  # (H, 3)
     target_pos: np.ndarray  # (H, 3) EE targets, world
     target_R: np.ndarray  # (H, 3, 3)
     closed: np.ndarray  # (H,) gripper state per step
     ctrl_pos: np.ndarray  # (H * s + 1, 3) per-control-step targets (0 = start pose)
     ctrl_R: np.ndarray  # (H * s + 1, 3, 3)
+    held: np.ndarray  # (H,) steps that held the previous transform (an action chunk: none)
     timings: dict[str, float] = field(default_factory=dict)
+    current_3d: np.ndarray | None = None  # (K, 3) triangulated current keypoints [m]
+    points_3d: np.ndarray | None = None  # (H, K, 3) triangulated predictions [m]
+    reproj_err: np.ndarray | None = None  # (H, K) [px]
+    used: np.ndarray | None = None  # (H, K) points the rigid fits used
+    R: np.ndarray | None = None  # (H, 3, 3) current -> step transforms
+    t: np.ndarray | None = None  # (H, 3)
 
 
 class TrackController:
@@ -487,29 +468,30 @@ class TrackController:
         tp, tR = ee_targets(R, t, ee_pos, ee_R)
         if gripper_closed is not None:
             self.gripper_closed = bool(gripper_closed)
-        self._closed_at_plan = self.gripper_closed
         if grasp is None:
             closed = np.full(H, self.gripper_closed)
         else:
             closed = vote_gripper(grasp, self.gripper_closed, cfg.grasp_threshold)
-        cpos, cR = interpolate_targets(ee_pos, ee_R, tp, tR, cfg.steps_per_track_step)
-        t3 = time.perf_counter()
-        self.timings = {"triangulate": t1 - t0, "fit": t2 - t1, "total": t3 - t0}
+        times = {"triangulate": t1 - t0, "fit": t2 - t1}
+        geometry = dict(current_3d=cur3d, points_3d=X, reproj_err=err, used=used, R=R, t=t)
+        return self._start(ee_pos, ee_R, tp, tR, closed, held, t0, times, **geometry)
+
+    def _start(self, ee_pos, ee_R, tp, tR, closed, held, t0, times, **geometry) -> Plan:
+        """Interpolate the per-control-step targets of step targets ``tp`` (H, 3), ``tR``
+        (H, 3, 3), keep them as ``last_plan`` and start executing it from its first step."""
+        cpos, cR = interpolate_targets(ee_pos, ee_R, tp, tR, self.config.steps_per_track_step)
+        self.timings = {**times, "total": time.perf_counter() - t0}
         self.last_plan = Plan(
-            current_3d=cur3d,
-            points_3d=X,
-            reproj_err=err,
-            used=used,
-            held=held,
-            R=R,
-            t=t,
             target_pos=tp,
             target_R=tR,
             closed=closed,
             ctrl_pos=cpos,
             ctrl_R=cR,
+            held=held,
             timings=dict(self.timings),
+            **geometry,
         )
+        self._closed_at_plan = self.gripper_closed
         self._i = 0
         return self.last_plan
 
