@@ -29,7 +29,7 @@ class ActionWindowDataset(BatchedDataset):
 
     def __init__(
         self,
-        path: str,
+        path: str | EpisodeStore,
         episodes: list[int] | None = None,
         horizon: int = 16,
         image_size: int = 128,
@@ -37,7 +37,7 @@ class ActionWindowDataset(BatchedDataset):
         obs_horizon: int = 2,
         mask_embodiment: bool = False,
     ):
-        store = EpisodeStore.open(path)
+        store = path if isinstance(path, EpisodeStore) else EpisodeStore.open(path)
         if store.embodiment != "robot":
             raise ValueError(
                 f"{path} holds {store.embodiment} episodes: they have no robot actions"

@@ -69,14 +69,14 @@ class WindowDataset(BatchedDataset):
 
     def __init__(
         self,
-        path: str,
+        path: str | EpisodeStore,
         episodes: list[int] | None = None,
         horizon: int = 16,
         image_size: int = 128,
         mask_embodiment: bool = False,
         fill_gaps: int = 0,
     ):
-        store = EpisodeStore.open(path)
+        store = path if isinstance(path, EpisodeStore) else EpisodeStore.open(path)
         self.embodiment = store.embodiment
         self.horizon, self.image_size = horizon, image_size
         episodes = store.episode_indices() if episodes is None else episodes

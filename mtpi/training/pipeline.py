@@ -104,18 +104,18 @@ def config_record(cfg: TrainConfig) -> dict:
     return dataclasses.asdict(cfg)
 
 
-def make_windows(policy, path: str, episodes: list[int], cfg: TrainConfig):
+def make_windows(policy, store: EpisodeStore, episodes: list[int], cfg: TrainConfig):
     """The samples the policy's spec asks for: track windows of every view, or action windows
-    of its cameras with its observation horizon."""
+    of its cameras with its observation horizon (from a store opened and checked once)."""
     kw = dict(
         horizon=cfg.data.horizon,
         image_size=cfg.data.image_size,
         mask_embodiment=cfg.data.mask_embodiment,
     )
     if policy.spec.predicts == "tracks":
-        return WindowDataset(path, episodes, fill_gaps=cfg.data.fill_gaps, **kw)
+        return WindowDataset(store, episodes, fill_gaps=cfg.data.fill_gaps, **kw)
     return ActionWindowDataset(
-        path, episodes, cameras=policy.cameras, obs_horizon=policy.spec.obs_horizon, **kw
+        store, episodes, cameras=policy.cameras, obs_horizon=policy.spec.obs_horizon, **kw
     )
 
 
@@ -150,8 +150,8 @@ def load_windows(
         )
     train_eps, val_eps = split_demos(available, want, data.val_demos, cfg.seed)
     train, val = (
-        make_windows(policy, path, train_eps, cfg),
-        make_windows(policy, path, val_eps, cfg),
+        make_windows(policy, store, train_eps, cfg),
+        make_windows(policy, store, val_eps, cfg),
     )
     if len(train) == 0:
         raise UserError(f"no training windows in {path} (episodes {train_eps})")
