@@ -35,6 +35,11 @@ class LearnedPolicy(nn.Module, Policy):
         fraction of training done."""
         raise NotImplementedError
 
+    def sample_actions(self, images, proprio, generator=None) -> torch.Tensor:
+        """Action policies (``spec.predicts == "actions"``): (B, N, 7) chunks of a batch of
+        observations, what validation scores; track policies are validated through ``predict``."""
+        raise NotImplementedError(f"{type(self).__name__} does not predict actions")
+
     def embed(self, images: torch.Tensor) -> torch.Tensor:
         """(B, 3, S, S) images -> (B, F) features, where ``embeds_images``."""
         raise NotImplementedError(f"{type(self).__name__} has no single image embedding")
