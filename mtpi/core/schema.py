@@ -2,24 +2,10 @@
 
 A store is a zarr (v2) directory group. Root attrs: ``schema_version``, ``task``, ``embodiment``.
 Each episode is a child group ``ep_{index:06d}`` written atomically (see ``store.py``), with attrs
-``EpisodeAttrs`` and these arrays (T = number of frames, K = 5 keypoints, J = 21 hand joints):
-
-    views/{cam}/rgb          (T, H, W, 3) uint8    top-down images (origin top-left)
-    views/{cam}/keypoints    (T, K, 2)    float32  (u, v) pixels; NaN where the tracker lost the hand
-    views/{cam}/grasp        (T,)         uint8    grasp label (robot: gripper command; human: heuristic)
-    views/{cam}/hand_joints  (T, J, 2)    float32  human only: all 21 tracked joints (OpenPose order)
-    views/{cam}/visible      (T, K)       uint8    1 where the keypoint is tracked and inside the image
-                                                   (occlusion is not tested)
-    truth/keypoints_3d       (T, K, 3)    float32  world-frame metres, simulator ground truth
-    truth/hand_joints_3d     (T, J, 3)    float32  human only
-    truth/contact            (T,)         uint8    simulator contact between manipulator and object
-    truth/views/{cam}/keypoints (T, K, 2) float32  exact projections before tracker noise
-    robot/eef_pos            (T, 3)       float32  robot only, world frame metres
-    robot/eef_quat           (T, 4)       float32  robot only, xyzw (robosuite convention)
-    robot/joint_pos          (T, 7)       float32  robot only
-    robot/gripper_qpos       (T, 2)       float32  robot only
-    robot/actions            (T, 7)       float32  robot only, OSC_POSE delta [dx,dy,dz,ax,ay,az,grip]
-                                                   taken after frame t (last row repeats zeros)
+``EpisodeAttrs`` and the arrays of ``ARRAYS`` (T = number of frames, K = 5 keypoints,
+J = 21 hand joints): images, keypoints (pixels, NaN where the tracker lost the hand), grasp
+labels and visibility per view; the simulator's ground truth; the robot's state and actions.
+The store checks every array it writes and reads against that table.
 
 Cameras that have keypoints are the calibrated third-person views (``cam_left``, ``cam_right``);
 a robot episode may also hold ``views/cam_wrist/rgb`` (no keypoints) for the image baselines.
@@ -104,3 +90,32 @@ class Episode:
 
     def camera(self, name: str) -> CameraParams:
         return CameraParams(**self.attrs.cameras[name])
+
+
+# Every array an episode may hold: (path pattern, dtype, shape after T, embodiment or None,
+# what it is). Shape entries: an int is a fixed size, "K" the keypoints, "J" the hand joints,
+# None any size; dtype None: any (for the robot/* arrays not listed).
+ARRAYS: tuple[tuple[str, str | None, tuple | None, str | None, str], ...] = (
+    (r"views/[^/]+/rgb", "uint8", (None, None, 3), None, "top-down images (origin top-left)"),
+    (r"views/[^/]+/keypoints", "float32", ("K", 2), None,
+     "(u, v) pixels; NaN where the tracker lost the hand"),
+    (r"views/[^/]+/grasp", "uint8", (), None,
+     "grasp label (robot: gripper command; human: from the hand mask)"),
+    (r"views/[^/]+/hand_joints", "float32", ("J", 2), "human",
+     "all 21 tracked joints (OpenPose order)"),
+    (r"views/[^/]+/visible", "uint8", ("K",), None,
+     "1 where the keypoint is tracked and inside the image (occlusion is not tested)"),
+    (r"truth/keypoints_3d", "float32", ("K", 3), None, "world-frame metres, simulator truth"),
+    (r"truth/hand_joints_3d", "float32", ("J", 3), "human", "world-frame metres"),
+    (r"truth/contact", "uint8", (), None, "simulator contact between manipulator and object"),
+    (r"truth/views/[^/]+/keypoints", "float32", ("K", 2), None,
+     "exact projections before tracker noise"),
+    (r"robot/eef_pos", "float32", (3,), "robot", "world frame metres"),
+    (r"robot/eef_quat", "float32", (4,), "robot", "xyzw (robosuite convention)"),
+    (r"robot/joint_pos", "float32", (7,), "robot", "joint angles, radians"),
+    (r"robot/gripper_qpos", "float32", (2,), "robot", "finger joint positions, metres"),
+    (r"robot/actions", "float32", (7,), "robot",
+     "OSC_POSE delta [dx,dy,dz,ax,ay,az,grip] taken after frame t (last row zeros)"),
+    (r"robot/.+", None, None, "robot", "other robot arrays: robot episodes only"),
+)  # fmt: skip
+REQUIRED_PER_VIEW = ("rgb", "keypoints", "grasp")  # what every view with keypoints holds

@@ -63,29 +63,10 @@ RGB_COMPRESSOR = Blosc(cname="lz4", clevel=5, shuffle=Blosc.SHUFFLE)
 ARRAY_COMPRESSOR = Blosc(cname="zstd", clevel=3, shuffle=Blosc.SHUFFLE)
 
 _N_HAND_JOINTS = len(schema.HAND_JOINT_NAMES)
-# (regex on the array path, dtype, trailing shape after T, embodiment restriction or None).
-# Trailing entries: int = fixed size, "K" = number of keypoints, "J" = hand joints, None = any.
-_ARRAY_SPECS: tuple[tuple[re.Pattern, np.dtype, tuple, str | None], ...] = tuple(
-    (re.compile(pattern), np.dtype(dtype), trailing, only)
-    for pattern, dtype, trailing, only in (
-        (r"views/[^/]+/rgb", "uint8", (None, None, 3), None),
-        (r"views/[^/]+/keypoints", "float32", ("K", 2), None),
-        (r"views/[^/]+/grasp", "uint8", (), None),
-        (r"views/[^/]+/hand_joints", "float32", ("J", 2), "human"),
-        (r"views/[^/]+/visible", "uint8", ("K",), None),
-        (r"truth/keypoints_3d", "float32", ("K", 3), None),
-        (r"truth/hand_joints_3d", "float32", ("J", 3), "human"),
-        (r"truth/contact", "uint8", (), None),
-        (r"truth/views/[^/]+/keypoints", "float32", ("K", 2), None),
-        (r"robot/eef_pos", "float32", (3,), "robot"),
-        (r"robot/eef_quat", "float32", (4,), "robot"),
-        (r"robot/joint_pos", "float32", (7,), "robot"),
-        (r"robot/gripper_qpos", "float32", (2,), "robot"),
-        (r"robot/actions", "float32", (7,), "robot"),
-        (r"robot/.+", None, None, "robot"),  # unknown robot/* arrays: robot episodes only
-    )
+_ARRAY_SPECS = tuple(  # schema.ARRAYS, compiled
+    (re.compile(pattern), None if dtype is None else np.dtype(dtype), trailing, only)
+    for pattern, dtype, trailing, only, _ in schema.ARRAYS
 )
-_REQUIRED_PER_VIEW = ("rgb", "keypoints", "grasp")
 
 
 class StoreError(UserError):
@@ -501,7 +482,7 @@ class EpisodeStore:
             if prefix in keys:
                 raise bad(f"{prefix} is both an array and a group")
         for view in attrs.views:
-            for leaf in _REQUIRED_PER_VIEW:
+            for leaf in schema.REQUIRED_PER_VIEW:
                 if f"views/{view}/{leaf}" not in keys:
                     raise bad(f"view {view} (in attrs.views) has no views/{view}/{leaf} array")
 
@@ -588,7 +569,7 @@ class EpisodeStore:
                 raise self._corrupt(name, why)
             metas[key] = meta
         for view in attrs.views:
-            for leaf in _REQUIRED_PER_VIEW:
+            for leaf in schema.REQUIRED_PER_VIEW:
                 if f"views/{view}/{leaf}" not in metas:
                     raise self._corrupt(name, f"array views/{view}/{leaf} is missing")
         self._check_files(name, ep_dir, metas, crc)
