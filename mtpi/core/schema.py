@@ -1,7 +1,7 @@
 """Episode schema: the one contract between collection, the store, datasets and previews.
 
 A store is a zarr (v2) directory group. Root attrs: ``schema_version``, ``task``, ``embodiment``.
-Each episode is a child group ``ep_{index:06d}`` written atomically (see ``store.py``), with attrs
+Each episode is a child group ``ep_{index:06d}`` written atomically (see ``mtpi.data.store``), with attrs
 ``EpisodeAttrs`` and the arrays of ``ARRAYS`` (T = number of frames, K = 5 keypoints,
 J = 21 hand joints): images, keypoints (pixels, NaN where the tracker lost the hand), grasp
 labels and visibility per view; the simulator's ground truth; the robot's state and actions.
