@@ -7,7 +7,7 @@ is ever built, so opening a checkpoint cannot run code from it (``docs/checkpoin
                                      #   (an OrderedDict, such as a state_dict, reads as a dict)
 
 A run keeps its checkpoint at ``checkpoints/last.safetensors`` (``checkpoint_path``). The keys
-``CHECKPOINT_KEYS`` are what a policy is rebuilt from (``mtpi.policies.base.load_policy``):
+``CHECKPOINT_KEYS`` are what a policy is rebuilt from (``mtpi.policies.learned.load_policy``):
 ``policy_config`` (its ``_target_`` config), ``state_dict`` (the **EMA** weights, with the
 normaliser and retargeter) and ``task``; the trainer adds ``config`` (the whole run config),
 ``finished``, ``metrics`` (last validation) and ``train_state`` (online weights, optimizer, LR
