@@ -7,6 +7,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from mtpi.policies.learned import LearnedPolicy
 from mtpi.training.diagnostics import FeatureAlarm, term_grad_norms
 from mtpi.training.domain_probe import domain_probe, keypoint_probe
 
@@ -41,7 +42,7 @@ def test_term_gradient_norms_are_each_terms_own_gradient_on_the_probed_parameter
     assert p.enc.weight.grad is None
     sum(p.loss_terms(losses, 0.0).values()).backward()
     assert p.enc.weight.grad is not None
-    assert term_grad_norms(nn.Linear(2, 2), losses, 0.0) == {}  # a policy without the hooks
+    assert term_grad_norms(LearnedPolicy(), losses, 0.0) == {}  # no per-term losses: nothing
 
 
 def test_feature_alarm_fires_once_on_collapse_and_on_inflation():
