@@ -218,3 +218,22 @@ def test_the_configs_import_without_torch_or_the_simulator():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("+policy.d_modle=64", "policy.d_modle is not an argument of ACTPolicy"),
+        ("policy.d_model=abc", "policy.d_model='abc' does not fit ACTPolicy's argument d_model"),
+        ("policy.cameras=[cam_left,3]", "policy.cameras=\\['cam_left', 3\\] does not fit"),
+    ],
+)
+def test_a_policy_argument_of_another_name_or_type_is_one_line(override, message):
+    """The constructor's signature is the policy's schema: a key it does not take, or a value
+    of another type than its annotation, is refused before anything is built."""
+    from mtpi.config import typed
+    from mtpi.core.errors import UserError
+
+    cfg = typed(composed("train", ["experiment=quickstart_act", "out=x", override]))
+    with pytest.raises(UserError, match=message):
+        build_policy(cfg)

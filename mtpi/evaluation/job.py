@@ -25,7 +25,7 @@ def prepare(cfg: EvalConfig):
 
     from mtpi.core.checkpoint import read_checkpoint_info
     from mtpi.policies.learned import load_policy
-    from mtpi.policies.registry import check_policy_config
+    from mtpi.policies.registry import check_arguments, check_policy_config
     from mtpi.sim.cameras import DEFAULT_CAMERAS, task_cameras, views_differ
 
     if cfg.checkpoint is not None:
@@ -58,6 +58,7 @@ def prepare(cfg: EvalConfig):
             "human_demos": data.get("human_demos"),
         }
     elif cfg.policy is not None:
+        check_arguments(cfg.policy)
         factory = functools.partial(instantiate, cfg.policy)
         target, trained_masked, trained = cfg.policy["_target_"], False, {}
     else:

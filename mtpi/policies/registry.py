@@ -109,6 +109,7 @@ def build_policy(cfg: dict, source: str):
     from hydra.utils import instantiate
 
     check_policy_config(cfg, source)
+    check_arguments(cfg, source)
     return instantiate(cfg)
 
 
@@ -124,3 +125,67 @@ def declared_spec(target: str):
             "those given to mtpi.policies.registry.register_policy)"
         )
     return get_class(target).spec
+
+
+_SIMPLE = (bool, int, float, str)
+
+
+def _accepts(hint, value) -> bool:
+    """Whether ``value`` (from a config) fits the annotation ``hint``; hints other than simple
+    types, their unions with None, and tuples / lists of them are not checked."""
+    import types
+    import typing
+
+    if hint is typing.Any or value is None and hint is type(None):
+        return True
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        return (
+            any(_accepts(a, value) for a in args)
+            if all(
+                a is type(None) or a in _SIMPLE or typing.get_origin(a) in (tuple, list)
+                for a in args
+            )
+            else True
+        )
+    if origin in (tuple, list):
+        item = args[0] if args else typing.Any
+        return isinstance(value, list | tuple) and all(_accepts(item, v) for v in value)
+    if hint in _SIMPLE:
+        if hint is float:
+            return isinstance(value, int | float) and not isinstance(value, bool)
+        if hint is int:
+            return isinstance(value, int) and not isinstance(value, bool)
+        return isinstance(value, hint)
+    return True
+
+
+def check_arguments(cfg: dict, source: str = "policy") -> None:
+    """Refuse (one-line ``UserError``) a policy config with a key its class's constructor does
+    not take, or a value of the wrong type for an annotated simple argument (``policy.d_model=
+    abc``): the constructor's signature is the policy's schema, and its defaults the only ones."""
+    import inspect
+    import typing
+
+    from hydra.utils import get_class
+    from omegaconf import DictConfig, ListConfig, OmegaConf
+
+    cls = get_class(cfg["_target_"])
+    params = inspect.signature(cls.__init__).parameters
+    hints = typing.get_type_hints(cls.__init__)
+    takes_any = any(p.kind is p.VAR_KEYWORD for p in params.values())
+    for key, value in cfg.items():
+        if key.startswith("_") and key.endswith("_"):
+            continue  # _target_, _partial_, ...
+        if key not in params and not takes_any:
+            known = ", ".join(k for k in params if k != "self")
+            raise UserError(
+                f"{source}.{key} is not an argument of {cls.__name__} (its arguments: {known})"
+            )
+        if isinstance(value, DictConfig | ListConfig):
+            value = OmegaConf.to_container(value, resolve=True)
+        if key in hints and not _accepts(hints[key], value):
+            raise UserError(
+                f"{source}.{key}={value!r} does not fit {cls.__name__}'s argument {key}: "
+                f"{hints[key]}"
+            )

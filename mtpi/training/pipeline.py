@@ -47,6 +47,7 @@ from mtpi.data.windows import (
 )
 from mtpi.models.retargeter import spacing, train_retargeter
 from mtpi.policies.learned import LearnedPolicy
+from mtpi.policies.registry import check_arguments
 from mtpi.training.config import TrainConfig
 from mtpi.training.domain_probe import domain_probe, keypoint_probe
 from mtpi.training.loggers import RunLogger
@@ -210,6 +211,7 @@ def build_policy(cfg: TrainConfig):
     policy_cfg = dict(cfg.policy)
     if cfg.retarget.enabled:
         policy_cfg["retargeter"] = cfg.retarget.model
+    check_arguments(policy_cfg)
     try:
         policy = instantiate(policy_cfg)
     except InstantiationException as e:
