@@ -16,8 +16,8 @@ from mtpi.control import (
     TrackController,
     ee_targets,
     fit_step_transforms,
+    geometry,
     grip_command,
-    tracks_to_actions,
     triangulate_tracks,
     vote_gripper,
 )
@@ -232,10 +232,10 @@ def deltas_to_actions(target_pos, target_R, ee_pos, ee_R, grip=None, config=None
     closes the loop: here it checks the interpolation and the action scaling."""
     cfg = config or ControlConfig()
     s = cfg.steps_per_track_step
-    pos, rot = tracks_to_actions.interpolate_targets(ee_pos, ee_R, target_pos, target_R, s)
+    pos, rot = geometry.interpolate_targets(ee_pos, ee_R, target_pos, target_R, s)
     n = min(cfg.action_horizon, len(np.asarray(target_pos))) * s
     out = np.empty((n, 7))
-    out[:, :6] = tracks_to_actions._pose_action(
+    out[:, :6] = geometry._pose_action(
         pos[1 : n + 1], rot[1 : n + 1], pos[:n], rot[:n], 1.0, 1.0, cfg
     )
     closed = np.zeros(len(np.asarray(target_pos)), bool) if grip is None else np.asarray(grip, bool)

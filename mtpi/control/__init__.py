@@ -18,13 +18,14 @@ _EXPORTS = {
     "grip_command": "gripper",
     "vote_gripper": "gripper",
     "ControlConfig": "config",
-    "Plan": "tracks_to_actions",
+    "Follower": "follower",
+    "Plan": "follower",
     "TrackController": "tracks_to_actions",
-    "ee_targets": "tracks_to_actions",
-    "fit_step_transforms": "tracks_to_actions",
-    "interpolate_targets": "tracks_to_actions",
-    "projection_matrices": "tracks_to_actions",
-    "triangulate_tracks": "tracks_to_actions",
+    "ee_targets": "geometry",
+    "fit_step_transforms": "geometry",
+    "interpolate_targets": "geometry",
+    "projection_matrices": "geometry",
+    "triangulate_tracks": "geometry",
 }
 __all__ = list(_EXPORTS)
 

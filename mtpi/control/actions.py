@@ -4,7 +4,7 @@ as motion tracks.
 An action policy predicts per stored frame (10 fps) a pose delta and a gripper command
 (``mtpi.data.actions``). ``ActionController.plan`` chains the deltas from the current pose into
 one target pose per frame, ``p_k = p_{k-1} + dp_k``, ``R_k = exp(r_k) R_{k-1}``; from there on
-it is ``TrackController``'s: per-control-step targets interpolated between frames, a
+it is the ``Follower``'s, as for tracks: per-control-step targets interpolated between frames, a
 proportional OSC_POSE command aiming ``lead_steps`` ahead, the gripper per frame. The first
 ``execute`` frames of the chunk are executed (default: all); frames after them only keep the
 command's look-ahead alive up to the last executed step instead of braking at the chunk's end.
@@ -21,11 +21,8 @@ import time
 
 import numpy as np
 
-from mtpi.control.tracks_to_actions import (
-    Plan,
-    TrackController,
-    rotation_part,
-)
+from mtpi.control.follower import Follower, Plan
+from mtpi.control.geometry import rotation_part
 from mtpi.geometry import axis_angle_to_matrix
 
 
@@ -42,7 +39,7 @@ def chain_deltas(actions: np.ndarray, ee_pos: np.ndarray, ee_R: np.ndarray, rota
     return pos, rot
 
 
-class ActionController(TrackController):
+class ActionController(Follower):
     """``plan(actions, ee_pos, ee_R)`` then ``act`` until ``done``, as ``TrackController``."""
 
     @property
