@@ -1,4 +1,5 @@
-"""The models' typed config (torch-free): the keypoint retargeter's network and training."""
+"""The models' typed config (torch-free): the keypoint retargeter's network and training, and
+the image-alignment losses."""
 
 from __future__ import annotations
 
@@ -27,3 +28,15 @@ class RetargetConfig:
                 f"retarget.epochs and batch_size must be >= 1 and lr > 0, got {self.epochs}, "
                 f"{self.batch_size}, {self.lr}"
             )
+
+
+@dataclass
+class LossConfig:
+    """``loss=diffusion|kl|da|kl_da``: the image-alignment terms beside the diffusion loss
+    (``mtpi.models.alignment``); MT-π's constructor takes its defaults from here."""
+
+    kl_weight: float = 0.0  # loss=kl (the paper's lambda_KL = 1)
+    da_weight: float = 0.0  # loss=da
+    kl_statistic: str = "pooled"  # pooled (per-dimension batch statistics) | per_sample (authors')
+    kl_noise_floor: bool = True  # align only beyond the KL two random halves of a batch reach
+    kl_warmup: float = 0.0  # fraction of training over which the KL weight ramps up from 0

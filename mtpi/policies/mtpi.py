@@ -27,6 +27,7 @@ from torch import nn
 from mtpi.core.schema import EMBODIMENT_ID, NUM_KEYPOINTS
 from mtpi.data.images import keypoint_scale, resize_frames
 from mtpi.models.alignment import DomainAdversarial, KLAlignment
+from mtpi.models.config import LossConfig
 from mtpi.models.diffusion import diffusion_loss, diffusion_sample, make_schedulers
 from mtpi.models.retargeter import KeypointRetargeter
 from mtpi.policies.base import Observation, PolicySpec, Prediction
@@ -65,11 +66,11 @@ class MTPiPolicy(LearnedPolicy):
         num_train_timesteps: int = 100,
         num_inference_steps: int = 16,
         retargeter: KeypointRetargeter | None = None,
-        kl_weight: float = 0.0,
-        da_weight: float = 0.0,
-        kl_statistic: str = "pooled",
-        kl_noise_floor: bool = True,
-        kl_warmup: float = 0.0,
+        kl_weight: float = LossConfig.kl_weight,
+        da_weight: float = LossConfig.da_weight,
+        kl_statistic: str = LossConfig.kl_statistic,
+        kl_noise_floor: bool = LossConfig.kl_noise_floor,
+        kl_warmup: float = LossConfig.kl_warmup,
         feature_norm: bool = False,
         prediction_type: str = "epsilon",
     ):

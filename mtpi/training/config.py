@@ -1,5 +1,5 @@
 """What a training run is, as typed config (torch-free): the optimisation (``TrainerConfig``),
-its logging (``LoggerConfig``), the alignment loss weights (``LossConfig``) and a whole run
+its logging (``LoggerConfig``) and a whole run
 (``TrainConfig``: task, policy, data, retargeter, loss, trainer, logger)."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from omegaconf import MISSING
 
 from mtpi.core.seeds import check_seed
 from mtpi.data.config import DataConfig
-from mtpi.models.config import RetargetConfig
+from mtpi.models.config import LossConfig, RetargetConfig
 from mtpi.sim.config import TaskConfig
 
 
@@ -62,15 +62,6 @@ class LoggerConfig:
     run_name: str | None = None
     group: str | None = None  # wandb group: a sweep's runs (sweeps set it to the sweep's name)
     tags: list[str] = field(default_factory=list)  # wandb tags: a sweep job's overrides (its cell)
-
-
-@dataclass
-class LossConfig:
-    kl_weight: float = 0.0  # loss=kl (the paper's lambda_KL = 1)
-    da_weight: float = 0.0  # loss=da
-    kl_statistic: str = "pooled"  # pooled (per-dimension batch statistics) | per_sample (authors')
-    kl_noise_floor: bool = True  # align only beyond the KL two random halves of a batch reach
-    kl_warmup: float = 0.0  # fraction of training over which the KL weight ramps up from 0
 
 
 @dataclass
