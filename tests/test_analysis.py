@@ -117,6 +117,12 @@ def test_a_factor_is_paired_against_its_default_setting_even_a_boolean_one():
         ["data.mask_embodiment"],
     )["data.mask_embodiment"].iloc[0]
     assert not mask["base"] and mask["change"] == pytest.approx(50) and mask["gained"] == 10
+    # a preset every job shares sets the default: ACT's preset trains at 1e-3, the schema at 1e-4
+    lr = pd.DataFrame(rows("trainer.lr", [(1e-4, 3), (1e-3, 2)], "run")).assign(
+        experiment="quickstart_act", overridden="experiment,trainer.lr"
+    )
+    lr = factor_changes(lr, ["trainer.lr"])["trainer.lr"].iloc[0]
+    assert lr["base"] == 1e-3 and lr["trainer.lr"] == 1e-4 and lr["change"] == pytest.approx(5)
 
 
 def test_still_stop_counts_what_each_window_would_cost_and_save(tmp_path):

@@ -125,18 +125,23 @@ def gain_markdown(gain: pd.DataFrame, keys: list[str]) -> list[str]:
 
 
 @functools.cache
-def default_setting(entry: str, key: str):
-    """What ``key`` is when a job of ``entry`` (``run``, ``eval``) does not override it: the
+def default_setting(entry: str, key: str, overrides: tuple[str, ...] = ()):
+    """What ``key`` is when a job of ``entry`` (``run``, ``eval``) with ``overrides`` (what every
+    job of the sweep shares, e.g. ``experiment=quickstart_act``) does not override it: the
     group's default choice (``control`` -> ``topdown``), else the composed value (None if the
     config has no such key)."""
     from hydra import compose, initialize_config_dir
+    from hydra.errors import HydraException
     from omegaconf import OmegaConf
 
     from mtpi.config import register
 
     register()
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        cfg = compose(entry, return_hydra_config=True, overrides=[])
+        try:
+            cfg = compose(entry, return_hydra_config=True, overrides=list(overrides))
+        except HydraException:  # a shared override that composes only inside its sweep
+            cfg = compose(entry, return_hydra_config=True, overrides=[])
     choices = cfg.hydra.runtime.choices
     for group, choice in choices.items():
         if group == key or group.startswith(key + "@"):
@@ -155,7 +160,14 @@ def factor_changes(episodes: pd.DataFrame, keys: list[str]) -> dict[str, pd.Data
     for factor in keys:
         if factor in (ROBOT, HUMAN, "direction", "split") or factor not in ok:
             continue
-        base = default_setting(str(entries[0]), factor) if len(entries) == 1 else None
+        overridden = {k for row in ok.get("overridden", pd.Series(dtype=str)).dropna()
+                      for k in str(row).split(",") if k}  # fmt: skip
+        shared = tuple(  # what every job sets alike: a preset's own default is the base
+            f"{k}={ok[k].iloc[0]}"
+            for k in sorted(overridden)
+            if k != factor and k in ok and ok[k].notna().all() and ok[k].nunique() == 1
+        )
+        base = default_setting(str(entries[0]), factor, shared) if len(entries) == 1 else None
         base = next((v for v in ok[factor].dropna().unique() if str(v) == str(base)), None)
         if base is None:
             continue

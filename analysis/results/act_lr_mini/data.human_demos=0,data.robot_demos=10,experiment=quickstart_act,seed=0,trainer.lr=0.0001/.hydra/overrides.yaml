@@ -1,0 +1,5 @@
+- data.robot_demos=10
+- experiment=quickstart_act
+- data.human_demos=0
+- seed=0
+- trainer.lr=0.0001
