@@ -1,0 +1,46 @@
+task:
+  name: serve
+  direction: both
+  max_steps: 400
+policy: null
+checkpoint: multirun/heatmap_mini/data.human_demos=0,data.robot_demos=10,experiment=quickstart_act,seed=0/train/checkpoints/last.safetensors
+control:
+  pos_scale: 0.05
+  rot_scale: 0.5
+  max_reproj_px: 10.0
+  max_jump_px: 100.0
+  max_residual_m: 0.02
+  action_horizon: 8
+  steps_per_track_step: 2
+  gain_pos: 1.0
+  gain_rot: 1.0
+  lead_steps: 3
+  grasp_threshold: 0.5
+  smooth_degree: 4
+  rotation: full
+  replan_at_grip_change: false
+camera:
+  width: 128
+  height: 128
+  wrist: true
+  viewpoint_jitter: false
+  eye_jitter_m: 0.06
+  target_jitter_m: 0.03
+  shadows: true
+perturb:
+  camera_eye_m: 0.0
+  camera_target_m: 0.0
+  light: 0.0
+  appearance: 0.0
+num_episodes: 50
+episodes: null
+seed: 0
+split: test
+workers: 2
+video: false
+resume: true
+mask_embodiment: null
+max_steps: null
+stop_still_s: 5.0
+trace: false
+progress: false

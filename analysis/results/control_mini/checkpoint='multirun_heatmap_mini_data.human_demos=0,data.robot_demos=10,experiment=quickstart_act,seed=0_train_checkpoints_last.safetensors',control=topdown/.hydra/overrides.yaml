@@ -1,0 +1,2 @@
+- checkpoint='multirun/heatmap_mini/data.human_demos=0,data.robot_demos=10,experiment=quickstart_act,seed=0/train/checkpoints/last.safetensors'
+- control=topdown
