@@ -156,18 +156,19 @@ def factor_changes(episodes: pd.DataFrame, keys: list[str]) -> dict[str, pd.Data
     default was not run is left out."""
     ok = episodes[episodes["status"] == "ok"]
     entries = ok["entry"].dropna().unique() if "entry" in ok else []
+    overridden = {k for row in ok.get("overridden", pd.Series(dtype=str)).dropna()
+                  for k in str(row).split(",") if k}  # fmt: skip
+    shared = {  # what every job sets alike: a preset's own default is the base
+        k: f"{k}={ok[k].iloc[0]}"
+        for k in sorted(overridden)
+        if k in ok and ok[k].notna().all() and ok[k].nunique() == 1
+    }
     changes = {}
     for factor in keys:
         if factor in (ROBOT, HUMAN, "direction", "split") or factor not in ok:
             continue
-        overridden = {k for row in ok.get("overridden", pd.Series(dtype=str)).dropna()
-                      for k in str(row).split(",") if k}  # fmt: skip
-        shared = tuple(  # what every job sets alike: a preset's own default is the base
-            f"{k}={ok[k].iloc[0]}"
-            for k in sorted(overridden)
-            if k != factor and k in ok and ok[k].notna().all() and ok[k].nunique() == 1
-        )
-        base = default_setting(str(entries[0]), factor, shared) if len(entries) == 1 else None
+        others = tuple(o for k, o in shared.items() if k != factor)
+        base = default_setting(str(entries[0]), factor, others) if len(entries) == 1 else None
         base = next((v for v in ok[factor].dropna().unique() if str(v) == str(base)), None)
         if base is None:
             continue

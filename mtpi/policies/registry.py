@@ -16,6 +16,9 @@ the registry (``os.system``, ``shutil.rmtree``, ...) is refused before anything 
 from __future__ import annotations
 
 import functools
+import inspect
+import types
+import typing
 
 import yaml
 
@@ -132,22 +135,12 @@ _SIMPLE = (bool, int, float, str)
 
 def _accepts(hint, value) -> bool:
     """Whether ``value`` (from a config) fits the annotation ``hint``; hints other than simple
-    types, their unions with None, and tuples / lists of them are not checked."""
-    import types
-    import typing
-
-    if hint is typing.Any or value is None and hint is type(None):
+    types, their unions with None, and tuples / lists of them are not checked (True)."""
+    if hint is typing.Any or (value is None and hint is type(None)):
         return True
     origin, args = typing.get_origin(hint), typing.get_args(hint)
-    if origin in (typing.Union, types.UnionType):
-        return (
-            any(_accepts(a, value) for a in args)
-            if all(
-                a is type(None) or a in _SIMPLE or typing.get_origin(a) in (tuple, list)
-                for a in args
-            )
-            else True
-        )
+    if origin in (typing.Union, types.UnionType):  # an unchecked member accepts anything
+        return any(_accepts(a, value) for a in args)
     if origin in (tuple, list):
         item = args[0] if args else typing.Any
         return isinstance(value, list | tuple) and all(_accepts(item, v) for v in value)
@@ -164,9 +157,6 @@ def check_arguments(cfg: dict, source: str = "policy") -> None:
     """Refuse (one-line ``UserError``) a policy config with a key its class's constructor does
     not take, or a value of the wrong type for an annotated simple argument (``policy.d_model=
     abc``): the constructor's signature is the policy's schema, and its defaults the only ones."""
-    import inspect
-    import typing
-
     from hydra.utils import get_class
     from omegaconf import DictConfig, ListConfig, OmegaConf
 
