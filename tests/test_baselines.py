@@ -12,7 +12,6 @@ import pytest
 import torch
 import yaml
 from hydra import compose, initialize_config_dir
-from hydra.utils import get_class
 from omegaconf import OmegaConf
 
 from mtpi.config import register
@@ -22,7 +21,8 @@ from mtpi.core.seeds import episode_seed
 from mtpi.data.action_windows import ActionWindowDataset
 from mtpi.data.actions import eef_delta_actions
 from mtpi.data.recorder import EmbodimentConfig, RecordConfig, Recorder
-from mtpi.policies.learned import LearnedPolicy, load_policy
+from mtpi.policies.learned import load_policy
+from mtpi.policies.registry import declared_spec
 from mtpi.sim.config import TaskConfig
 from mtpi.training import pipeline
 from mtpi.training.validation import validate_actions
@@ -48,7 +48,7 @@ def test_every_learned_policy_of_the_registry_has_a_tiny_size_here():
     learned = set()
     for f in (Path(CONF) / "policy").glob("*.yaml"):
         target = yaml.safe_load(f.read_text())["_target_"]
-        if issubclass(get_class(target), LearnedPolicy):
+        if declared_spec(target).learns_from:  # trained on demos (the oracle learns from none)
             learned.add(f.stem)
     assert learned == set(TINY), "add the new policy's tiny sizes to TINY"
 

@@ -7,6 +7,8 @@ import os
 import pickle
 import random
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -231,6 +233,27 @@ def test_the_declared_spec_is_read_only_from_registered_classes():
         registry.declared_spec("os.system")
     assert method_label("mtpi.policies.diffusion_policy.DiffusionPolicy") == "DP"
     assert method_label("a_module_that_is_not_installed.Policy") == "Policy"
+    registry.register_policy("collections.OrderedDict")
+    try:  # registered, but no folder with a config.py declaring it
+        with pytest.raises(UserError, match="declares no spec: a policy's folder holds config.py"):
+            registry.declared_spec("collections.OrderedDict")
+    finally:
+        registry._registered["policy"].discard("collections.OrderedDict")
+
+
+def test_the_declared_spec_is_the_class_spec_and_is_read_without_torch():
+    """Each policy's folder declares its spec in a torch-free config.py; the class carries it."""
+    from hydra.utils import get_class
+
+    for target in sorted(registry.policy_targets()):
+        assert get_class(target).spec is registry.declared_spec(target), target
+    code = (
+        "import sys; from mtpi.policies.registry import declared_spec, policy_targets; "
+        "labels = [declared_spec(t).label for t in sorted(policy_targets())]; "
+        "print(labels, [m for m in ('torch', 'robosuite', 'mujoco') if m in sys.modules])"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "['ACT', 'DP', 'MT-π', 'oracle'] []", out.stdout
 
 
 def test_a_checkpoint_of_a_policy_without_weights_is_refused(tmp_path):

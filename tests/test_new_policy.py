@@ -1,66 +1,40 @@
-"""What a new policy needs: a class behind the interface and a config naming it. The smallest
-learned track policy there is (each keypoint moves by a learned offset per future step, the
-same for every scene) trains in the one trainer, reloads from its checkpoint, is validated and
-runs closed-loop episodes in the one evaluator, with nothing else changed."""
+"""What a new policy needs: one folder (its class and its declaration) and one yaml naming it.
+The smallest learned track policy there is (``tests/mean_motion/``: each keypoint moves by a
+learned offset per future step, the same for every scene) trains in the one trainer, reloads from
+its checkpoint, is validated and runs closed-loop episodes in the one evaluator, with nothing
+else changed."""
 
 from __future__ import annotations
 
-import inspect
+from pathlib import Path
 
-import numpy as np
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
-from torch import nn
 
 from mtpi.config import EvalConfig, register, typed
 from mtpi.core.checkpoint import read_checkpoint
 from mtpi.core.paths import CONF
-from mtpi.data.images import keypoint_scale
 from mtpi.evaluation.evaluator import evaluate
 from mtpi.policies import registry
-from mtpi.policies.base import Observation, PolicySpec, Prediction
-from mtpi.policies.learned import LearnedPolicy, load_policy
+from mtpi.policies.learned import load_policy
 from mtpi.sim.config import TaskConfig
 from mtpi.training import pipeline
 from mtpi.training.validation import validate_tracks
 
+FOLDER = Path(__file__).parent / "mean_motion"
 STORE_EPISODES = (3, 4)  # robot, human lift episodes of the `stores` fixture (conftest)
 
 
-class MeanMotionPolicy(LearnedPolicy):
-    """Future keypoints (B, H, K, 2) = current ones + a learned offset per step and keypoint."""
-
-    spec = PolicySpec(label="mean motion", observes=("views", "keypoints"), predicts="tracks")
-
-    def __init__(self, horizon: int = 16, num_keypoints: int = 5, image_size: int = 64):
-        super().__init__()
-        self.image_size = image_size
-        self.offset = nn.Parameter(torch.zeros(horizon, num_keypoints, 2))  # image_size pixels
-        self.register_buffer("scale", torch.ones(()))
-
-    def fit_normaliser(self, offsets: np.ndarray) -> None:
-        self.scale.fill_(float(np.nanstd(offsets)))
-
-    def compute_loss(self, batch, progress: float = 0.0) -> dict:
-        moved = batch["keypoints"][:, None] + self.offset * self.scale - batch["future"]
-        error = (moved.norm(dim=-1) * batch["future_mask"]).sum() / batch["future_mask"].sum()
-        return {"total": error}
-
-    def predict(self, obs: Observation) -> Prediction:
-        s = keypoint_scale(*obs.images.shape[1:3], self.image_size)  # images: (V, H, W, 3)
-        step = (self.offset * self.scale).detach().numpy() / s
-        tracks = obs.keypoints[:, None] + step  # (V, H, K, 2) pixels of the observed images
-        return Prediction(tracks=tracks, grasp=np.zeros(tracks.shape[:2]))
-
-
-TARGET = f"{__name__}.MeanMotionPolicy"
-
-
 def test_a_minimal_policy_trains_reloads_and_runs_closed_loop(stores, tmp_path):
-    lines = len(inspect.getsource(MeanMotionPolicy).splitlines())
-    assert lines <= 30, lines  # the class above is all the code a new policy needs
+    code = [
+        line
+        for f in sorted(FOLDER.glob("*.py"))
+        for line in f.read_text().splitlines()
+        if line.strip() and not line.lstrip().startswith(("#", '"""', "from ", "import "))
+    ]
+    assert len(code) <= 30, len(code)  # all the code a new policy needs, imports aside
     register()
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(
@@ -79,15 +53,18 @@ def test_a_minimal_policy_trains_reloads_and_runs_closed_loop(stores, tmp_path):
                 "trainer.progress=false",
             ],
         )
-    cfg.policy = OmegaConf.create({"_target_": TARGET, "image_size": 64})  # policy=<its yaml>
+    yaml = OmegaConf.load(FOLDER / "mean_motion.yaml")  # policy=mean_motion in conf/policy/
+    cfg.policy = OmegaConf.merge(yaml, {"image_size": 64})
+    target = cfg.policy._target_
     result = pipeline.train(cfg)
     assert result["status"] == "ok" and result["steps"] == 150
     # a checkpoint builds only registered policies: a yaml in conf/policy/ registers one, and so
     # does register_policy for a class that lives outside mtpi
     with pytest.raises(Exception, match="not a registered policy"):
         load_policy(result["checkpoint"])
-    registry.register_policy(TARGET)
+    registry.register_policy(target)
     try:
+        assert registry.declared_spec(target).label == "mean motion"  # its folder's config.py
         policy = load_policy(result["checkpoint"])
         saved = read_checkpoint(result["checkpoint"])["state_dict"]["offset"]
         assert torch.equal(policy.offset, saved)
@@ -103,4 +80,4 @@ def test_a_minimal_policy_trains_reloads_and_runs_closed_loop(stores, tmp_path):
         assert metrics["episodes"][0]["length_steps"] == 40
         assert metrics["episodes"][0]["cycles"] >= 2
     finally:
-        registry._registered["policy"].discard(TARGET)
+        registry._registered["policy"].discard(target)

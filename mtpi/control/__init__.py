@@ -6,7 +6,7 @@ views' grasp predictions with the official hysteresis vote. See ``tracks_to_acti
 ``actions`` executes the action chunks of the baselines with the same low-level control.
 """
 
-import importlib
+from mtpi.core.lazy import lazy_exports
 
 # name -> the module that defines it, imported on first use (so ``mtpi.control.config``, which
 # the torch-free configs import, does not pull in the controllers)
@@ -29,8 +29,4 @@ _EXPORTS = {
 }
 __all__ = list(_EXPORTS)
 
-
-def __getattr__(name: str):
-    if name not in _EXPORTS:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+__getattr__ = lazy_exports(__name__, _EXPORTS)

@@ -7,7 +7,7 @@ Python, by ``register_policy("mypkg.MyPolicy")`` / ``register_component("mypkg.M
 
     check_policy_config(cfg, source)   # one-line UserError for anything else
     policy = build_policy(cfg, source) # checked, then hydra.utils.instantiate
-    spec = declared_spec(target)       # the class's PolicySpec, read before building anything
+    spec = declared_spec(target)       # its PolicySpec (config.py beside the class), nothing built
 
 A checkpoint's ``policy_config`` is built only through ``build_policy``: a ``_target_`` outside
 the registry (``os.system``, ``shutil.rmtree``, ...) is refused before anything is instantiated.
@@ -16,6 +16,7 @@ the registry (``os.system``, ``shutil.rmtree``, ...) is refused before anything 
 from __future__ import annotations
 
 import functools
+import importlib
 import inspect
 import types
 import typing
@@ -24,6 +25,7 @@ import yaml
 
 from mtpi.core.errors import UserError
 from mtpi.core.paths import CONF
+from mtpi.policies.base import PolicySpec
 
 POLICY_GROUP = "policy"
 COMPONENT_GROUPS = ("encoder", "backbone", "retarget")
@@ -116,18 +118,26 @@ def build_policy(cfg: dict, source: str):
     return instantiate(cfg)
 
 
-def declared_spec(target: str):
-    """The ``PolicySpec`` a registered policy class declares (its label, whom it learns from,
-    what it predicts), without building it: how a sweep skips a job and a table names a method.
-    A ``target`` outside the registry is refused (one-line ``UserError``), nothing imported."""
-    from hydra.utils import get_class
-
+def declared_spec(target: str) -> PolicySpec:
+    """The ``PolicySpec`` a registered policy declares (its label, whom it learns from, what it
+    predicts) as ``SPEC`` in the ``config`` module beside its class (``mtpi.policies.act.ACTPolicy``
+    -> ``mtpi.policies.act.config``), read without building or importing the class: how a sweep
+    skips a job and a table names a method. A ``target`` outside the registry is refused
+    (one-line ``UserError``), nothing imported."""
     if target not in policy_targets():
         raise UserError(
             f"policy {target!r} is not a registered policy (the policies of conf/policy/ or "
             "those given to mtpi.policies.registry.register_policy)"
         )
-    return get_class(target).spec
+    package = target.rpartition(".")[0]
+    try:
+        spec = importlib.import_module(f"{package}.config").SPEC
+    except (ModuleNotFoundError, AttributeError):
+        raise UserError(
+            f"policy {target!r} declares no spec: a policy's folder holds config.py with "
+            f"SPEC = mtpi.policies.base.PolicySpec(...) ({package}.config)"
+        ) from None
+    return spec
 
 
 _SIMPLE = (bool, int, float, str)

@@ -22,7 +22,8 @@ from torch import nn
 
 from mtpi.data.actions import ACTION_DIM, PROPRIO_DIM
 from mtpi.models.diffusion import diffusion_loss, diffusion_sample, make_schedulers
-from mtpi.policies.base import Observation, PolicySpec, Prediction
+from mtpi.policies.base import Observation, Prediction
+from mtpi.policies.diffusion_policy.config import SPEC
 from mtpi.policies.learned import LearnedPolicy
 from mtpi.policies.observations import Normaliser, stack_observations
 
@@ -38,10 +39,7 @@ class DiffusionPolicy(LearnedPolicy):
     image_size: S, pixels of the encoder's input images.
     """
 
-    # robot actions, no human demos; an instance adds the wrist view when it has cam_wrist
-    spec = PolicySpec(
-        label="DP", observes=("views", "proprio"), predicts="actions", learns_from=("robot",)
-    )
+    spec = SPEC
 
     def __init__(
         self,

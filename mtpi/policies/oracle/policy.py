@@ -13,11 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 from mtpi.geometry.camera import project
-from mtpi.policies.base import EpisodeContext, Observation, Policy, PolicySpec, Prediction
+from mtpi.policies.base import EpisodeContext, Observation, Policy, Prediction
+from mtpi.policies.oracle.config import SPEC
 
 
 class OraclePolicy(Policy):
-    spec = PolicySpec(label="oracle", observes=("keypoints",), predicts="tracks", learns_from=())
+    spec = SPEC
 
     def __init__(
         self, horizon: int = 16, steps_per_track_step: int = 2, noise_px: float = 0.0, seed: int = 0

@@ -30,8 +30,9 @@ from mtpi.models.alignment import DomainAdversarial, KLAlignment
 from mtpi.models.config import LossConfig
 from mtpi.models.diffusion import diffusion_loss, diffusion_sample, make_schedulers
 from mtpi.models.retargeter import KeypointRetargeter
-from mtpi.policies.base import Observation, PolicySpec, Prediction
+from mtpi.policies.base import Observation, Prediction
 from mtpi.policies.learned import LearnedPolicy
+from mtpi.policies.mtpi.config import SPEC
 
 
 class MTPiPolicy(LearnedPolicy):
@@ -52,7 +53,7 @@ class MTPiPolicy(LearnedPolicy):
     prediction_type: what the backbone predicts, ``epsilon`` (the paper's) or ``sample`` (x0).
     """
 
-    spec = PolicySpec(label="MT-π", observes=("views", "keypoints"), predicts="tracks")
+    spec = SPEC
     embeds_images = True
 
     def __init__(

@@ -23,7 +23,8 @@ from torch import nn
 from torch.nn import functional
 
 from mtpi.data.actions import ACTION_DIM, PROPRIO_DIM
-from mtpi.policies.base import Observation, PolicySpec, Prediction
+from mtpi.policies.act.config import SPEC
+from mtpi.policies.base import Observation, Prediction
 from mtpi.policies.learned import LearnedPolicy
 from mtpi.policies.observations import Normaliser, stack_observations
 
@@ -54,10 +55,7 @@ class ACTPolicy(LearnedPolicy):
     temporal_ensemble_coeff: None (execute chunks) or the ensembling weight (0.01 in the paper).
     """
 
-    # robot actions, no human demos; an instance adds the wrist view when it has cam_wrist
-    spec = PolicySpec(
-        label="ACT", observes=("views", "proprio"), predicts="actions", learns_from=("robot",)
-    )
+    spec = SPEC
 
     def __init__(
         self,

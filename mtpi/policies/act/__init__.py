@@ -1,0 +1,9 @@
+"""ACT (Zhao et al. 2023): action chunks from images and proprioception, a CVAE.
+
+``config.py`` declares what it observes, predicts and learns from (torch-free: sweeps and tables
+read it before anything is built); ``policy.py`` is the class the ``_target_`` names.
+"""
+
+from mtpi.core.lazy import lazy_exports
+
+__getattr__ = lazy_exports(__name__, {"ACTPolicy": "policy"})

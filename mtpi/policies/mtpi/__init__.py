@@ -1,0 +1,9 @@
+"""MT-π (the paper's policy): image + current keypoints -> future keypoint tracks + grasp.
+
+``config.py`` declares what it observes, predicts and learns from (torch-free: sweeps and tables
+read it before anything is built); ``policy.py`` is the class the ``_target_`` names.
+"""
+
+from mtpi.core.lazy import lazy_exports
+
+__getattr__ = lazy_exports(__name__, {"MTPiPolicy": "policy"})

@@ -1,0 +1,3 @@
+from mtpi.policies.base import PolicySpec
+
+SPEC = PolicySpec(label="mean motion", observes=("views", "keypoints"), predicts="tracks")
