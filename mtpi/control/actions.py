@@ -48,6 +48,11 @@ class ActionController(Follower):
             return 0
         return self._until_grip_change(self._execute) * self.config.steps_per_track_step
 
+    def plan_prediction(self, prediction, cameras, current_kp, ee_pos, ee_R) -> Plan:
+        """``plan`` of a policy's ``Prediction`` (its ``actions`` and ``execute``; an action
+        chunk needs no cameras or keypoints)."""
+        return self.plan(prediction.actions, ee_pos, ee_R, execute=prediction.execute)
+
     def plan(self, actions, ee_pos, ee_R, execute: int | None = None) -> Plan:
         """(N, 7) actions from the current pose; ``execute`` of them run (None: all N)."""
         t0 = time.perf_counter()

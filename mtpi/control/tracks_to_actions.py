@@ -60,6 +60,10 @@ class TrackController(Follower):
     current control step and advances. The gripper state carries over between plans.
     """
 
+    def plan_prediction(self, prediction, cameras, current_kp, ee_pos, ee_R) -> Plan:
+        """``plan`` of a policy's ``Prediction`` (its ``tracks`` and ``grasp``)."""
+        return self.plan(prediction.tracks, prediction.grasp, cameras, current_kp, ee_pos, ee_R)
+
     def plan(self, tracks, grasp, cameras, current_kp, ee_pos, ee_R, gripper_closed=None) -> Plan:
         """Turn predicted tracks into EE targets.
 

@@ -32,6 +32,10 @@ from mtpi.sim.outcomes import outcome_counts, outcome_tracker
 STAGES = ("render", "policy", "geometry", "control", "sim")
 
 
+# what executes each kind of prediction (``PolicySpec.predicts``); both make the same ``Plan``
+PLANNERS = {"tracks": TrackController, "actions": ActionController}
+
+
 class Evaluator:
     """Owns one robot environment, renderer and policy; runs seeded episodes.
 
@@ -65,8 +69,7 @@ class Evaluator:
 
             self.perturbation = ScenePerturbation(self.env, cfg.perturb)
         self.spec = policy.spec
-        tracks = self.spec.predicts == "tracks"
-        self.controller = (TrackController if tracks else ActionController)(cfg.control)
+        self.controller = PLANNERS[self.spec.predicts](cfg.control)
 
     def calibrate(self) -> list:
         """The calibration of the views as they are now (``CameraParams`` per view)."""
@@ -118,14 +121,6 @@ class Evaluator:
             else None,
         )
 
-    def _plan(self, pred, obs: Observation) -> None:
-        if self.spec.predicts == "tracks":
-            self.controller.plan(
-                pred.tracks, pred.grasp, self.cameras, obs.keypoints, *self.env.eef_pose()
-            )
-        else:
-            self.controller.plan(pred.actions, *self.env.eef_pose(), execute=pred.execute)
-
     def run_episode(self, index: int, seed: int, on_plan=None) -> dict:
         """One seeded episode; ``on_plan(images, keypoints, prediction)`` is called at each plan."""
         env, ctrl, clock = self.env, self.controller, {k: 0.0 for k in STAGES}
@@ -151,7 +146,7 @@ class Evaluator:
             t1 = time.perf_counter()
             pred = self.policy.predict(obs)
             t2 = time.perf_counter()
-            self._plan(pred, obs)
+            self.controller.plan_prediction(pred, self.cameras, obs.keypoints, *self.env.eef_pose())
             t3 = time.perf_counter()
             clock["render"] += t1 - t0
             clock["policy"] += t2 - t1

@@ -105,19 +105,32 @@ def config_record(cfg: TrainConfig) -> dict:
     return dataclasses.asdict(cfg)
 
 
-def make_windows(policy, store: EpisodeStore, episodes: list[int], cfg: TrainConfig):
-    """The samples the policy's spec asks for: track windows of every view, or action windows
-    of its cameras with its observation horizon (from a store opened and checked once)."""
-    kw = dict(
-        horizon=cfg.data.horizon,
-        image_size=cfg.data.image_size,
-        mask_embodiment=cfg.data.mask_embodiment,
-    )
-    if policy.spec.predicts == "tracks":
-        return WindowDataset(store, episodes, fill_gaps=cfg.data.fill_gaps, **kw)
+def track_windows(policy, store: EpisodeStore, episodes: list[int], cfg: TrainConfig, **kw):
+    """Track windows of every view (short keypoint gaps filled with ``data.fill_gaps``)."""
+    return WindowDataset(store, episodes, fill_gaps=cfg.data.fill_gaps, **kw)
+
+
+def action_windows(policy, store: EpisodeStore, episodes: list[int], cfg: TrainConfig, **kw):
+    """Action windows of the policy's cameras with its observation horizon."""
     return ActionWindowDataset(
         store, episodes, cameras=policy.cameras, obs_horizon=policy.spec.obs_horizon, **kw
     )
+
+
+# what a policy of each kind of prediction (``PolicySpec.predicts``) trains on and is
+# validated with
+SAMPLES = {
+    "tracks": (track_windows, validate_tracks),
+    "actions": (action_windows, validate_actions),
+}
+
+
+def make_windows(policy, store: EpisodeStore, episodes: list[int], cfg: TrainConfig):
+    """The samples the policy's spec asks for (from a store opened and checked once)."""
+    windows, _ = SAMPLES[policy.spec.predicts]
+    d = cfg.data
+    kw = dict(horizon=d.horizon, image_size=d.image_size, mask_embodiment=d.mask_embodiment)
+    return windows(policy, store, episodes, cfg, **kw)
 
 
 def load_windows(
@@ -279,7 +292,7 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
         m = domain_probe(p, robot_val, human_val, n_val, seed=c.seed)
         return {"val/domain_probe_acc": m["balanced_acc"]} if "balanced_acc" in m else {}
 
-    validate_one = validate_tracks if policy.spec.predicts == "tracks" else validate_actions
+    _, validate_one = SAMPLES[policy.spec.predicts]
 
     def validate(p) -> dict:
         metrics = {}
