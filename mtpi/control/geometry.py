@@ -11,6 +11,7 @@ import numpy as np
 import torch
 
 from mtpi.control.config import ControlConfig
+from mtpi.core.schema import CameraParams
 from mtpi.geometry import (
     apply_rigid,
     axis_angle_to_matrix,
@@ -41,7 +42,7 @@ def projection_matrices(cameras) -> np.ndarray:
         raise ValueError(f"a camera array must be (V, 3, 4) projection matrices, got {P.shape}")
     Ks, Ts = [], []
     for cam in cameras:
-        if hasattr(cam, "K_array"):
+        if isinstance(cam, CameraParams):
             K, T = cam.K_array(), cam.cam_to_world_array()
         elif isinstance(cam, dict):
             K, T = cam["K"], cam["cam_to_world"]
