@@ -314,3 +314,24 @@ def test_a_results_pages_figure_is_committed_beside_it(page):
             cwd=page.parent, capture_output=True, text=True,
         )  # fmt: skip
         assert tracked.returncode == 0, f"{page.name} shows {name}, which git does not track"
+
+
+def test_report_of_a_training_sweep_is_a_one_line_error(tmp_path, capsys):
+    """A multirun of mtpi.train has finished records but no closed-loop episodes to tabulate."""
+    from mtpi.analysis.report import main
+    from mtpi.core.records import write_record
+
+    job = tmp_path / "sweep" / "0"
+    (job / ".hydra").mkdir(parents=True)
+    (job / ".hydra" / "overrides.yaml").write_text("- trainer.steps=1\n")
+    (job / ".hydra" / "hydra.yaml").write_text(
+        "hydra:\n  job:\n    name: train\n    config_name: train\n  runtime:\n    choices: {}\n"
+    )
+    (job / ".hydra" / "config.yaml").write_text("policy: {}\n")
+    record = dict(status="ok", steps=1, checkpoint="c", metrics={}, diagnostics={})
+    write_record(job, "train", record)
+    with pytest.raises(SystemExit) as e:
+        main([str(tmp_path / "sweep")])
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and "is a training job" in err and err.count("\n") == 1
+    assert not (tmp_path / "sweep" / "report").exists()

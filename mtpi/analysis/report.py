@@ -30,7 +30,7 @@ from mtpi.analysis.sweep import (
     load_sweep,
     paired_change,
 )
-from mtpi.core.errors import exit_with_error
+from mtpi.core.errors import UserError, exit_with_error
 from mtpi.core.paths import CONF
 
 # seeds (and the checkpoints an evaluation job names: trained models) pool into a cell; the
@@ -351,7 +351,7 @@ def main(argv=None) -> None:
             print(f"page: {write_page(a.sweep, a.page)}")
             return
         out = write_report(a.sweep, a.out)
-    except FileNotFoundError as e:
+    except (FileNotFoundError, UserError) as e:
         exit_with_error(str(e))
     print((out / "summary.md").read_text())
     print(f"report: {out}")

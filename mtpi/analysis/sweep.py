@@ -102,6 +102,11 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
         return [row] if episodes else row
     evaluation = read_record(job / res["eval_results"]) if "eval_results" in res else res
     metrics = evaluation["metrics"]
+    if "episodes" not in metrics:
+        raise UserError(
+            f"{job} is a training job (no closed-loop episodes in its results.json): sweep "
+            "tables read the jobs of mtpi.run and mtpi.eval"
+        )
     row["split"] = metrics.get("split", "dev")  # before the split existed: the dev stream
     trained = res.get("trained") or {}  # an mtpi.eval job: what its checkpoint was trained on
     if row.get("seed") is None and trained.get("seed") is not None:
