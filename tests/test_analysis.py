@@ -174,12 +174,17 @@ def test_a_results_page_is_what_its_record_generates(page, tmp_path, monkeypatch
 
 def test_every_sweep_record_has_its_results_page():
     from mtpi.analysis.sweep import job_folders
+    from mtpi.core.records import read_record
 
     repo = Path(__file__).resolve().parents[1]
+
+    def closed_loop(d: Path) -> bool:  # not a diagnostic of training jobs alone (its README)
+        return any(read_record(j / "results.json")["kind"] != "train" for j in job_folders(d))
+
     records = [  # bench_cell: benchmark records, each with its README, not a sweep
         d
         for d in (repo / "analysis" / "results").iterdir()
-        if d.is_dir() and d.name != "bench_cell" and job_folders(d)
+        if d.is_dir() and d.name != "bench_cell" and job_folders(d) and closed_loop(d)
     ]
     assert records and {d.name for d in records} == {p.stem for p in RESULTS_PAGES}
 
@@ -335,3 +340,20 @@ def test_report_of_a_training_sweep_is_a_one_line_error(tmp_path, capsys):
     err = capsys.readouterr().err
     assert e.value.code == 2 and "is a training job" in err and err.count("\n") == 1
     assert not (tmp_path / "sweep" / "report").exists()
+
+
+def test_the_keypoint_probe_table_reads_the_anchor_of_each_job():
+    """The committed probe record: the wrist and the palm anchor, each with the retargeter on
+    and off; a store's hand_subset names its anchor (NUM_HAND_JOINTS: the palm point)."""
+    from mtpi.analysis.keypoint_probe import anchor_name, probe_table
+    from mtpi.core.schema import DEFAULT_HAND_SUBSET, NUM_HAND_JOINTS
+
+    assert anchor_name(list(DEFAULT_HAND_SUBSET)) == "wrist"
+    assert anchor_name([NUM_HAND_JOINTS, 2, 4, 5, 8]) == "palm"
+    repo = Path(__file__).resolve().parents[1]
+    table = probe_table(repo / "analysis" / "results" / "keypoint_probe_drawer")
+    assert sorted(zip(table["anchor"], table["retarget"], strict=True)) == [
+        ("palm", "off"), ("palm", "on"), ("wrist", "off"), ("wrist", "on"),
+    ]  # fmt: skip
+    on = table[table["retarget"] == "on"].set_index("anchor")
+    assert (on["retargeted_gap_px"] < on["spacing_gap_px"]).all()  # the retargeter narrows it

@@ -42,7 +42,7 @@ def test_a_cut_record_is_unreadable_and_a_newer_one_is_one_line(tmp_path):
 
 def test_the_committed_records_read_as_the_kind_each_file_is():
     """Written before the header: a job's results.json is its entry point's (Hydra's job name:
-    mtpi.run or mtpi.eval); eval/ holds the evaluation's."""
+    mtpi.run, mtpi.eval or mtpi.train); eval/ holds the evaluation's."""
     found = find_records(ROOT / "analysis" / "results")
     assert len(found) > 50
     kinds = set()
@@ -56,4 +56,6 @@ def test_the_committed_records_read_as_the_kind_each_file_is():
             continue  # a benchmark's own runs
         assert record["kind"] == want, path
         kinds.add(want)
-    assert kinds == {"run", "eval"}  # an archive keeps a training's metrics.jsonl, not its record
+    # an archive of mtpi.run keeps a training's metrics.jsonl, not its record; a sweep of
+    # mtpi.train jobs (keypoint_probe_drawer) keeps theirs
+    assert kinds == {"run", "eval", "train"}

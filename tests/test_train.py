@@ -15,6 +15,7 @@ from omegaconf import OmegaConf
 from mtpi.config import register
 from mtpi.core.checkpoint import checkpoint_path, read_checkpoint
 from mtpi.core.errors import UserError
+from mtpi.core.schema import DEFAULT_HAND_SUBSET
 from mtpi.data.store import EpisodeStore
 from mtpi.data.windows import WindowDataset
 from mtpi.policies.learned import load_policy
@@ -176,6 +177,7 @@ def test_retargeter_report_and_data_selection(stores, tmp_path):
     human, robot = result["data"]["human"], result["data"]["robot"]
     assert human["val_episodes"] == robot["val_episodes"] == [0, 1]  # data.val_demos=2
     assert len(human["train_episodes"]) == 2 and len(robot["train_episodes"]) == 1
+    assert human["hand_subset"] == list(DEFAULT_HAND_SUBSET)  # the wrist anchor, recorded
     with pytest.raises(UserError, match="robot_demos=9 with data.val_demos=2 needs 11"):
         pipeline.train(config(stores, tmp_path / "x", "data.robot_demos=9"))
     with pytest.raises(UserError, match="retarget=on needs human demos"):

@@ -174,6 +174,8 @@ def load_windows(
     info["fps"] = attrs.fps  # stored frames per second: one predicted step is one frame
     if embodiment == "robot":  # the calibrated views trained on (human video has none)
         info["views"] = attrs.cameras
+    else:  # the hand joints its keypoints are (the anchor first; core/schema.py)
+        info["hand_subset"] = list(attrs.hand_subset)
     if isinstance(train, WindowDataset):  # keypoint-frames filled in (data.fill_gaps)
         info["filled_keypoints"] = train.filled_keypoints
     return train, val, info

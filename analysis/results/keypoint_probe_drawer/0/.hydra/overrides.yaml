@@ -1,0 +1,13 @@
+- experiment=quickstart
+- task=drawer
+- data.robot_path=/work/main/data/cache/drawer/robot_27x_seed0_3db460c8
+- data.human_path=/work/main/data/cache/drawer/human_102x_seed0_fd5ddf6d
+- retarget=on
+- data.robot_demos=17
+- data.human_demos=92
+- data.val_demos=10
+- data.val_samples=512
+- trainer.steps=1
+- trainer.warmup_steps=1
+- trainer.val_every=0
+- trainer.progress=False
