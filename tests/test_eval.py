@@ -146,6 +146,25 @@ def test_oracle_tracks_match_projection_and_noise(lift_evaluator):
     assert 1.7 < np.std(b.tracks - a.tracks) < 2.3
 
 
+def test_the_oracle_replays_the_demonstrator_in_the_style_it_is_given():
+    """``style=natural``: the hand's execution (0.40 m/s against the robot's 0.16, min-jerk,
+    noisy via-points) by the robot's demonstrator; ``robot`` is the demonstrator's own."""
+    plans = {}
+    for style in ("robot", "natural"):
+        oracle = OraclePolicy(style=style)
+        oracle.reset(EpisodeContext("lift", 11))
+        plans[style] = oracle.kp3d
+        oracle.close()
+    default = OraclePolicy()
+    default.reset(EpisodeContext("lift", 11))
+    np.testing.assert_array_equal(default.kp3d, plans["robot"])  # the default is unchanged
+    default.close()
+    assert len(plans["natural"]) < 0.8 * len(plans["robot"])  # faster, as the hand moves
+    np.testing.assert_allclose(plans["natural"][0], plans["robot"][0])  # from the same start
+    with pytest.raises(ValueError, match="unknown demonstrator style 'fancy'"):
+        OraclePolicy(style="fancy")
+
+
 def test_eval_seeds_are_disjoint_from_training_seeds_and_between_splits():
     train = {
         episode_seed(0, s, i, a) for s in ("robot", "human") for i in range(500) for a in range(3)

@@ -4,3 +4,4 @@ horizon: 16
 steps_per_track_step: ${control.steps_per_track_step}  # one source of truth
 noise_px: 0.0
 seed: 0
+style: robot  # the demonstrator execution replayed: robot | matched | natural (conf/style/)

@@ -21,11 +21,10 @@ def prepare(cfg: EvalConfig):
     the checkpoint was trained), a picklable zero-argument builder of the policy (each worker
     builds its own), the policy's class (``_target_``) and which model it is (the checkpoint's
     training seed and demo counts; {} for a policy without one)."""
-    from hydra.utils import instantiate
 
     from mtpi.core.checkpoint import read_checkpoint_info
     from mtpi.policies.learned import load_policy
-    from mtpi.policies.registry import check_arguments, check_policy_config
+    from mtpi.policies.registry import check_arguments, check_policy_config, instantiate_policy
     from mtpi.sim.cameras import DEFAULT_CAMERAS, task_cameras, views_differ
 
     if cfg.checkpoint is not None:
@@ -59,7 +58,7 @@ def prepare(cfg: EvalConfig):
         }
     elif cfg.policy is not None:
         check_arguments(cfg.policy)
-        factory = functools.partial(instantiate, cfg.policy)
+        factory = functools.partial(instantiate_policy, cfg.policy)
         target, trained_masked, trained = cfg.policy["_target_"], False, {}
     else:
         raise UserError("give a policy: checkpoint=PATH or policy=oracle")

@@ -6,7 +6,7 @@ A class of your own is registered by a yaml in the group (``conf/policy/mine.yam
 Python, by ``register_policy("mypkg.MyPolicy")`` / ``register_component("mypkg.MyEncoder")``.
 
     check_policy_config(cfg, source)   # one-line UserError for anything else
-    policy = build_policy(cfg, source) # checked, then hydra.utils.instantiate
+    policy = build_policy(cfg, source) # checked, then instantiate_policy
     spec = declared_spec(target)       # its PolicySpec (config.py beside the class), nothing built
 
 A checkpoint's ``policy_config`` is built only through ``build_policy``: a ``_target_`` outside
@@ -111,11 +111,23 @@ def check_policy_config(cfg, source: str) -> None:
 
 def build_policy(cfg: dict, source: str):
     """The policy of a config read from a file (``source`` names it in errors), checked first."""
-    from hydra.utils import instantiate
-
     check_policy_config(cfg, source)
     check_arguments(cfg, source)
-    return instantiate(cfg)
+    return instantiate_policy(cfg)
+
+
+def instantiate_policy(cfg):
+    """``hydra.utils.instantiate`` of a policy config whose arguments were checked; a policy's
+    own ValueError on an argument's value (``policy.style=fancy``) is a one-line ``UserError``."""
+    from hydra.errors import InstantiationException
+    from hydra.utils import instantiate
+
+    try:
+        return instantiate(cfg)
+    except InstantiationException as e:
+        if isinstance(e.__cause__, ValueError):
+            raise UserError(str(e.__cause__)) from None
+        raise
 
 
 def declared_spec(target: str) -> PolicySpec:

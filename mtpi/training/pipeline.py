@@ -21,8 +21,6 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from hydra.errors import InstantiationException
-from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from mtpi.core.checkpoint import (
@@ -47,7 +45,7 @@ from mtpi.data.windows import (
 )
 from mtpi.models.retargeter import spacing, train_retargeter
 from mtpi.policies.learned import LearnedPolicy
-from mtpi.policies.registry import check_arguments
+from mtpi.policies.registry import check_arguments, instantiate_policy
 from mtpi.training.config import TrainConfig
 from mtpi.training.domain_probe import domain_probe, keypoint_probe
 from mtpi.training.loggers import RunLogger
@@ -227,12 +225,7 @@ def build_policy(cfg: TrainConfig):
     if cfg.retarget.enabled:
         policy_cfg["retargeter"] = cfg.retarget.model
     check_arguments(policy_cfg)
-    try:
-        policy = instantiate(policy_cfg)
-    except InstantiationException as e:
-        if isinstance(e.__cause__, ValueError):  # the policy's own check of its arguments
-            raise UserError(str(e.__cause__)) from None
-        raise
+    policy = instantiate_policy(policy_cfg)
     if not isinstance(policy, LearnedPolicy):
         raise UserError(
             f"{type(policy).__name__} has nothing to train: evaluate it directly "

@@ -5,7 +5,10 @@ initial state (same task, same scene seed) in a private copy of the environment,
 rendering, and keeps its keypoints (T, K, 3) and gripper commands at every control step. Asked
 for a prediction at control step ``s``, it projects the demonstrator's keypoints at steps
 ``s + k * steps_per_track_step`` (k = 1..H) into each view and adds Gaussian pixel noise of
-``noise_px``. It proves the geometry and control stack without any learning.
+``noise_px``. It proves the geometry and control stack without any learning. ``style`` (a
+preset of ``conf/style/``) is how the demonstrator executes its plan: ``robot`` (its own),
+``natural`` (the hand's speed, noise and drawer push height, with the gripper's contact): whether
+the robot can follow tracks of that execution when they are predicted perfectly.
 """
 
 from __future__ import annotations
@@ -21,8 +24,16 @@ class OraclePolicy(Policy):
     spec = SPEC
 
     def __init__(
-        self, horizon: int = 16, steps_per_track_step: int = 2, noise_px: float = 0.0, seed: int = 0
+        self,
+        horizon: int = 16,
+        steps_per_track_step: int = 2,
+        noise_px: float = 0.0,
+        seed: int = 0,
+        style: str = "robot",
     ):
+        from mtpi.sim.experts import style_preset
+
+        self.style = style_preset(style)  # an unknown preset: ValueError, names the known ones
         self.horizon = horizon
         self.steps_per_track_step = steps_per_track_step
         self.noise_px = noise_px
@@ -43,7 +54,7 @@ class OraclePolicy(Policy):
             self._env_key = key
         env = self._env
         env.reset(seed=context.seed)
-        expert = ScriptedExpert(env, np.random.default_rng([context.seed, 1]))
+        expert = ScriptedExpert(env, np.random.default_rng([context.seed, 1]), self.style)
         kp, grip = [env.keypoints_3d()], [0.0]
         while not expert.done:
             action = expert.act(env)
