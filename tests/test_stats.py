@@ -131,3 +131,29 @@ def test_paired_change_gives_mcnemar_only_within_one_seed():
     one = paired_change(_episodes({k: v for k, v in rows.items() if k[1] == 0}), "knob", "base")
     lost, gained, p = mcnemar(base[0], better[0])
     assert one.iloc[0][["lost", "gained", "p"]].tolist() == [lost, gained, pytest.approx(p)]
+
+
+def test_human_video_gain_pairs_each_style_of_human_demos_with_the_methods_without():
+    """A key only the H+R jobs set (the demonstrator's style) names an H+R setting: each style
+    is paired with MT-π (R), whose jobs do not set it, scene by scene."""
+    from mtpi.analysis.sweep import human_video_gain
+
+    style = "style@collect.human.embodiment.style"
+    r, matched = outcomes(10, 40, 1), outcomes(30, 40, 2)
+    natural = r.copy()  # the same scenes solved as without human video: a change of 0
+    jobs = [
+        ("MT-π", 0, None, r),
+        ("MT-π", 100, "matched", matched),
+        ("MT-π", 100, "natural", natural),
+    ]
+    rows = [
+        {"status": "ok", "method": m, "data.human_demos": h, style: st, "seed": 0, "episode": i,
+         "successes": int(v), "episodes": 1}
+        for m, h, st, arr in jobs
+        for i, v in enumerate(arr)
+    ]  # fmt: skip
+    gain = human_video_gain(pd.DataFrame(rows), ["data.human_demos", style]).set_index("H+R")
+    assert set(gain["against"]) == {"MT-π (R)"} and gain["pairs"].tolist() == [40, 40]
+    m = gain.loc["MT-π (H+R, 100 human, style matched)"]
+    assert m["change"] == pytest.approx(100 * (matched.mean() - r.mean()))
+    assert gain.loc["MT-π (H+R, 100 human, style natural)", "change"] == 0

@@ -281,11 +281,19 @@ def human_video_gain(episodes: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
     if ok.empty or human not in ok:
         return pd.DataFrame()
     is_hr = (ok["method"] == "MT-π") & (ok[human].fillna(0) > 0)
-    ok["setting"] = [
-        f"MT-π (H+R, {int(h)} human)" if hr else variant(r)
-        for hr, h, (_, r) in zip(is_hr, ok[human], ok.iterrows(), strict=True)
-    ]
     where = [k for k in keys if k != human and k in ok]
+    # a key only the H+R jobs set (how their human demos were made: the demonstrator's style)
+    # names an H+R setting; the methods without human demos are paired with each of them
+    own = [k for k in where if ok.loc[~is_hr, k].isna().all() and ok.loc[is_hr, k].notna().any()]
+    where = [k for k in where if k not in own]
+
+    def hr_setting(row) -> str:
+        extra = "".join(f", {k.rsplit('.', 1)[-1]} {row[k]}" for k in own)
+        return f"MT-π (H+R, {int(row[human])} human{extra})"
+
+    ok["setting"] = [
+        hr_setting(r) if hr else variant(r) for hr, (_, r) in zip(is_hr, ok.iterrows(), strict=True)
+    ]
     rows = []
     for hr in sorted(ok.loc[is_hr, "setting"].unique()):
         others = ok[~is_hr]
