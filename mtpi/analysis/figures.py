@@ -68,12 +68,12 @@ def bars(cells: pd.DataFrame, x: str, hue: str | None = None, title: str = ""):
         rate = sub["success_rate"].to_numpy()
         err = np.vstack([rate - sub["ci_low"].to_numpy(), sub["ci_high"].to_numpy() - rate])
         ax.bar(pos, rate, width, yerr=err, capsize=3, label=None if h is None else str(h))
-    ax.set_xticks(range(len(xs)), [str(v) for v in xs])
+    ax.set_xticks(range(len(xs)), ["-" if pd.isna(v) else str(v) for v in xs])  # - : none
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("success (95% CI)")
     ax.set_xlabel(x)
     ax.set_title(title)
     if hue:
-        ax.legend(title=hue, fontsize=8)
+        ax.legend(title=hue, fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     fig.tight_layout()
     return fig

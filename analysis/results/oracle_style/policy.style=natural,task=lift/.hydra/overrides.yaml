@@ -1,0 +1,2 @@
+- task=lift
+- policy.style=natural

@@ -1,0 +1,2 @@
+- task=drawer
+- policy.style=robot

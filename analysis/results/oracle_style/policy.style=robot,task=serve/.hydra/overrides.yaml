@@ -1,0 +1,2 @@
+- task=serve
+- policy.style=robot
