@@ -53,10 +53,19 @@ def test_seeds_that_agree_give_an_interval_like_the_pooled_scenes():
     assert est.high - est.low == pytest.approx(2 * 1.96 * np.sqrt(0.24 / 150), rel=0.2)
 
 
+def test_seeds_that_all_fail_keep_the_wilson_interval_of_their_scenes():
+    """0 of 102 over two seeds: the bootstrap has no spread, the pooled scenes still allow a
+    few percent."""
+    est = cell_estimate({0: np.zeros(51), 1: np.zeros(51)})
+    assert (est.value, est.low) == (0.0, 0.0)
+    assert est.high == pytest.approx(wilson_interval(0, 102)[1]) and est.high > 0.03
+
+
 def test_difference_of_identical_settings_is_zero_and_not_separated():
     a = {s: outcomes(20 + s, 50, s) for s in range(3)}
-    est = paired_difference(a, a)
-    assert (est.value, est.low, est.high) == (0.0, 0.0, 0.0) and not est.separated
+    est = paired_difference(a, a)  # no discordant pair: +- the Wilson bound of 0 of 150 pairs
+    bound = wilson_interval(0, 150)[1]
+    assert (est.value, est.low, est.high) == (0.0, -bound, bound) and not est.separated
     # the same setting run twice (independent scene outcomes at the same rate): around 0
     b = {s: outcomes(20 + s, 50, 100 + s) for s in range(3)}
     est = paired_difference(a, b)

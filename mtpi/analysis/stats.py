@@ -7,10 +7,14 @@ ignores how much the training seed moves the result, so here:
 - ``cell_estimate``: the mean over seeds of the per-seed success rates, with a 95% interval from
   a two-level bootstrap (seeds drawn with replacement, then each drawn seed's scenes drawn with
   replacement). With one seed there is no seed variance to draw from: the estimate is that
-  seed's rate and the interval its Wilson interval over scenes (``one_seed`` says so).
+  seed's rate and the interval its Wilson interval over scenes (``one_seed`` says so). The
+  interval is never narrower than the Wilson interval of all the cell's scenes pooled: outcomes
+  that are all equal (0 of 102) give the bootstrap no spread, yet allow a rate of a few percent.
 - ``paired_difference``: setting B minus setting A on the same (seed, scene) pairs, the mean over
   seeds of the per-seed differences, with the same two-level bootstrap of the paired
-  differences; ``separated`` only when the interval excludes 0.
+  differences; ``separated`` only when the interval excludes 0. With no discordant pair at all
+  (every scene ended the same under both) the bootstrap has no spread either: the interval is
+  then +- the Wilson upper bound of a discordant pair's rate (0 of n).
 - ``mcnemar``: the exact McNemar test of one seed's paired scenes (within a seed only).
 
 Inputs are ``{seed: (n,) 0/1 successes}`` (scene order matters only for pairing). Every
@@ -84,10 +88,12 @@ def cell_estimate(by_seed: Mapping, n_boot: int = N_BOOT, rng_seed: int = 0) -> 
         raise ValueError("a cell needs at least one seed's episodes")
     value = float(np.mean([g.mean() for g in groups]))
     episodes = sum(len(g) for g in groups)
+    pooled = wilson_interval(int(sum(g.sum() for g in groups)), episodes)
     if len(groups) == 1:
-        lo, hi = wilson_interval(int(groups[0].sum()), len(groups[0]))
+        lo, hi = pooled
     else:
         lo, hi = _interval(two_level_bootstrap(groups, n_boot, rng_seed))
+        lo, hi = min(lo, pooled[0]), max(hi, pooled[1])
     return Estimate(value, lo, hi, len(groups), episodes)
 
 
@@ -106,8 +112,12 @@ def paired_difference(
             raise ValueError(f"seed {s}: {len(a)} scenes against {len(b)}; pair the same scenes")
         diffs.append(b - a)
     value = float(np.mean([d.mean() for d in diffs]))
+    pairs = sum(len(d) for d in diffs)
+    if not any(d.any() for d in diffs):  # no discordant pair: no spread to bootstrap
+        bound = wilson_interval(0, pairs)[1]
+        return Estimate(value, -bound, bound, len(seeds), pairs)
     lo, hi = _interval(two_level_bootstrap(diffs, n_boot, rng_seed))
-    return Estimate(value, lo, hi, len(seeds), sum(len(d) for d in diffs))
+    return Estimate(value, lo, hi, len(seeds), pairs)
 
 
 def mcnemar(base: np.ndarray, other: np.ndarray) -> tuple[int, int, float]:
