@@ -105,6 +105,11 @@ def test_the_sweep_loads_as_one_row_per_job_with_cells_and_a_report(sweep):
     ok = df[df["status"] == "ok"]
     assert len(ok) == 3 and (ok["episodes"] == 1).all()
     assert pd.api.types.is_integer_dtype(df["data.robot_demos"])
+    # how human demos are made (the style, a config choice) is blank for a model without them
+    done = df[df["status"] == "ok"]
+    style = done["style@collect.human.embodiment.style"]
+    assert style[human := done["data.human_demos"] > 0].eq("natural").all() and human.any()
+    assert style[~human].isna().all() and (~human).any()
     failed = df[df["status"] == "failed"]
     assert failed["error"].str.contains("data.robot_demos=5 with data.val_demos=1 needs 6").all()
     cells = cell_summary(df, ["method", "data.robot_demos", "data.human_demos"])

@@ -115,6 +115,9 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
         if trained.get(key) is not None and row.get(f"data.{key}") is None:
             row[f"data.{key}"] = trained[key]
             row["overridden"] = ",".join(filter(None, (row["overridden"], f"data.{key}")))
+    if row.get("data.human_demos") == 0:  # how human demos are made says nothing of a model
+        for key in [k for k in row if "collect.human" in k]:  # trained without them (its style)
+            row[key] = None
     k = sum(bool(e["success"]) for e in metrics["episodes"])
     n = len(metrics["episodes"])
     lo, hi = wilson_interval(k, n)
