@@ -220,7 +220,7 @@ def test_convergence_reads_the_last_quarter_of_each_validation_curve(tmp_path, c
 
 def test_the_readme_claims_quote_their_results_pages():
     """Each figure with an interval in a README claims row (``38% [21, 56]``, ``+26 points
-    [+15, +38]``) is in the results page that row links to: numbers a user reads come from a
+    [+15, +38]``) is in a results page that row links to: numbers a user reads come from a
     record, not from a hand-typed table."""
     import re
 
@@ -228,10 +228,11 @@ def test_the_readme_claims_quote_their_results_pages():
     link = re.compile(r"\((docs/results/[\w.-]+\.md)\)")
     rows = [r for r in (repo / "README.md").read_text().splitlines() if link.search(r)]
     assert rows
-    for row in rows:
-        page = (repo / link.search(row)[1]).read_text()
+    for row in rows:  # a row citing several records: the figure is in one of their pages
+        pages = [(repo / p).read_text() for p in link.findall(row)]
         for value, interval in re.findall(r"([+-]?\d+)(?:%| points) (\[[+-]?\d+, [+-]?\d+\])", row):
-            assert re.search(rf"{re.escape(value)}%? {re.escape(interval)}", page), (value, row)
+            quoted = rf"{re.escape(value)}%? {re.escape(interval)}"
+            assert any(re.search(quoted, page) for page in pages), (value, row)
 
 
 # each analysis notebook and the sweep record it reads when no sweep folder is present

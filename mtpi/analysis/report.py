@@ -314,8 +314,9 @@ def write_report(root: str | Path, out: str | Path | None = None) -> Path:
         x = "direction" if split else keys[0]  # the bars' groups; a bar per method and the rest
         label = cells["method"].astype(str)
         for k in keys:
-            if k != x:
-                label += ", " + k.split(".")[-1] + "=" + cells[k].astype(str)
+            if k != x:  # a coordinate a cell has no value of (R's style) is left out of its label
+                name = k.split(".")[-1]
+                label += cells[k].map(lambda v, n=name: "" if pd.isna(v) else f", {n}={v}")
         bars(cells.assign(label=label), x, "label").savefig(out / "success.png", dpi=120)
     return out
 
