@@ -12,6 +12,7 @@ import pytest
 
 import mtpi
 from mtpi.config import EvalConfig
+from mtpi.control.config import ControlConfig
 from mtpi.core.seeds import episode_seed, perturb_seed, scene_seed
 from mtpi.evaluation.evaluator import Evaluator
 from mtpi.policies.base import EpisodeContext, Observation
@@ -163,6 +164,49 @@ def test_the_oracle_replays_the_demonstrator_in_the_style_it_is_given():
     np.testing.assert_allclose(plans["natural"][0], plans["robot"][0])  # from the same start
     with pytest.raises(ValueError, match="unknown demonstrator style 'fancy'"):
         OraclePolicy(style="fancy")
+
+
+def test_the_oracle_carries_the_hands_demonstration_on_the_robots_keypoints():
+    """``source=human``: the hand demonstrator performs the scene and the robot's keypoint
+    template rides on the hand's tool point, turned as the hand turns. Frame 0 is the robot's
+    keypoints moved from the robot's grip site to the hand's tool point at its home (both at
+    rest orientation); every open-gripper frame is a rigid copy of them; and the robot following
+    those tracks lifts the cube (a wrong rotation mapping would miss the cube's yaw)."""
+    from mtpi.sim import hand as hand_model
+    from mtpi.sim.tasks import make_env
+
+    seed = episode_seed(0, "eval", 0)
+    oracle = OraclePolicy(source="human", style="matched")
+    oracle.reset(EpisodeContext("lift", seed))
+    robot, hand = make_env("lift", "robot"), make_env("lift", "human")
+    robot.reset(seed=seed)
+    hand.reset(seed=seed)
+    start, (grip_site, _) = robot.keypoints_3d(), robot.eef_pose()
+    R = hand.mj_data.xmat[hand.hand.root_body].reshape(3, 3)
+    tool = hand.mj_data.xpos[hand.hand.root_body] + R @ hand_model.GRASP_POINT
+    robot.close()
+    hand.close()
+    np.testing.assert_allclose(oracle.kp3d[0], start - grip_site + tool, atol=1e-6)
+
+    def distances(kp):
+        return np.linalg.norm(kp[:, None] - kp[None], axis=-1)
+
+    for frame in oracle.kp3d[oracle.grip == 0]:
+        np.testing.assert_allclose(distances(frame), distances(start), atol=1e-6)
+    assert oracle.grip.max() == 1  # the hand closes on the cube
+    oracle.close()
+
+    # as conf/control/topdown.yaml; without the replan before the close (ControlConfig's
+    # defaults) the first of these scenes is never grasped
+    control = ControlConfig(rotation="yaw", replan_at_grip_change=True)
+    policy = OraclePolicy(source="human", style="matched")
+    cfg = EvalConfig(task=TaskConfig(name="lift"), max_steps=300, control=control)
+    ev = Evaluator(cfg, policy)
+    results = [ev.run_episode(i, episode_seed(0, "eval", i)) for i in range(2)]
+    ev.close()
+    assert all(r["success"] for r in results), results
+    with pytest.raises(ValueError, match="unknown oracle source 'video'"):
+        OraclePolicy(source="video")
 
 
 def test_eval_seeds_are_disjoint_from_training_seeds_and_between_splits():
