@@ -5,6 +5,8 @@
 # would give: can the robot do what the hand did? 50 test scenes per job; the robot's own
 # demonstrator in each style: oracle_style.
 #   python -m mtpi.eval --config-dir sweeps --config-name oracle_human
+#   python -m mtpi.eval --config-dir sweeps --config-name oracle_human "hydra.sweeper.params={task:drawer,policy.source:human_at_contact,policy.style:'matched,natural'}"
+#     (the drawer's hand demos moved to the gripper's contact: the only task where it moves them)
 #   python -m mtpi.analysis.report multirun/oracle_human
 defaults:
   - oracle_style

@@ -9,7 +9,13 @@ import pytest
 
 from mtpi.data.store_key import store_name
 from mtpi.sim.config import DemoStyleConfig
-from mtpi.sim.experts import DRAWER_CONTACT, ScriptedExpert, Waypoint, style_preset
+from mtpi.sim.experts import (
+    DRAWER_CONTACT,
+    ScriptedExpert,
+    Waypoint,
+    contact_shift,
+    style_preset,
+)
 from mtpi.sim.tasks import TABLE_TOP, make_env
 
 
@@ -47,6 +53,8 @@ def test_matched_hand_follows_the_robots_targets_where_its_geometry_allows(drawe
     assert len(matched) == len(by_robot) and len(natural) < len(by_robot)  # natural: faster
     offset = DRAWER_CONTACT["human"].clearance - DRAWER_CONTACT["robot"].clearance
     np.testing.assert_allclose(matched[-1] - by_robot[-1], [0, -offset, 0], atol=1e-9)  # left: +y
+    # contact_shift takes the hand's push start to the robot's (the oracle's human_at_contact)
+    np.testing.assert_allclose(matched[-1] + contact_shift(human), by_robot[-1], atol=1e-9)
     # the push height: the robot's under matched, low on the door under natural
     assert matched[-1][2] == pytest.approx(by_robot[-1][2])
     assert natural[-1][2] == pytest.approx(TABLE_TOP + style_preset("natural").push_height)

@@ -178,6 +178,7 @@ def test_retargeter_report_and_data_selection(stores, tmp_path):
     assert human["val_episodes"] == robot["val_episodes"] == [0, 1]  # data.val_demos=2
     assert len(human["train_episodes"]) == 2 and len(robot["train_episodes"]) == 1
     assert human["hand_subset"] == list(DEFAULT_HAND_SUBSET)  # the wrist anchor, recorded
+    assert human["style"] == "natural"  # the demonstrator's execution, from the store's episodes
     with pytest.raises(UserError, match="robot_demos=9 with data.val_demos=2 needs 11"):
         pipeline.train(config(stores, tmp_path / "x", "data.robot_demos=9"))
     with pytest.raises(UserError, match="retarget=on needs human demos"):

@@ -75,6 +75,9 @@ class EpisodeAttrs:
     keypoint_names: list[str] = field(default_factory=lambda: list(KEYPOINT_NAMES))
     hand_subset: list[int] = field(default_factory=lambda: list(DEFAULT_HAND_SUBSET))
     task_info: dict = field(default_factory=dict)  # e.g. {"direction": "left"}
+    # the demonstrator's execution (asdict of mtpi.sim.config.DemoStyleConfig: {"name":
+    # "natural", "speed": 0.4, ...}); empty in stores recorded before it was kept
+    style: dict = field(default_factory=dict)
     schema_version: int = SCHEMA_VERSION
 
     def to_dict(self) -> dict:

@@ -7,6 +7,8 @@ robot state; human episodes store tracked hand joints and grasp labels from the 
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -183,5 +185,6 @@ class Recorder:
             views=list(self.views),
             hand_subset=subset,
             task_info=dict(self.env.episode_info),
+            style=dataclasses.asdict(self.emb.style),
         )
         return schema.Episode(attrs=attrs, arrays=arrays)

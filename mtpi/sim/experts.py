@@ -66,6 +66,19 @@ DRAWER_CONTACT = {
 }
 
 
+def contact_shift(env: MtpiEnv) -> np.ndarray:
+    """(3,) world metres from the hand's tool point to where the robot's would be for the same
+    contact with the scene (``env``: either embodiment, after reset): the drawer's push starts
+    each embodiment's ``DRAWER_CONTACT.clearance`` from the door's edge, so the robot's tool point
+    is that much nearer the door; in the grasp tasks both tool points meet the object at one
+    place (zeros)."""
+    if not isinstance(env, DrawerEnv):
+        return np.zeros(3)
+    d = 1.0 if env.episode_info["direction"] == "left" else -1.0
+    gap = DRAWER_CONTACT["human"].clearance - DRAWER_CONTACT["robot"].clearance
+    return np.array([0.0, d * gap, 0.0])
+
+
 def plan(env: MtpiEnv, style: DemoStyleConfig | None = None) -> list[Waypoint]:
     """The task strategy for the current scene, the same for both embodiments but for what the
     hand's geometry forces (``DRAWER_CONTACT``) and the ``style``'s drawer ``push_height``."""

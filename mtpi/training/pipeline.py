@@ -174,6 +174,7 @@ def load_windows(
         info["views"] = attrs.cameras
     else:  # the hand joints its keypoints are (the anchor first; core/schema.py)
         info["hand_subset"] = list(attrs.hand_subset)
+        info["style"] = attrs.style.get("name", "not recorded")  # the demonstrator's execution
     if isinstance(train, WindowDataset):  # keypoint-frames filled in (data.fill_gaps)
         info["filled_keypoints"] = train.filled_keypoints
     return train, val, info

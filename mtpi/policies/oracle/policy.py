@@ -15,6 +15,10 @@ prediction at control step ``s``, it projects those keypoints at steps
   at the hand's tool point and turned as the hand is turned from its rest orientation. These are
   the tracks a perfectly retargeted human demonstration of this scene would give; the robot
   starts from its own rest pose, so the first plans carry it to the hand's path.
+- ``human_at_contact``: the same, moved by ``experts.contact_shift`` (the drawer: the gap
+  between the hand's and the gripper's clearance to the door, 5 cm along the push), so the
+  robot meets the scene where its own demonstrator would: a retargeting that knew where each
+  embodiment touches.
 
 ``style`` (a preset of ``conf/style/``) is how the demonstrator executes its plan: ``robot``
 (the robot's own execution), ``matched`` (the same, for the hand), ``natural`` (the hand's
@@ -30,7 +34,7 @@ from mtpi.geometry.camera import project
 from mtpi.policies.base import EpisodeContext, Observation, Policy, Prediction
 from mtpi.policies.oracle.config import SPEC
 
-SOURCES = ("robot", "human")
+SOURCES = ("robot", "human", "human_at_contact")
 _CLOSE_STEPS = 15  # control steps for the Panda gripper to close fully (0.75 s)
 
 
@@ -74,6 +78,8 @@ class OraclePolicy(Policy):
         return env
 
     def reset(self, context: EpisodeContext) -> None:
+        from mtpi.sim.experts import contact_shift
+
         robot = self._env(context, "robot")
         rng = np.random.default_rng([context.seed, 1])
         if self.source == "robot":
@@ -82,7 +88,9 @@ class OraclePolicy(Policy):
             templates = robot_keypoint_templates(robot)
             robot = self._env(context, "robot")  # the templates closed its gripper
             hand = self._env(context, "human")
+            shift = contact_shift(hand) if self.source == "human_at_contact" else np.zeros(3)
             self.kp3d, self.grip = hand_motion_on_robot(hand, robot, templates, rng, self.style)
+            self.kp3d = self.kp3d + shift
         self._rng = np.random.default_rng([self._seed, context.seed])
 
     def predict(self, obs: Observation) -> Prediction:
