@@ -1,0 +1,3 @@
+- task=drawer
+- policy.style=matched
+- policy.source=human

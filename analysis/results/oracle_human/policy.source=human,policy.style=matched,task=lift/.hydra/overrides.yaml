@@ -1,0 +1,3 @@
+- task=lift
+- policy.style=matched
+- policy.source=human

@@ -1,0 +1,3 @@
+- task=serve
+- policy.style=matched
+- policy.source=human

@@ -1,0 +1,3 @@
+- task=lift
+- policy.style=natural
+- policy.source=human

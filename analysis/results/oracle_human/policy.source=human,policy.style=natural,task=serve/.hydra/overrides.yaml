@@ -1,0 +1,3 @@
+- task=serve
+- policy.style=natural
+- policy.source=human

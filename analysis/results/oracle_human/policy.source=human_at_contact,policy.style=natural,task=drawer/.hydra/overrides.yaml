@@ -1,0 +1,3 @@
+- task=drawer
+- policy.style=natural
+- policy.source=human_at_contact
