@@ -118,6 +118,13 @@ def test_the_demonstrators_page_is_what_the_code_generates():
     extent = differences.hand_extent(DRAWER_CONTACT["human"].grip)
     assert extent["thumb_side"] < DRAWER_CONTACT["human"].clearance
     assert extent["thumb_side"] > DRAWER_CONTACT["robot"].clearance  # the robot's would not do
+    # the hand's side leads its push farther than the gripper's flange leads the robot's, in
+    # both directions: why the hand's tracks carried on the robot stop short (oracle_human)
+    gripper = differences.gripper_extent(DRAWER_CONTACT["robot"].yaw)
+    assert gripper["left_part"] == gripper["right_part"] == "flange"  # the fingers straddle
+    assert max(gripper["left"], gripper["right"]) < DRAWER_CONTACT["robot"].clearance
+    assert extent["thumb_side"] - gripper["left"] > 0.03  # pushing left: 4.6 cm
+    assert extent["pinky_side"] > gripper["right"]  # pushing right: 0.6 cm
     # hand_anchor=palm puts the hand's anchor where the robot's sits, within a centimetre
     anchors = differences.keypoint_anchors()
     assert np.linalg.norm(anchors["palm"] - anchors["robot"]) < 0.01

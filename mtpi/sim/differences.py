@@ -63,6 +63,42 @@ def hand_extent(curl: float) -> dict[str, float]:
     return {"forward": hi[0], "thumb_side": hi[1], "pinky_side": -lo[1], "below": -lo[2]}
 
 
+def gripper_extent(yaw: float) -> dict[str, float | str]:
+    """How far the gripper's colliding meshes reach from its grip site, m, turned ``yaw`` about
+    the vertical from its rest orientation (pointing down), fingers open: ``left`` (+y) and
+    ``right`` (-y), each with the part that reaches farthest (``left_part``, ``right_part``:
+    ``flange`` or ``finger``)."""
+    from mtpi.sim.tasks import make_env
+
+    env = make_env("drawer", "robot")
+    try:
+        env.reset(seed=0)
+        for _ in range(15):  # open fully
+            env.step(np.r_[np.zeros(6), -1.0])
+        model, data = env.sim.model._model, env.mj_data
+        grip = env.eef_pose()[0]
+        turn = Rotation.from_euler("z", yaw).as_matrix()
+        reach = {"flange": np.zeros(2), "finger": np.zeros(2)}  # (+y, -y) per part
+        out: dict[str, float | str] = {}
+        for g in env.robot_geoms:
+            name = env.sim.model.geom_id2name(g) or ""
+            gripper_mesh = name.startswith("gripper0_") and name.endswith("collision")
+            if not gripper_mesh or model.geom_dataid[g] < 0:  # the arm's links, the pads
+                continue
+            mesh = model.geom_dataid[g]
+            first, n = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
+            verts = model.mesh_vert[first : first + n] @ data.geom_xmat[g].reshape(3, 3).T
+            rel = (data.geom_xpos[g] + verts - grip) @ turn.T
+            part = "finger" if "finger" in name else "flange"
+            reach[part] = np.maximum(reach[part], [rel[:, 1].max(), -rel[:, 1].min()])
+        for i, side in enumerate(("left", "right")):
+            part = max(reach, key=lambda k: reach[k][i])
+            out[side], out[f"{side}_part"] = float(reach[part][i]), part
+        return out
+    finally:
+        env.close()
+
+
 def keypoint_anchors() -> dict[str, np.ndarray]:
     """The anchor keypoint minus the tool point, world metres, in the lift task's first frame
     (both embodiments at yaw 0: the gripper pointing down, the hand palm down): ``robot``,
@@ -107,20 +143,30 @@ def style_table() -> list[str]:
     return rows
 
 
-def drawer_table(extent: dict[str, float]) -> list[str]:
+def drawer_table(hand: dict[str, float], gripper: dict[str, float | str]) -> list[str]:
     robot, human = DRAWER_CONTACT["robot"], DRAWER_CONTACT["human"]
-    thumb = extent["thumb_side"]
+    parts = {"flange": "the Panda hand's flange", "finger": "a finger"}
+    side = min(  # the least a side push can lead by, at any curl
+        min(e["thumb_side"], e["pinky_side"])
+        for e in (hand_extent(c) for c in np.linspace(0.0, 1.0, 5))
+    )
     return [
         "| | robot | hand | why the hand differs |",
         "|---|---|---|---|",
         f"| yaw at the door, rad | {robot.yaw:.3g} | {human.yaw:.3g} | turned as the gripper is, "
-        f"the hand would lead the push with its fingertips (they reach {extent['forward']:.3f} m "
+        f"the hand would lead the push with its fingertips (they reach {hand['forward']:.3f} m "
         "past the tool point) or its forearm; palm down, it pushes with its side |",
         f"| grip command | {robot.grip:g} | {human.grip:g} | half curled: the fingers' side is the "
         "pushing face (either way a non-prehensile push, grasp label 0) |",
+        f"| what meets the door, and how far ahead of the tool point, m | pushing left (+y) "
+        f"{parts[gripper['left_part']]}, {gripper['left']:.3f}; right "
+        f"{parts[gripper['right_part']]}, {gripper['right']:.3f} (the open fingers straddle the "
+        f"door) | left the thumb, {hand['thumb_side']:.3f}; right the pinky side, "
+        f"{hand['pinky_side']:.3f} | the palm's width: a side push leads by at least {side:.3f} m "
+        "at any curl. The hand's tracks carried on the robot stop short of the door by the "
+        "difference (`policy.source=human`, [evaluation.md](evaluation.md)) |",
         f"| tool point to the door's edge before the push, m | {robot.clearance:g} | "
-        f"{human.clearance:g} | the thumb reaches {thumb:.3f} m to the side (the pinky side "
-        f"{extent['pinky_side']:.3f} m): a start closer than that puts the hand in the door |",
+        f"{human.clearance:g} | a start closer than the part that leads puts it in the door |",
     ]
 
 
@@ -187,7 +233,7 @@ def page() -> str:
         "Lift and serve: no difference in the plan. The drawer (`experts.DRAWER_CONTACT`; the "
         "hand measured at the push's curl, palm down):",
         "",
-        *drawer_table(extent),
+        *drawer_table(extent, gripper_extent(DRAWER_CONTACT["robot"].yaw)),
         "",
         "## What each embodiment's sensing gives",
         "",
