@@ -63,6 +63,7 @@ class OraclePolicy(Policy):
         self.noise_px = noise_px
         self._seed = seed
         self._envs: dict = {}  # (embodiment, task, options) -> private environment
+        self._templates: dict[bool, np.ndarray] | None = None  # the gripper's, in any scene
         self.kp3d = self.grip = None
 
     def _env(self, context: EpisodeContext, embodiment: str):
@@ -85,11 +86,14 @@ class OraclePolicy(Policy):
         if self.source == "robot":
             self.kp3d, self.grip = robot_demonstration(robot, rng, self.style)
         else:
-            templates = robot_keypoint_templates(robot)
-            robot = self._env(context, "robot")  # the templates closed its gripper
+            if self._templates is None:  # once: the gripper's shape does not change with the scene
+                self._templates = robot_keypoint_templates(robot)
+                robot = self._env(context, "robot")  # the templates closed its gripper
             hand = self._env(context, "human")
             shift = contact_shift(hand) if self.source == "human_at_contact" else np.zeros(3)
-            self.kp3d, self.grip = hand_motion_on_robot(hand, robot, templates, rng, self.style)
+            self.kp3d, self.grip = hand_motion_on_robot(
+                hand, robot, self._templates, rng, self.style
+            )
             self.kp3d = self.kp3d + shift
         self._rng = np.random.default_rng([self._seed, context.seed])
 
