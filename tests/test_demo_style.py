@@ -11,6 +11,7 @@ from mtpi.data.store_key import store_name
 from mtpi.sim.config import DemoStyleConfig
 from mtpi.sim.experts import (
     DRAWER_CONTACT,
+    GRIPPER_FLANGE_HEIGHT,
     ScriptedExpert,
     Waypoint,
     contact_shift,
@@ -49,7 +50,7 @@ def test_matched_hand_follows_the_robots_targets_where_its_geometry_allows(drawe
     by_robot = targets(robot, style_preset("robot"), start)
     matched = targets(human, style_preset("matched"), start)
     natural = targets(human, style_preset("natural"), start)
-    # same timing and the same path but for the start's side offset the hand's thumb forces
+    # same timing and the same path (the clearances agree: contact_shift is none)
     assert len(matched) == len(by_robot) and len(natural) < len(by_robot)  # natural: faster
     offset = DRAWER_CONTACT["human"].clearance - DRAWER_CONTACT["robot"].clearance
     np.testing.assert_allclose(matched[-1] - by_robot[-1], [0, -offset, 0], atol=1e-9)  # left: +y
@@ -71,6 +72,27 @@ def test_the_store_key_tells_styles_apart():
 
     assert key("matched") != key("natural")
     assert key("matched").rsplit("_", 1)[0] == key("natural").rsplit("_", 1)[0]  # same name
+
+
+def test_stores_and_checkpoints_of_another_scene_revision_are_not_used(monkeypatch):
+    """A changed scene or plan (``TASK_REVISIONS``) gets new stores, and a model trained on
+    another revision is refused (a checkpoint without one is revision 1)."""
+    from mtpi.core.errors import UserError
+    from mtpi.core.schema import TASK_REVISIONS
+    from mtpi.evaluation.job import check_revision
+
+    def key(task: str) -> str:
+        emb = {"name": "robot", "style": vars(style_preset("robot"))}
+        collect = {"task": {"name": task}, "embodiment": emb, "record": {}}
+        return store_name({**collect, "num_episodes": 10, "seed": 0})
+
+    before = {task: key(task) for task in ("lift", "drawer")}
+    monkeypatch.setitem(TASK_REVISIONS, "drawer", TASK_REVISIONS["drawer"] + 1)
+    assert key("drawer") != before["drawer"] and key("lift") == before["lift"]
+    check_revision(None, "lift", "ck")  # lift has only ever had revision 1
+    check_revision(TASK_REVISIONS["drawer"], "drawer", "ck")
+    with pytest.raises(UserError, match="trained on revision 1 of the drawer scene"):
+        check_revision(None, "drawer", "ck")
 
 
 def test_matched_is_the_robots_execution_and_a_bad_style_fails_loudly():
@@ -114,17 +136,16 @@ def test_the_demonstrators_page_is_what_the_code_generates():
     assert page.read_text() == differences.page(), (
         "docs/demonstrators.md is stale: python -m mtpi.sim.differences --page docs/demonstrators.md"
     )
-    # the measured reasons agree with the contact they justify
-    extent = differences.hand_extent(DRAWER_CONTACT["human"].grip)
-    assert extent["thumb_side"] < DRAWER_CONTACT["human"].clearance
-    assert extent["thumb_side"] > DRAWER_CONTACT["robot"].clearance  # the robot's would not do
-    # the hand's side leads its push farther than the gripper's flange leads the robot's, in
-    # both directions: why the hand's tracks carried on the robot stop short (oracle_human)
-    gripper = differences.gripper_extent(DRAWER_CONTACT["robot"].yaw)
-    assert gripper["left_part"] == gripper["right_part"] == "flange"  # the fingers straddle
-    assert max(gripper["left"], gripper["right"]) < DRAWER_CONTACT["robot"].clearance
-    assert extent["thumb_side"] - gripper["left"] > 0.03  # pushing left: 4.6 cm
-    assert extent["pinky_side"] > gripper["right"]  # pushing right: 0.6 cm
+    # the measured reasons agree with the contact they justify: each start clears the part that
+    # leads; the gripper's leading finger meets the door within 2 cm of where the hand's side
+    # does (thumb or pinky), and the flange's height is the one the push height is built on
+    hand = differences.hand_extent(DRAWER_CONTACT["human"].grip)
+    gripper = differences.gripper_extent()
+    assert hand["thumb_side"] < DRAWER_CONTACT["human"].clearance
+    assert gripper["finger_side"] < DRAWER_CONTACT["robot"].clearance
+    for side in ("thumb_side", "pinky_side"):
+        assert abs(gripper["finger_side"] - hand[side]) < 0.02, (side, gripper, hand)
+    assert gripper["flange_height"] == pytest.approx(GRIPPER_FLANGE_HEIGHT, abs=1e-3)
     # hand_anchor=palm puts the hand's anchor where the robot's sits, within a centimetre
     anchors = differences.keypoint_anchors()
     assert np.linalg.norm(anchors["palm"] - anchors["robot"]) < 0.01

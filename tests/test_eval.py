@@ -209,6 +209,21 @@ def test_the_oracle_carries_the_hands_demonstration_on_the_robots_keypoints():
         OraclePolicy(source="video")
 
 
+@pytest.mark.parametrize("direction", ["left", "right"])
+def test_the_robot_closes_the_drawer_on_the_hands_matched_push(direction):
+    """The drawer's revision 2: the gripper's leading finger meets the door where the hand's side
+    does, so the hand's own push (``source=human``, matched), carried on the robot's keypoints at
+    0 px, closes the door as the robot's demonstrator's does, in either direction."""
+    control = ControlConfig(rotation="yaw", replan_at_grip_change=True)  # as control=topdown
+    task = TaskConfig(name="drawer", direction=direction)
+    ev = Evaluator(
+        EvalConfig(task=task, control=control), OraclePolicy(source="human", style="matched")
+    )
+    result = ev.run_episode(0, episode_seed(0, "eval", 0))
+    ev.close()
+    assert result["success"], result
+
+
 def test_eval_seeds_are_disjoint_from_training_seeds_and_between_splits():
     train = {
         episode_seed(0, s, i, a) for s in ("robot", "human") for i in range(500) for a in range(3)

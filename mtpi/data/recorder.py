@@ -186,5 +186,6 @@ class Recorder:
             hand_subset=subset,
             task_info=dict(self.env.episode_info),
             style=dataclasses.asdict(self.emb.style),
+            revision=schema.TASK_REVISIONS[self.task.name],
         )
         return schema.Episode(attrs=attrs, arrays=arrays)

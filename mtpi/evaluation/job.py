@@ -45,6 +45,7 @@ def prepare(cfg: EvalConfig):
                 f"checkpoint {cfg.checkpoint} was trained with other {cfg.task.name} views ({moved}); "
                 "evaluate it with the code that trained it, or train again"
             )
+        check_revision(ckpt.get("revision"), cfg.task.name, cfg.checkpoint)
         check_frame_rate(ckpt.get("fps"), cfg.control.steps_per_track_step, cfg.checkpoint)
         factory = functools.partial(load_policy, cfg.checkpoint)
         target = ckpt["policy_config"]["_target_"]
@@ -64,6 +65,20 @@ def prepare(cfg: EvalConfig):
         raise UserError("give a policy: checkpoint=PATH or policy=oracle")
     mask = trained_masked if cfg.mask_embodiment is None else cfg.mask_embodiment
     return dataclasses.replace(cfg, mask_embodiment=bool(mask)), factory, target, trained
+
+
+def check_revision(revision: int | None, task: str, checkpoint: str) -> None:
+    """Refuse a model trained on another revision of ``task``'s scene or demonstrator
+    (``core.schema.TASK_REVISIONS``). None: a checkpoint from before it kept one (revision 1)."""
+    from mtpi.core.schema import TASK_REVISIONS
+
+    trained, now = revision or 1, TASK_REVISIONS[task]
+    if trained != now:
+        raise UserError(
+            f"checkpoint {checkpoint} was trained on revision {trained} of the {task} scene and "
+            f"its demonstrator, this code has revision {now}; evaluate it with the code that "
+            "trained it, or train again"
+        )
 
 
 def check_frame_rate(fps: float | None, steps_per_track_step: int, checkpoint: str) -> None:

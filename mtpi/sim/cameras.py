@@ -36,11 +36,12 @@ DEFAULT_CAMERAS = (
     CameraSpec("cam_right", eye=(0.55, -0.42, 1.30), target=(-0.04, 0.0, 0.95), fovy=38.0),
 )
 TASK_CAMERAS = {  # a task's own views where the default ones lose its keypoints
-    # wider and higher: the hand starts its push up to ~0.33 m to the side of the door, where the
-    # default views lost a keypoint in a third of the hand's frames (test_sim checks >= 98%)
+    # wider and higher: both embodiments start their push up to ~0.33 m to the side of the door
+    # (the gripper's trailing finger 4 cm farther), where the default views lost a keypoint in a
+    # third of the hand's frames (test_sim checks >= 98%)
     "drawer": (
-        CameraSpec("cam_left", eye=(0.55, 0.42, 1.40), target=(-0.04, 0.0, 0.90), fovy=46.0),
-        CameraSpec("cam_right", eye=(0.55, -0.42, 1.40), target=(-0.04, 0.0, 0.90), fovy=46.0),
+        CameraSpec("cam_left", eye=(0.55, 0.42, 1.40), target=(-0.04, 0.0, 0.90), fovy=48.0),
+        CameraSpec("cam_right", eye=(0.55, -0.42, 1.40), target=(-0.04, 0.0, 0.90), fovy=48.0),
     ),
 }
 

@@ -64,7 +64,7 @@ class DemoStyleConfig:
     min_jerk: bool = False  # min-jerk segments, else constant speed
     push_speed_scale: float = 1.0  # the drawer push's speed and its cap, times the robot's
     push_height: float | None = None  # m, the drawer push's tool point above the table; None:
-    # the robot's (the door's half height, where the gripper's hand body meets the door)
+    # the plan's (experts.DRAWER_PUSH_HEIGHT, where the gripper's leading finger meets the door)
 
     def __post_init__(self):
         if self.speed <= 0 or self.push_speed_scale <= 0:

@@ -21,8 +21,13 @@ from scipy.spatial.transform import Rotation
 from mtpi.core.paths import CONF
 from mtpi.sim import hand as hand_model
 from mtpi.sim.config import DemoStyleConfig
-from mtpi.sim.experts import DRAWER_CONTACT, style_preset
-from mtpi.sim.tasks import DrawerEnv
+from mtpi.sim.experts import (
+    DRAWER_CONTACT,
+    DRAWER_PUSH_HEIGHT,
+    FLANGE_ABOVE_DOOR,
+    style_preset,
+)
+from mtpi.sim.tasks import TABLE_TOP, DrawerEnv
 
 STYLES = ("robot", "matched", "natural")  # the columns: the robot, the hand in either style
 STYLE_MEANING = {  # one row per DemoStyleConfig field (a test checks none is missing)
@@ -32,8 +37,7 @@ STYLE_MEANING = {  # one row per DemoStyleConfig field (a test checks none is mi
     "yaw_noise": "the hand's yaw offset drawn per demo, rad (the gripper: none)",
     "min_jerk": "segment profile: min-jerk, else constant speed",
     "push_speed_scale": "drawer push speed and its cap, times the robot's",
-    "push_height": "drawer push: tool point above the table, m (-: the robot's, the door's half "
-    "height, {door_half_height:g} m)",
+    "push_height": "drawer push: tool point above the table, m (-: the plan's, {push_height:.3f} m)",
 }
 
 
@@ -63,11 +67,10 @@ def hand_extent(curl: float) -> dict[str, float]:
     return {"forward": hi[0], "thumb_side": hi[1], "pinky_side": -lo[1], "below": -lo[2]}
 
 
-def gripper_extent(yaw: float) -> dict[str, float | str]:
-    """How far the gripper's colliding meshes reach from its grip site, m, turned ``yaw`` about
-    the vertical from its rest orientation (pointing down), fingers open: ``left`` (+y) and
-    ``right`` (-y), each with the part that reaches farthest (``left_part``, ``right_part``:
-    ``flange`` or ``finger``)."""
+def gripper_extent() -> dict[str, float]:
+    """How far the gripper's collision meshes reach from its grip site, m, at yaw 0 (fingers
+    opening along world y) with the gripper open: ``finger_side`` (the outer face of either
+    finger, along y) and ``flange_height`` (the hand's underside above the grip site)."""
     from mtpi.sim.tasks import make_env
 
     env = make_env("drawer", "robot")
@@ -77,24 +80,20 @@ def gripper_extent(yaw: float) -> dict[str, float | str]:
             env.step(np.r_[np.zeros(6), -1.0])
         model, data = env.sim.model._model, env.mj_data
         grip = env.eef_pose()[0]
-        turn = Rotation.from_euler("z", yaw).as_matrix()
-        reach = {"flange": np.zeros(2), "finger": np.zeros(2)}  # (+y, -y) per part
-        out: dict[str, float | str] = {}
+        side, flange = 0.0, np.inf
         for g in env.robot_geoms:
             name = env.sim.model.geom_id2name(g) or ""
-            gripper_mesh = name.startswith("gripper0_") and name.endswith("collision")
-            if not gripper_mesh or model.geom_dataid[g] < 0:  # the arm's links, the pads
+            if not name.endswith("collision") or model.geom_dataid[g] < 0:
                 continue
             mesh = model.geom_dataid[g]
             first, n = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
             verts = model.mesh_vert[first : first + n] @ data.geom_xmat[g].reshape(3, 3).T
-            rel = (data.geom_xpos[g] + verts - grip) @ turn.T
-            part = "finger" if "finger" in name else "flange"
-            reach[part] = np.maximum(reach[part], [rel[:, 1].max(), -rel[:, 1].min()])
-        for i, side in enumerate(("left", "right")):
-            part = max(reach, key=lambda k: reach[k][i])
-            out[side], out[f"{side}_part"] = float(reach[part][i]), part
-        return out
+            rel = data.geom_xpos[g] + verts - grip
+            if "finger" in name:
+                side = max(side, float(np.abs(rel[:, 1]).max()))
+            elif name.endswith("hand_collision"):
+                flange = float(rel[:, 2].min())
+        return {"finger_side": side, "flange_height": flange}
     finally:
         env.close()
 
@@ -138,35 +137,39 @@ def style_table() -> list[str]:
         if f.name == "name":
             continue
         values = " | ".join(_cell(getattr(presets[s], f.name)) for s in STYLES)
-        meaning = STYLE_MEANING[f.name].format(door_half_height=DrawerEnv.door_half[2])
+        meaning = STYLE_MEANING[f.name].format(push_height=DRAWER_PUSH_HEIGHT)
         rows.append(f"| {meaning} (`{f.name}`) | {values} |")
     return rows
 
 
-def drawer_table(hand: dict[str, float], gripper: dict[str, float | str]) -> list[str]:
+def drawer_table(hand: dict[str, float], gripper: dict[str, float]) -> list[str]:
     robot, human = DRAWER_CONTACT["robot"], DRAWER_CONTACT["human"]
-    parts = {"flange": "the Panda hand's flange", "finger": "a finger"}
-    side = min(  # the least a side push can lead by, at any curl
-        min(e["thumb_side"], e["pinky_side"])
-        for e in (hand_extent(c) for c in np.linspace(0.0, 1.0, 5))
-    )
+    height = DRAWER_PUSH_HEIGHT
     return [
-        "| | robot | hand | why the hand differs |",
+        "| | robot | hand | why |",
         "|---|---|---|---|",
-        f"| yaw at the door, rad | {robot.yaw:.3g} | {human.yaw:.3g} | turned as the gripper is, "
-        f"the hand would lead the push with its fingertips (they reach {hand['forward']:.3f} m "
-        "past the tool point) or its forearm; palm down, it pushes with its side |",
-        f"| grip command | {robot.grip:g} | {human.grip:g} | half curled: the fingers' side is the "
-        "pushing face (either way a non-prehensile push, grasp label 0) |",
-        f"| what meets the door, and how far ahead of the tool point, m | pushing left (+y) "
-        f"{parts[gripper['left_part']]}, {gripper['left']:.3f}; right "
-        f"{parts[gripper['right_part']]}, {gripper['right']:.3f} (the open fingers straddle the "
-        f"door) | left the thumb, {hand['thumb_side']:.3f}; right the pinky side, "
-        f"{hand['pinky_side']:.3f} | the palm's width: a side push leads by at least {side:.3f} m "
-        "at any curl. The hand's tracks carried on the robot stop short of the door by the "
-        "difference (`policy.source=human`, [evaluation.md](evaluation.md)) |",
+        f"| yaw at the door, rad | {robot.yaw:.3g} | {human.yaw:.3g} | both lead the push with "
+        "their side: the gripper's fingers open along it; the hand palm down (turned a quarter, "
+        f"it would lead with its fingertips, {hand['forward']:.3f} m past the tool point, or its "
+        "forearm) |",
+        f"| grip command | {robot.grip:g} | {human.grip:g} | the hand half curled: the fingers' "
+        "side is the pushing face (either way a non-prehensile push, grasp label 0) |",
+        f"| what meets the door, and how far ahead of the tool point, m | the leading finger's "
+        f"outer face, {gripper['finger_side']:.3f} | the thumb, {hand['thumb_side']:.3f} "
+        f"(pushing left, +y); the pinky side, {hand['pinky_side']:.3f} (right) | the bodies: "
+        f"the hand's tracks carried on the robot push the door "
+        f"{gripper['finger_side'] - hand['thumb_side']:+.3f} m (left) and "
+        f"{gripper['finger_side'] - hand['pinky_side']:+.3f} m (right) farther than the hand did "
+        "(the success band: the door within 0.015 m of closed, either side) |",
         f"| tool point to the door's edge before the push, m | {robot.clearance:g} | "
-        f"{human.clearance:g} | a start closer than the part that leads puts it in the door |",
+        f"{human.clearance:g} | clear of the part that leads: a start closer puts it in the "
+        "door |",
+        f"| push height: tool point above the table, m | {height:.3f} | {height:.3f} under "
+        "`matched` (the style's `push_height` otherwise) | the gripper's flange, "
+        f"{gripper['flange_height']:.3f} m above its grip site and 0.2 m wide, passes "
+        f"{FLANGE_ABOVE_DOOR:g} m above the door's top ({DrawerEnv.door_top() - TABLE_TOP:.3f} m), "
+        "so the finger alone pushes (`experts.DRAWER_PUSH_HEIGHT`). A lower push (`natural`'s) "
+        "the hand can make and the robot cannot follow: its flange would meet the door first |",
     ]
 
 
@@ -233,7 +236,7 @@ def page() -> str:
         "Lift and serve: no difference in the plan. The drawer (`experts.DRAWER_CONTACT`; the "
         "hand measured at the push's curl, palm down):",
         "",
-        *drawer_table(extent, gripper_extent(DRAWER_CONTACT["robot"].yaw)),
+        *drawer_table(extent, gripper_extent()),
         "",
         "## What each embodiment's sensing gives",
         "",

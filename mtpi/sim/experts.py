@@ -58,12 +58,22 @@ class DrawerContact:
 
 
 DRAWER_CONTACT = {
-    # the gripper turns its narrow side to the door
-    "robot": DrawerContact(yaw=np.pi / 2, grip=0.0, clearance=0.045),
-    # the hand pushes with its side, palm down: turned as the gripper is, it would lead with its
-    # fingertips or its forearm; its thumb reaches farther to the side than the gripper does
+    # fingers open along the push: the leading finger's outer face pushes, about 6 cm ahead of
+    # the grip site, where the hand's side meets the door (its thumb 6.1 cm, its pinky 4.8 cm)
+    "robot": DrawerContact(yaw=0.0, grip=0.0, clearance=0.095),
+    # the hand pushes with its side, palm down: turned a quarter, it would lead with its
+    # fingertips or its forearm; its thumb reaches 6.6 cm to the side
     "human": DrawerContact(yaw=0.0, grip=0.5, clearance=0.095),
 }
+GRIPPER_FLANGE_HEIGHT = 0.029  # m, the Panda hand's underside above its grip site (its mesh)
+FLANGE_ABOVE_DOOR = 0.01  # m, how far the flange passes above the door's top while pushing
+
+
+# the drawer push's tool point above the table, m, for both embodiments (a style may set its
+# own): as low as lets the gripper's flange pass FLANGE_ABOVE_DOOR above the door, so the leading
+# finger alone meets the door, over its upper ~3 cm (any lower and the flange, 0.2 m wide,
+# catches the door's top edge 2-4 cm ahead of the finger)
+DRAWER_PUSH_HEIGHT = DrawerEnv.door_top() - TABLE_TOP - GRIPPER_FLANGE_HEIGHT + FLANGE_ABOVE_DOOR
 
 
 def contact_shift(env: MtpiEnv) -> np.ndarray:
@@ -81,7 +91,8 @@ def contact_shift(env: MtpiEnv) -> np.ndarray:
 
 def plan(env: MtpiEnv, style: DemoStyleConfig | None = None) -> list[Waypoint]:
     """The task strategy for the current scene, the same for both embodiments but for what the
-    hand's geometry forces (``DRAWER_CONTACT``) and the ``style``'s drawer ``push_height``."""
+    hand's geometry forces (``DRAWER_CONTACT``: the drawer's grip) and the ``style``'s drawer
+    ``push_height`` (default: ``DRAWER_PUSH_HEIGHT``)."""
     if isinstance(env, LiftEnv):
         p = env.body_pos("cube")
         yaw = _grasp_yaw(env.episode_info["cube_yaw"])
@@ -108,11 +119,13 @@ def plan(env: MtpiEnv, style: DemoStyleConfig | None = None) -> list[Waypoint]:
     if isinstance(env, DrawerEnv):
         d = 1.0 if env.episode_info["direction"] == "left" else -1.0
         y_c = env.door_y()
-        dx, dy, dz = env.door_half
+        dy = env.door_half[1]
         x = env.cabinet_x - 0.005
         contact = DRAWER_CONTACT[env.embodiment]
         yaw, grip = contact.yaw, contact.grip
-        height = style.push_height if style and style.push_height is not None else dz
+        height = (
+            style.push_height if style and style.push_height is not None else DRAWER_PUSH_HEIGHT
+        )
         start = np.array([x, y_c - d * (dy + contact.clearance), TABLE_TOP + height])
         return [
             Waypoint(start + [0, 0, 0.12], yaw, grip),

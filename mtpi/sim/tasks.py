@@ -383,14 +383,18 @@ class DrawerEnv(MtpiEnv):
 
     def _objects_xml(self):
         x, (dx, dy, dz) = self.cabinet_x, self.door_half
-        z0 = TABLE_TOP + 0.012 + dz
+        z0 = self.door_top() - dz
+        post = (self.door_top() - TABLE_TOP) / 2  # half height
         wood, dark = (0.55, 0.38, 0.22, 1), (0.12, 0.1, 0.09, 1)
         cab = (
             f'<body name="cabinet" pos="{x} 0 {TABLE_TOP}">'
-            + _box("cab_rail_bottom", (0, 0, 0.006), (0.03, 0.34, 0.006), wood)
+            + _box("cab_rail_bottom", (0, 0, 0.006), (0.03, 0.42, 0.006), wood)
             + _box("cab_target", (-0.0305, 0, 0.006), (0.0005, dy, 0.0062), dark, 0, 0)
-            + _box("cab_post_l", (0.0, 0.335, 0.015 + dz), (0.03, 0.005, 0.015 + dz), wood)
-            + _box("cab_post_r", (0.0, -0.335, 0.015 + dz), (0.03, 0.005, 0.015 + dz), wood)
+            # posts as high as the door (what passes over it passes over them), beyond both
+            # embodiments' reach beside the farthest-open door (the gripper's trailing finger at
+            # y = -0.39 before a left push)
+            + _box("cab_post_l", (0.0, 0.415, post), (0.03, 0.005, post), wood)
+            + _box("cab_post_r", (0.0, -0.415, post), (0.03, 0.005, post), wood)
             + "</body>"
         )
         door = (
@@ -420,6 +424,12 @@ class DrawerEnv(MtpiEnv):
         # pushing left (+y) closes a door that starts on the right (-y)
         self.sim.data.set_joint_qpos("door_slide", -offset if direction == "left" else offset)
         self.episode_info = {"direction": direction, "door_offset": float(offset)}
+
+    @classmethod
+    def door_top(cls) -> float:
+        """World z of the door's top face, m: the door hangs on its slide 2 mm above the rail
+        (riding on it, a push that also presses down would drag it along the rail)."""
+        return TABLE_TOP + 0.014 + 2 * cls.door_half[2]
 
     def door_y(self) -> float:
         return float(self.sim.data.get_joint_qpos("door_slide"))

@@ -172,6 +172,7 @@ def load_windows(
     info["fps"] = attrs.fps  # stored frames per second: one predicted step is one frame
     if embodiment == "robot":  # the calibrated views trained on (human video has none)
         info["views"] = attrs.cameras
+        info["revision"] = attrs.revision  # and the scene's revision
     else:  # the hand joints its keypoints are (the anchor first; core/schema.py)
         info["hand_subset"] = list(attrs.hand_subset)
         info["style"] = attrs.style.get("name", "not recorded")  # the demonstrator's execution
@@ -321,6 +322,7 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
             "retargeter_metrics": result.get("retargeter"),
             "domain_probe_init": result.get("domain_probe_init"),
             "cameras": robot_info.get("views"),  # evaluation checks its views against them
+            "revision": robot_info.get("revision"),  # and the task's scene revision
             "fps": next(iter(rates.values()), None),  # and its control rate against this
         },
         transform=partial(augment, cfg=c.data.augment),

@@ -15,10 +15,10 @@ prediction at control step ``s``, it projects those keypoints at steps
   at the hand's tool point and turned as the hand is turned from its rest orientation. These are
   the tracks a perfectly retargeted human demonstration of this scene would give; the robot
   starts from its own rest pose, so the first plans carry it to the hand's path.
-- ``human_at_contact``: the same, moved by ``experts.contact_shift`` (the drawer: the gap
-  between the hand's and the gripper's clearance to the door, 5 cm along the push), so the
-  robot meets the scene where its own demonstrator would: a retargeting that knew where each
-  embodiment touches.
+- ``human_at_contact``: the same, moved by ``experts.contact_shift`` (the gap between the
+  hand's and the gripper's clearance to the drawer's door; none since the drawer's revision 2,
+  where both push with a part about 6 cm ahead of the tool point), so the robot meets the scene
+  where its own demonstrator would: a retargeting that knew where each embodiment touches.
 
 ``style`` (a preset of ``conf/style/``) is how the demonstrator executes its plan: ``robot``
 (the robot's own execution), ``matched`` (the same, for the hand), ``natural`` (the hand's
