@@ -283,7 +283,15 @@ def test_every_notebook_has_its_sweep():
     assert {p.stem for p in (ROOT / "analysis").glob("*.ipynb")} == set(NOTEBOOK_SWEEPS)
 
 
-@pytest.mark.parametrize("notebook", sorted(NOTEBOOK_SWEEPS))
+@pytest.mark.parametrize(
+    "notebook",
+    [
+        # ablations: its sweep is built for this test alone (~30 s); the notebook still runs
+        # from its record in the fast suite (test_analysis.py)
+        pytest.param(n, marks=pytest.mark.slow) if n == "ablations" else n
+        for n in sorted(NOTEBOOK_SWEEPS)
+    ],
+)
 def test_each_analysis_notebook_runs_on_its_sweep(request, notebook, monkeypatch):
     import nbformat
     from nbclient import NotebookClient
