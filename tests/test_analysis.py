@@ -358,3 +358,26 @@ def test_the_keypoint_probe_table_reads_the_anchor_of_each_job():
     ]  # fmt: skip
     on = table[table["retarget"] == "on"].set_index("anchor")
     assert (on["retargeted_gap_px"] < on["spacing_gap_px"]).all()  # the retargeter narrows it
+
+
+def test_a_record_mixing_revisions_of_a_task_is_refused(tmp_path):
+    """Jobs of the drawer's revision 1 and 2 (``core.schema.TASK_REVISIONS``) make no table: the
+    scene or its demonstrator changed between them. The page names each task's revision."""
+    import shutil
+
+    from mtpi.analysis.report import revisions
+    from mtpi.analysis.sweep import load_sweep
+    from mtpi.core.errors import UserError
+
+    record = tmp_path / "oracle_style"
+    shutil.copytree(Path(__file__).resolve().parents[1] / RECORD / "oracle_style", record)
+    before = load_sweep(record)
+    drawer = sorted(before[before["task"] == "drawer"]["job"])
+    assert len(drawer) == 2 and revisions(before).startswith("drawer ")
+    results = Path(drawer[0]) / "results.json"
+    evaluation = json.loads(results.read_text())
+    evaluation["metrics"]["task_revision"] = 7
+    results.write_text(json.dumps(evaluation))
+    others = {r for t, r in before[["task", "task_revision"]].values if t == "drawer"}
+    with pytest.raises(UserError, match=rf"mixes revisions \[{min(others)}, 7\] of the drawer"):
+        load_sweep(record)

@@ -77,6 +77,16 @@ def _values(df: pd.DataFrame, column: str) -> str:
     return ", ".join(found + ([f"not recorded ({missing} jobs)"] if missing else [])) or "-"
 
 
+def revisions(df: pd.DataFrame) -> str:
+    """``drawer 2, lift 1``: the revision each task's finished jobs ran (one per task:
+    ``load_sweep`` refuses a mix)."""
+    ok = df[df["status"] == "ok"]
+    if "task_revision" not in ok or "task" not in ok:
+        return "not recorded"
+    pairs = ok[["task", "task_revision"]].dropna().drop_duplicates().sort_values("task")
+    return ", ".join(f"{t} {int(r)}" for t, r in pairs.values) or "-"
+
+
 def provenance_markdown(df: pd.DataFrame) -> list[str]:
     """What made the record: the command, the split, the code and the machine."""
     pairs = df[["entry", "sweep"]].dropna().drop_duplicates() if "sweep" in df else []
@@ -91,6 +101,7 @@ def provenance_markdown(df: pd.DataFrame) -> list[str]:
         "`.hydra/overrides.yaml`)",
         f"- test split: {splits(df)}",
         f"- code (commit of the evaluation): {_values(df, 'eval_commit')}",
+        f"- scene and demonstrator revision (`core.schema.TASK_REVISIONS`): {revisions(df)}",
         f"- machine: CPU instruction set {_values(df, 'cpu_capability')}; torch "
         f"{_values(df, 'torch_version')}",
     ]

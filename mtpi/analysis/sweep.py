@@ -108,6 +108,7 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
             "tables read the jobs of mtpi.run and mtpi.eval"
         )
     row["split"] = metrics.get("split", "dev")  # before the split existed: the dev stream
+    row["task_revision"] = metrics.get("task_revision", 1)  # 1: before it was kept
     trained = res.get("trained") or {}  # an mtpi.eval job: what its checkpoint was trained on
     if row.get("seed") is None and trained.get("seed") is not None:
         row["seed"] = trained["seed"]
@@ -162,9 +163,28 @@ def load_sweep(root: str | Path, episodes: bool = False) -> pd.DataFrame:
     jobs = job_folders(root)
     if not jobs:
         raise FileNotFoundError(f"no Hydra job (.hydra/overrides.yaml) below {root}")
-    if not episodes:
-        return pd.DataFrame([load_job(j) for j in jobs])
-    return pd.DataFrame([r for j in jobs for r in load_job(j, episodes=True)])
+    rows = (
+        [load_job(j) for j in jobs]
+        if not episodes
+        else [r for j in jobs for r in load_job(j, episodes=True)]
+    )
+    frame = pd.DataFrame(rows)
+    _check_one_revision_per_task(frame, root)
+    return frame
+
+
+def _check_one_revision_per_task(frame: pd.DataFrame, root) -> None:
+    """Jobs of one task on two revisions of its scene or demonstrator do not make one table."""
+    if "task_revision" not in frame or "task" not in frame:
+        return
+    seen = frame.dropna(subset=["task_revision"]).groupby("task")["task_revision"].unique()
+    mixed = {task: sorted(int(r) for r in revs) for task, revs in seen.items() if len(revs) > 1}
+    if mixed:
+        task, revs = next(iter(mixed.items()))
+        raise UserError(
+            f"{root} mixes revisions {revs} of the {task} scene (core.schema.TASK_REVISIONS); "
+            "archive each revision's jobs into a record of their own"
+        )
 
 
 def variant(row) -> str:

@@ -21,6 +21,7 @@ import numpy as np
 
 from mtpi.control import ActionController, TrackController
 from mtpi.core.parallel import run_jobs
+from mtpi.core.schema import TASK_REVISIONS
 from mtpi.core.seeds import perturb_seed, scene_seed
 from mtpi.data.actions import proprio_vector
 from mtpi.evaluation.config import EvalConfig
@@ -273,6 +274,7 @@ def evaluate(
     return {
         "task": cfg.task.name,
         "task_options": cfg.task.options(),
+        "task_revision": TASK_REVISIONS[cfg.task.name],  # the scene and demonstrator evaluated
         "split": cfg.split,
         "num_episodes": len(jobs),
         "success_rate": float(np.mean([r["success"] for r in results])) if results else 0.0,
