@@ -10,9 +10,9 @@ hydra:
     _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper
     max_batch_size: null
     params:
-      task: lift,serve,drawer
+      task: drawer
       policy.style: matched,natural
-      policy.source: human
+      policy.source: human,human_at_contact
   help:
     app_name: ${hydra.job.name}
     header: '${hydra.help.app_name} is powered by Hydra.
@@ -112,7 +112,8 @@ hydra:
   callbacks: {}
   output_subdir: .hydra
   overrides:
-    hydra: []
+    hydra:
+    - hydra.sweeper.params={task:drawer,policy.source:'human,human_at_contact',policy.style:'matched,natural'}
     task:
     - task=drawer
     - policy.style=matched
@@ -121,8 +122,8 @@ hydra:
     name: eval
     chdir: false
     override_dirname: policy.source=human,policy.style=matched,task=drawer
-    id: '4'
-    num: 4
+    id: '0'
+    num: 0
     config_name: oracle_human
     env_set: {}
     env_copy: []

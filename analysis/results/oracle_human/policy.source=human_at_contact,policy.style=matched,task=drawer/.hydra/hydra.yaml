@@ -12,7 +12,7 @@ hydra:
     params:
       task: drawer
       policy.style: matched,natural
-      policy.source: human_at_contact
+      policy.source: human,human_at_contact
   help:
     app_name: ${hydra.job.name}
     header: '${hydra.help.app_name} is powered by Hydra.
@@ -113,7 +113,7 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.sweeper.params={task:drawer,policy.source:human_at_contact,policy.style:'matched,natural'}
+    - hydra.sweeper.params={task:drawer,policy.source:'human,human_at_contact',policy.style:'matched,natural'}
     task:
     - task=drawer
     - policy.style=matched
@@ -122,8 +122,8 @@ hydra:
     name: eval
     chdir: false
     override_dirname: policy.source=human_at_contact,policy.style=matched,task=drawer
-    id: '0'
-    num: 0
+    id: '1'
+    num: 1
     config_name: oracle_human
     env_set: {}
     env_copy: []

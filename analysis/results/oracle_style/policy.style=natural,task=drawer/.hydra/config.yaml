@@ -9,6 +9,7 @@ policy:
   noise_px: 0.0
   seed: 0
   style: natural
+  source: robot
 checkpoint: null
 control:
   pos_scale: 0.05

@@ -2,7 +2,7 @@ hydra:
   run:
     dir: outputs/eval/${task.name}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
-    dir: /work/main/multirun/oracle_style
+    dir: multirun/${hydra.job.config_name}
     subdir: ${hydra.job.override_dirname}
   launcher:
     _target_: hydra._internal.core_plugins.basic_launcher.BasicLauncher
@@ -10,7 +10,7 @@ hydra:
     _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper
     max_batch_size: null
     params:
-      task: lift,serve,drawer
+      task: drawer
       policy.style: robot,natural
   help:
     app_name: ${hydra.job.name}
@@ -112,7 +112,7 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.sweep.dir=/work/main/multirun/oracle_style
+    - hydra.sweeper.params={task:drawer,policy.style:'robot,natural'}
     task:
     - task=drawer
     - policy.style=robot
@@ -120,8 +120,8 @@ hydra:
     name: eval
     chdir: false
     override_dirname: policy.style=robot,task=drawer
-    id: '4'
-    num: 4
+    id: '0'
+    num: 0
     config_name: oracle_style
     env_set: {}
     env_copy: []
@@ -147,7 +147,7 @@ hydra:
     - path: ''
       schema: structured
       provider: schema
-    output_dir: /work/main/multirun/oracle_style/policy.style=robot,task=drawer
+    output_dir: /work/wt/multirun/oracle_style/policy.style=robot,task=drawer
     choices:
       perturb: none
       control: topdown
