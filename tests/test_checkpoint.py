@@ -329,6 +329,7 @@ def test_a_checkpoint_trained_on_other_views_is_refused_before_evaluating(tmp_pa
     every task had the default views); one trained with the drawer's views now passes."""
     from mtpi.config import EvalConfig
     from mtpi.core.errors import UserError
+    from mtpi.core.schema import TASK_REVISIONS
     from mtpi.evaluation.job import prepare
     from mtpi.geometry import intrinsics_from_fovy, look_at
     from mtpi.sim.cameras import DEFAULT_CAMERAS, task_cameras
@@ -347,11 +348,12 @@ def test_a_checkpoint_trained_on_other_views_is_refused_before_evaluating(tmp_pa
 
     cfg, policy = smoke_policy()
     drawer = EvalConfig(task=TaskConfig(name="drawer"))
+    revision = {"revision": TASK_REVISIONS["drawer"]}  # the scene these views belong to
     for name, cams in (("old", views(DEFAULT_CAMERAS)), ("now", views(task_cameras("drawer"))),
                        ("unkept", None)):  # fmt: skip
         path = tmp_path / f"{name}.safetensors"
         payload = {"policy_config": cfg, "state_dict": policy.state_dict(), "task": "drawer"}
-        save_checkpoint(path, {**payload, **({"cameras": cams} if cams else {})})
+        save_checkpoint(path, {**payload, **revision, **({"cameras": cams} if cams else {})})
         drawer.checkpoint = str(path)
         if name == "old":
             with pytest.raises(UserError, match="trained with other drawer views.*cam_left is"):
@@ -366,7 +368,8 @@ def test_a_checkpoint_trained_on_other_views_is_refused_before_evaluating(tmp_pa
     # steps each, and a control that plays them at another rate is refused
     path = tmp_path / "rate.safetensors"
     payload = {"policy_config": cfg, "state_dict": policy.state_dict(), "task": "drawer"}
-    save_checkpoint(path, {**payload, "cameras": views(task_cameras("drawer")), "fps": 10.0})
+    payload.update(revision, cameras=views(task_cameras("drawer")), fps=10.0)
+    save_checkpoint(path, payload)
     drawer.checkpoint = str(path)
     assert prepare(drawer)[0].checkpoint == str(path)
     drawer.control.steps_per_track_step = 3
