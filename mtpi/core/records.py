@@ -15,7 +15,9 @@ kind requires once ``status`` is ``ok``:
   ``diagnostics``, ``code`` and the machine;
 - ``eval`` (``mtpi.eval``, ``eval/`` of a run): ``metrics`` (episodes, rates, timings, split),
   ``policy``, ``trained`` (the checkpoint's seed and demo counts), ``machine``, ``code``;
-- ``collect`` (``mtpi.collect``): ``metrics`` (the collection summary).
+- ``collect`` (``mtpi.collect``): ``metrics`` (the collection summary);
+- ``open_loop`` (``mtpi.analysis.open_loop``): ``metrics`` (the table's rows), ``runs`` and
+  ``stores`` (what was measured on what).
 
 Every kind also carries ``overrides`` and ``choices`` (the Hydra config-group choices, so
 tables group by defaults nobody overrode). Records from before the header (version 0) read as
@@ -32,12 +34,13 @@ from pathlib import Path
 from mtpi.core.errors import UserError
 
 VERSION = 1
-KINDS = ("run", "train", "eval", "collect")
+KINDS = ("run", "train", "eval", "collect", "open_loop")
 REQUIRED = {  # fields of a finished (status ok) record of each kind
     "run": ("metrics", "train", "eval_results", "wall_s"),
     "train": ("metrics", "steps", "checkpoint", "diagnostics"),
     "eval": ("metrics", "policy", "trained"),
     "collect": ("metrics",),
+    "open_loop": ("metrics", "runs", "stores"),
 }
 FILENAME = "results.json"
 

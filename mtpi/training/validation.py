@@ -16,18 +16,16 @@ import torch
 from mtpi.policies.base import Observation
 
 
-def validate_tracks(
-    policy, dataset, max_samples: int = 256, batch_size: int = 64, seed: int = 0
-) -> dict[str, float]:
-    if len(dataset) == 0:
-        return {}
-    rng = np.random.default_rng(seed)
-    idx = np.sort(rng.choice(len(dataset), size=min(max_samples, len(dataset)), replace=False))
-    err, final, still, still_final, grasp_ok, n_final = [], [], [], [], [], 0
+def predict_windows(policy, dataset, indices, batch_size: int = 64, seed: int = 0) -> dict:
+    """A track policy's predictions on windows ``indices`` of a ``WindowDataset``, beside the
+    truth: ``tracks`` (N, H, K, 2) px, ``grasp`` (N, H) probability, ``future`` (N, H, K, 2) px,
+    ``future_mask`` (N, H, K), ``true_grasp`` (N, H), ``keypoints`` (N, K, 2) px now. The
+    policy's sampling noise is seeded and the global RNG left untouched."""
+    out = {k: [] for k in ("tracks", "grasp", "future", "future_mask", "true_grasp", "keypoints")}
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(seed)
-        for i in range(0, len(idx), batch_size):
-            b = dataset.__getitems__(idx[i : i + batch_size].tolist())
+        for i in range(0, len(indices), batch_size):
+            b = dataset.__getitems__(list(indices[i : i + batch_size]))
             obs = Observation(
                 images=b["image"].permute(0, 2, 3, 1).numpy(),
                 keypoints=b["keypoints"].numpy(),
@@ -35,22 +33,34 @@ def validate_tracks(
                 step=0,
             )
             pred = policy.predict(obs)
-            future, mask = b["future"].numpy(), b["future_mask"].numpy()
-            d = np.linalg.norm(pred.tracks - future, axis=-1)  # (B, H, K)
-            d0 = np.linalg.norm(b["keypoints"].numpy()[:, None] - future, axis=-1)
-            err.append(d[mask])
-            still.append(d0[mask])
-            final.append(d[:, -1][mask[:, -1]])
-            still_final.append(d0[:, -1][mask[:, -1]])
-            n_final += int(mask[:, -1].sum())
-            grasp_ok.append((pred.grasp > 0.5) == (b["grasp"].numpy() > 0.5))
-    cat = np.concatenate
+            out["tracks"].append(pred.tracks)
+            out["grasp"].append(pred.grasp)
+            out["future"].append(b["future"].numpy())
+            out["future_mask"].append(b["future_mask"].numpy())
+            out["true_grasp"].append(b["grasp"].numpy())
+            out["keypoints"].append(b["keypoints"].numpy())
+    return {k: np.concatenate(v) for k, v in out.items()}
+
+
+def validate_tracks(
+    policy, dataset, max_samples: int = 256, batch_size: int = 64, seed: int = 0
+) -> dict[str, float]:
+    if len(dataset) == 0:
+        return {}
+    rng = np.random.default_rng(seed)
+    idx = np.sort(rng.choice(len(dataset), size=min(max_samples, len(dataset)), replace=False))
+    p = predict_windows(policy, dataset, idx.tolist(), batch_size, seed)
+    future, mask = p["future"], p["future_mask"]
+    d = np.linalg.norm(p["tracks"] - future, axis=-1)  # (N, H, K)
+    d0 = np.linalg.norm(p["keypoints"][:, None] - future, axis=-1)
+    last = mask[:, -1]
+    n_final = int(last.sum())
     return {
-        "track_px": float(cat(err).mean()),
-        "final_px": float(cat(final).mean()) if n_final else float("nan"),
-        "no_motion_px": float(cat(still).mean()),
-        "no_motion_final_px": float(cat(still_final).mean()) if n_final else float("nan"),
-        "grasp_acc": float(cat([g.ravel() for g in grasp_ok]).mean()),
+        "track_px": float(d[mask].mean()),
+        "final_px": float(d[:, -1][last].mean()) if n_final else float("nan"),
+        "no_motion_px": float(d0[mask].mean()),
+        "no_motion_final_px": float(d0[:, -1][last].mean()) if n_final else float("nan"),
+        "grasp_acc": float(((p["grasp"] > 0.5) == (p["true_grasp"] > 0.5)).mean()),
         "samples": len(idx),
     }
 
