@@ -381,3 +381,33 @@ def test_a_record_mixing_revisions_of_a_task_is_refused(tmp_path):
     others = {r for t, r in before[["task", "task_revision"]].values if t == "drawer"}
     with pytest.raises(UserError, match=rf"mixes revisions \[{min(others)}, 7\] of the drawer"):
         load_sweep(record)
+
+
+def test_drawer_outcomes_are_counted_by_the_doors_starting_offset():
+    import pandas as pd
+
+    from mtpi.analysis.report import offset_markdown
+
+    def ep(offset, outcome, seed, style=None):
+        return {"method": "MT-π", "style": style, "direction": "left", "door_offset": offset,
+                "outcome": outcome, "seed": seed}  # fmt: skip
+
+    episodes = pd.DataFrame(
+        [
+            ep(0.100, "success", 0, "matched"),  # a band's lower edge is in it
+            ep(0.119, "pushed_short", 1, "matched"),
+            ep(0.120, "never_touched", 0, "matched"),
+            ep(0.159, "success", 0, "matched"),
+            ep(0.135, "never_touched", 0),  # a human-free model has no style: "-"
+        ]
+    )
+    lines = "\n".join(offset_markdown(episodes, ["style", "direction"])).splitlines()
+    rows = [line for line in lines if line.startswith("| MT-π")]
+    assert rows == [
+        "| MT-π | - | left | [12, 14) | 1 | 1 | 0 | 0 |",
+        "| MT-π | matched | left | [10, 12) | 2 | 0 | 1 | 1 |",
+        "| MT-π | matched | left | [12, 14) | 1 | 1 | 0 | 0 |",
+        "| MT-π | matched | left | [14, 16) | 1 | 0 | 0 | 1 |",
+    ]
+    assert lines[-6].endswith("| door open, cm | scenes | never_touched | pushed_short | success |")
+    assert offset_markdown(episodes.drop(columns="door_offset"), ["direction"]) == []

@@ -223,6 +223,32 @@ def factor_markdown(changes: dict[str, pd.DataFrame]) -> list[str]:
     return parts
 
 
+OFFSET_BANDS_CM = (10, 12, 14, 16)  # the drawer's door starts 10-16 cm open (sim/tasks.py)
+
+
+def offset_markdown(episodes: pd.DataFrame, keys: list[str]) -> list[str]:
+    """The drawer's outcomes by how far the door starts open: per cell (``keys`` with the
+    direction) and band of ``OFFSET_BANDS_CM``, the scenes, successes and each outcome, counted
+    over the cell's seeds ([]: no episode records a door offset)."""
+    if "door_offset" not in episodes or episodes["door_offset"].isna().all():
+        return []
+    ep = episodes[episodes["door_offset"].notna()].copy()
+    ep["door open, cm"] = pd.cut(
+        100 * ep["door_offset"], OFFSET_BANDS_CM, right=False, include_lowest=True
+    ).astype(str)
+    rows = ["method", *keys, "door open, cm"]
+    table = pd.crosstab([ep[k].fillna("-") for k in rows], ep["outcome"])
+    table.insert(0, "scenes", table.sum(axis=1))
+    return [
+        "",
+        "## Outcomes by how far the door starts open",
+        "",
+        "Test scenes per band of the door's starting offset, counted over each cell's seeds.",
+        "",
+        markdown_table(table.reset_index()),
+    ]
+
+
 def convergence_markdown(root: Path) -> list[str]:
     """Each training run's validation error over the last ``TAIL`` of training
     (``mtpi.analysis.convergence``); nothing for a folder without training logs (an evaluation sweep of given checkpoints)."""
@@ -257,7 +283,8 @@ def convergence_markdown(root: Path) -> list[str]:
 
 def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: list[str],
                      gain: pd.DataFrame | None = None,
-                     changes: dict[str, pd.DataFrame] | None = None) -> str:  # fmt: skip
+                     changes: dict[str, pd.DataFrame] | None = None,
+                     episodes: pd.DataFrame | None = None) -> str:  # fmt: skip
     status = df["status"].value_counts().to_dict()
     table = cells[["method", *keys]].copy()
     table["success [95% CI] (k/n, seeds)"] = cells.apply(format_rate, axis=1)
@@ -278,6 +305,7 @@ def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: li
         markdown_table(table),
         *gain_markdown(gain if gain is not None else pd.DataFrame(), keys),
         *factor_markdown(changes or {}),
+        *(offset_markdown(episodes, keys) if episodes is not None else []),
         *convergence_markdown(root),
     ]
     bad = df[df["status"].isin(["failed", "incomplete"])]
@@ -318,7 +346,9 @@ def write_report(root: str | Path, out: str | Path | None = None) -> Path:
     cell_keys = [*keys, "direction"] if split else keys
     gain = human_video_gain(episodes, cell_keys)
     changes = factor_changes(episodes, cell_keys)
-    (out / "summary.md").write_text(summary_markdown(root, df, cells, cell_keys, gain, changes))
+    (out / "summary.md").write_text(
+        summary_markdown(root, df, cells, cell_keys, gain, changes, episodes)
+    )
     if ROBOT in keys and HUMAN in keys and not split:
         heatmap(cells).savefig(out / "heatmap.png", dpi=120)
     elif keys or split:
