@@ -493,6 +493,24 @@ def test_human_grasp_labels_agree_with_contact(recorded, index):
         assert agree >= 0.7, f"{v}: grasp label agrees with contact on {agree:.0%} of frames"
 
 
+def test_a_push_has_no_grasp_label_where_the_mask_heuristic_would_fire(recorded):
+    """The drawer is not prehensile: its human grasp labels are 0 (the paper labels grasps in
+    prehensile tasks), though the thumb and a fingertip come near the door while pushing."""
+    from mtpi.data.config import GraspLabelConfig
+    from mtpi.data.grasp_label import grasp_labels, mask_distance
+
+    fired = 0
+    for i in (0, 1):
+        r = recorded("drawer", "human", i)
+        for v in VIEWS:
+            assert not r.ep.arrays[f"views/{v}/grasp"].any()
+            dist = np.stack([mask_distance(np.isin(s, r.obj)) for s in r.seg[v]])
+            hand = r.ep.arrays[f"views/{v}/hand_joints"]
+            heuristic = grasp_labels(hand, dist, GraspLabelConfig(prehensile_only=False))
+            fired += int(heuristic.sum())
+    assert fired > 0  # what the rule removes
+
+
 def test_robot_grasp_label_is_gripper_command(recorded):
     ep = recorded("lift", "robot").ep
     actions = ep.arrays["robot/actions"]

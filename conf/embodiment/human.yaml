@@ -14,3 +14,4 @@ tracker:
 grasp_label:
   radius_px: 6.0
   consecutive: 3
+  prehensile_only: true  # grasp labels in tasks that grasp only (the paper's); the drawer's are 0

@@ -154,7 +154,11 @@ class Recorder:
                 arrays[f"views/{v}/hand_joints"] = hand
                 kp = tracked[:, subset]
                 arrays[f"truth/views/{v}/keypoints"] = exact[:, subset]
-                grasp = grasp_labels(hand, np.asarray(dist[v]), self.emb.grasp_label)
+                grasp = (
+                    grasp_labels(hand, np.asarray(dist[v]), self.emb.grasp_label)
+                    if self.env.prehensile or not self.emb.grasp_label.prehensile_only
+                    else np.zeros(len(hand), dtype=np.uint8)  # a push: no grasp to label
+                )
             else:
                 kp = exact.copy()
                 kp[~in_image(kp, cam.width, cam.height)] = np.nan

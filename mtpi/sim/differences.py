@@ -209,7 +209,12 @@ def _tracker() -> str:
 
 def _grasp_label() -> str:
     g = _human_yaml()["grasp_label"]
-    return f"within {g['radius_px']:g} px for {g['consecutive']} consecutive frames"
+    where = (
+        "in the tasks that grasp (not the drawer's push: 0 there, as in the paper)"
+        if g["prehensile_only"]
+        else "in every task"
+    )
+    return f"within {g['radius_px']:g} px for {g['consecutive']} consecutive frames, {where}"
 
 
 def page() -> str:
