@@ -8,19 +8,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hydra import compose, initialize_config_dir
 
 from mtpi.analysis import open_loop
-from mtpi.config import register
 from mtpi.core.checkpoint import read_checkpoint_info
 from mtpi.core.errors import UserError
 from mtpi.core.records import read_record
 from mtpi.data.windows import WindowDataset
 from mtpi.policies.base import Prediction
 from mtpi.training import pipeline
-
-CONF = str(Path(__file__).resolve().parents[1] / "conf")
-register()
+from tests.test_train import config
 
 STORE_EPISODES = (3, 4)  # robot, human lift episodes of the `stores` fixture (conftest)
 
@@ -75,41 +71,23 @@ def test_no_motion_scores_the_no_motion_error_and_no_heading(robot_windows):
     assert open_loop.summarise(w)["grasp_acc"] == pytest.approx(closed)
 
 
-def train_smoke(stores, out) -> dict:
-    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        cfg = compose(
-            "train",
-            overrides=[
-                "experiment=smoke",
-                f"data.robot_path={stores / 'robot'}",
-                f"data.human_path={stores / 'human'}",
-                f"out={out}",
-                "data.image_size=32",
-                "trainer.progress=false",
-                "retarget.epochs=20",
-                "trainer.steps=30",
-            ],
-        )
-    return pipeline.train(cfg)
-
-
 def test_a_checkpoint_through_the_command_line_and_the_stores_it_refuses(stores, tmp_path, capsys):
-    job = tmp_path / "sweep" / "seed=0"
-    result = train_smoke(stores, job / "train")
+    job = tmp_path / "sweep" / "seed_0"
+    result = pipeline.train(config(stores, job / "train", "trainer.steps=30"))
     robot, human = str(stores / "robot"), str(stores / "human")
     argv = [str(tmp_path / "sweep"), "--store", robot, "--store", human]
     open_loop.main([*argv, "--out", str(tmp_path / "record")])
     record = read_record(tmp_path / "record" / "results.json")
     assert record["kind"] == "open_loop" and record["status"] == "ok"
     rows = record["metrics"]["rows"]
-    assert [(r["job"], r["store"]) for r in rows] == [("seed=0", "robot"), ("seed=0", "human")]
+    assert [(r["job"], r["store"]) for r in rows] == [("seed_0", "robot"), ("seed_0", "human")]
     assert [s["embodiment"] for s in record["stores"]] == ["robot", "human"]
     assert [s["episodes"] for s in record["stores"]] == list(STORE_EPISODES)
     assert all(r["windows"] > 0 and r["no_motion_px"] > 0 for r in rows)
     # seeded: the same command measures the same
     again = open_loop.open_loop_table([str(tmp_path / "sweep")], [robot, human])
     assert again["track_px"].tolist() == [r["track_px"] for r in rows]
-    assert "| seed=0 | robot |" in capsys.readouterr().out
+    assert "| seed_0 | robot |" in capsys.readouterr().out
 
     info = read_checkpoint_info(result["checkpoint"])
     with pytest.raises(UserError, match="revision 1 of the lift scene.*collect it again"):
