@@ -87,6 +87,13 @@ def revisions(df: pd.DataFrame) -> str:
     return ", ".join(f"{t} {int(r)}" for t, r in pairs.values) or "-"
 
 
+def _grasp_rules(df: pd.DataFrame) -> str:
+    """``tasks that grasp``, ``every task`` (the mask heuristic before 2026-12-21), or both:
+    where the jobs trained with human video labelled grasps."""
+    ok = df[(df["status"] == "ok") & df["human_grasp_labels"].notna()]
+    return ", ".join(sorted(ok["human_grasp_labels"].unique())) or "-"
+
+
 def provenance_markdown(df: pd.DataFrame) -> list[str]:
     """What made the record: the command, the split, the code and the machine."""
     pairs = df[["entry", "sweep"]].dropna().drop_duplicates() if "sweep" in df else []
@@ -102,6 +109,11 @@ def provenance_markdown(df: pd.DataFrame) -> list[str]:
         f"- test split: {splits(df)}",
         f"- code (commit of the evaluation): {_values(df, 'eval_commit')}",
         f"- scene and demonstrator revision (`core.schema.TASK_REVISIONS`): {revisions(df)}",
+        *(
+            [f"- human grasp labels (`grasp_label.prehensile_only`): {_grasp_rules(df)}"]
+            if "human_grasp_labels" in df and df["human_grasp_labels"].notna().any()
+            else []
+        ),
         f"- machine: CPU instruction set {_values(df, 'cpu_capability')}; torch "
         f"{_values(df, 'torch_version')}",
     ]

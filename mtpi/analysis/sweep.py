@@ -39,6 +39,7 @@ from mtpi.analysis.stats import cell_estimate, mcnemar, paired_difference, wilso
 from mtpi.core.errors import UserError, exit_with_error
 from mtpi.core.overrides import override_dict
 from mtpi.core.records import find_records, read_record
+from mtpi.core.schema import PREHENSILE_TASKS
 from mtpi.policies.registry import declared_spec
 
 
@@ -116,6 +117,11 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
         if trained.get(key) is not None and row.get(f"data.{key}") is None:
             row[f"data.{key}"] = trained[key]
             row["overridden"] = ",".join(filter(None, (row["overridden"], f"data.{key}")))
+    human = ((composed.get("collect") or {}).get("human") or {}).get("embodiment") or {}
+    if human and row.get("data.human_demos") != 0 and row.get("task") not in PREHENSILE_TASKS:
+        # a task without a grasp: did its human video have grasp labels anyway?
+        rule = (human.get("grasp_label") or {}).get("prehensile_only", False)  # absent: before
+        row["human_grasp_labels"] = "tasks that grasp" if rule else "every task"
     if row.get("data.human_demos") == 0:  # how human demos are made says nothing of a model
         for key in [k for k in row if "collect.human" in k]:  # trained without them (its style)
             row[key] = None

@@ -35,6 +35,9 @@ NUM_HAND_JOINTS = len(HAND_JOINT_NAMES)
 # ``hand_subset``, NUM_HAND_JOINTS stands for the palm anchor (``embodiment.hand_anchor=palm``).
 DEFAULT_HAND_SUBSET = (0, 2, 4, 5, 8)
 TASKS = ("lift", "serve", "drawer")
+# the tasks that grasp their object: human video gets grasp labels there only (the paper labels
+# grasps "for prehensile tasks"; the drawer's push has none)
+PREHENSILE_TASKS = ("lift", "serve")
 # a task's scene-and-demonstrator revision, in its stores' key: bump it when the scene or the
 # scripted plan changes, so stores of the old one are collected again (drawer 2: the gripper
 # pushes with its leading finger, as high as the hand, between posts moved out of reach, on a

@@ -156,7 +156,8 @@ class Recorder:
                 arrays[f"truth/views/{v}/keypoints"] = exact[:, subset]
                 grasp = (
                     grasp_labels(hand, np.asarray(dist[v]), self.emb.grasp_label)
-                    if self.env.prehensile or not self.emb.grasp_label.prehensile_only
+                    if self.task.name in schema.PREHENSILE_TASKS
+                    or not self.emb.grasp_label.prehensile_only
                     else np.zeros(len(hand), dtype=np.uint8)  # a push: no grasp to label
                 )
             else:

@@ -85,7 +85,6 @@ class MtpiEnv(ManipulationEnv):
     """
 
     task_name = "base"
-    prehensile = True  # the task grasps its object (human video gets grasp labels)
     graspable: tuple[str, ...] = ()  # body names the hand may weld to
     task_object = ""  # the body whose mask drives the grasp heuristic
 
@@ -378,7 +377,6 @@ class DrawerEnv(MtpiEnv):
     """
 
     task_name = "drawer"
-    prehensile = False  # a push: nothing to grasp
     task_object = "door"
     door_half = (0.012, 0.07, 0.055)
     cabinet_x = 0.08
