@@ -411,3 +411,21 @@ def test_drawer_outcomes_are_counted_by_the_doors_starting_offset():
     ]
     assert lines[-6].endswith("| door open, cm | scenes | never_touched | pushed_short | success |")
     assert offset_markdown(episodes.drop(columns="door_offset"), ["direction"]) == []
+
+
+def test_a_record_says_how_the_human_video_of_a_task_without_a_grasp_was_labelled():
+    """The drawer's H+R jobs trained before grasp labels were kept to the tasks that grasp are
+    marked "every task" (their configs lack ``prehensile_only``); a serve record, where the rule
+    changes nothing, has no such mark."""
+    from mtpi.analysis.report import provenance_markdown
+    from mtpi.analysis.sweep import load_sweep
+
+    results = Path(__file__).resolve().parents[1] / "analysis" / "results"
+    old = load_sweep(results / "demo_style_mini_mask_labels")
+    assert set(old["human_grasp_labels"]) == {"every task"}
+    assert "- human grasp labels (`grasp_label.prehensile_only`): every task" in (
+        provenance_markdown(old)
+    )
+    serve = load_sweep(results / "heatmap_mini")
+    assert "human_grasp_labels" not in serve or serve["human_grasp_labels"].isna().all()
+    assert not any("grasp labels" in line for line in provenance_markdown(serve))

@@ -1,0 +1,3 @@
+- experiment=quickstart
+- data.human_demos=0
+- seed=1
