@@ -27,9 +27,9 @@ class GraspLabelConfig:
     radius_px: float = 6.0
     consecutive: int = 3
     other_tips: list[int] = field(default_factory=lambda: list(OTHER_TIPS))
-    # label only in tasks that grasp their object (``core.schema.PREHENSILE_TASKS``; the paper: "for
-    # prehensile tasks"), 0 elsewhere; false: the mask heuristic in every task (what mtpi's
-    # drawer stores held before 2026-12-21: it fires where the thumb leads a push)
+    # label only in the tasks that grasp their object (``core.schema.PREHENSILE_TASKS``; the
+    # paper: "for prehensile tasks"), 0 elsewhere; false: the mask heuristic in every task (what
+    # mtpi's drawer stores held before 2026-12-21: it fires where the thumb leads a push)
     prehensile_only: bool = True
 
 
