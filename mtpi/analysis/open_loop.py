@@ -10,9 +10,8 @@ predicted tracks follow the human-only motion, and where along the episode do th
         --out analysis/results/open_loop_drawer
 
 Per job (a folder with ``train/checkpoints``, or a sweep of them; ``sweep`` names the folder
-given) and store, over every window
-of every view: ``track_px`` the mean point error over the H predicted steps (px of the training
-images), the same by fifth of the episode (``phase_1`` .. ``phase_5``: approach .. retreat),
+given) and store, over every window of every view: ``track_px`` the mean point error over the H
+predicted steps (px of the training images), the same by fifth of the episode (``phase_1`` .. ``phase_5``: approach .. retreat),
 ``no_motion_px`` (predicting no motion, for reference), ``heading`` the share of windows whose
 predicted mean displacement at step H points within 90 degrees of the true one (windows whose
 true one is at least ``MIN_MOTION_PX``), and ``grasp_acc``. ``--out`` keeps the table and its
