@@ -98,9 +98,12 @@ def summarise(windows: pd.DataFrame) -> dict:
     return {k: float(v) if k not in ("windows", "episodes") else int(v) for k, v in row.items()}
 
 
-def store_windows(store_path: str | Path, ckpt_info: dict, checkpoint: Path):
+def store_windows(
+    store_path: str | Path, ckpt_info: dict, checkpoint: Path, cache: dict | None = None
+):
     """The store's windows as the checkpoint was trained on them (horizon, image size, mask,
-    gap filling), after checking the store's task and revision are the checkpoint's."""
+    gap filling), after checking the store's task and revision are the checkpoint's; ``cache``
+    keeps each store's windows per cut, so checkpoints trained alike share one load."""
     from mtpi.data.store import EpisodeStore, StoreError
     from mtpi.data.windows import WindowDataset
 
@@ -123,14 +126,17 @@ def store_windows(store_path: str | Path, ckpt_info: dict, checkpoint: Path):
             f"checkpoint {checkpoint} trained on revision {trained}: collect it again"
         )
     data = ckpt_info["config"]["data"]
-    return WindowDataset(
-        store,
-        episodes,
+    cut = dict(
         horizon=data["horizon"],
         image_size=data["image_size"],
         mask_embodiment=data.get("mask_embodiment", False),
         fill_gaps=data.get("fill_gaps", 0),
     )
+    cache = {} if cache is None else cache
+    key = (str(store_path), *cut.values())
+    if key not in cache:
+        cache[key] = WindowDataset(store, episodes, **cut)
+    return cache[key]
 
 
 def store_summary(path: str | Path) -> dict:
@@ -160,7 +166,7 @@ def open_loop_table(roots: list[str], stores: list[str], seed: int = 0) -> pd.Da
     from mtpi.core.checkpoint import read_checkpoint_info
     from mtpi.policies.learned import load_policy
 
-    rows = []
+    rows, windows = [], {}
     for root in roots:
         for ckpt in checkpoints(root):
             info = read_checkpoint_info(ckpt)
@@ -170,7 +176,7 @@ def open_loop_table(roots: list[str], stores: list[str], seed: int = 0) -> pd.Da
             data = info["config"]["data"]
             for store in stores:
                 with torch.no_grad():
-                    w = window_errors(policy, store_windows(store, info, ckpt), seed)
+                    w = window_errors(policy, store_windows(store, info, ckpt, windows), seed)
                 rows.append(
                     {
                         "sweep": Path(root).name,

@@ -11,6 +11,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from mtpi.core.schema import PREHENSILE_TASKS
 from mtpi.data.config import GraspLabelConfig
 
 THUMB_TIP = 4
@@ -36,6 +37,12 @@ def touching(joints: np.ndarray, dist: np.ndarray, cfg: GraspLabelConfig) -> np.
 
     others = np.any([near(j) for j in cfg.other_tips], axis=0)
     return near(THUMB_TIP) & others
+
+
+def labels_grasps(task: str, cfg: GraspLabelConfig) -> bool:
+    """Whether human video of ``task`` gets grasp labels: in the tasks that grasp their object
+    (``schema.PREHENSILE_TASKS``, as the paper), or everywhere with ``prehensile_only=false``."""
+    return task in PREHENSILE_TASKS or not cfg.prehensile_only
 
 
 def grasp_labels(joints: np.ndarray, dist: np.ndarray, cfg: GraspLabelConfig) -> np.ndarray:

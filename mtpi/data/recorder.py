@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 
 from mtpi.core import schema
 from mtpi.data.config import EmbodimentConfig, RecordConfig
-from mtpi.data.grasp_label import grasp_labels, mask_distance
+from mtpi.data.grasp_label import grasp_labels, labels_grasps, mask_distance
 from mtpi.geometry.camera import in_image, project
 from mtpi.sim.config import TaskConfig
 from mtpi.sim.tracker import TrackerConfig, track
@@ -28,6 +28,7 @@ class Recorder:
         from mtpi.sim.tasks import make_env
 
         self.task, self.emb, self.rec = task, embodiment, record
+        self.labels_grasps = labels_grasps(task.name, embodiment.grasp_label)
         self.env = make_env(task.name, embodiment.name, task_options=task.options())
         cam = record.camera
         self.renderer = FastRenderer(self.env.mj_model, cam.width, cam.height, shadows=cam.shadows)
@@ -91,8 +92,9 @@ class Recorder:
                 if self.human:
                     frames["joints3d"].append(env.hand_joints_3d())
                     for v in self.views:
-                        seg = self.renderer.segmentation(env.mj_data, v)
-                        dist[v].append(mask_distance(np.isin(seg, env.object_geoms)))
+                        if self.labels_grasps:  # the object mask serves the grasp labels only
+                            seg = self.renderer.segmentation(env.mj_data, v)
+                            dist[v].append(mask_distance(np.isin(seg, env.object_geoms)))
                 else:
                     frames["robot"].append(self._robot_state())
                 if on_frame is not None:
@@ -156,8 +158,7 @@ class Recorder:
                 arrays[f"truth/views/{v}/keypoints"] = exact[:, subset]
                 grasp = (
                     grasp_labels(hand, np.asarray(dist[v]), self.emb.grasp_label)
-                    if self.task.name in schema.PREHENSILE_TASKS
-                    or not self.emb.grasp_label.prehensile_only
+                    if self.labels_grasps
                     else np.zeros(len(hand), dtype=np.uint8)  # a push: no grasp to label
                 )
             else:
