@@ -64,6 +64,33 @@ def test_matched_hand_follows_the_robots_targets_where_its_geometry_allows(drawe
     assert steps[0] < steps[-1]
 
 
+def test_matched_hand_starts_where_the_gripper_rests_and_natural_where_the_hand_enters(drawers):
+    """The start is part of the execution: ``ROBOT_REST_GRIP`` is where the simulated gripper
+    rests after a reset, and the first stored frame of a matched hand has its tool point there
+    (the hand's body as simulated, not the plan's numbers); a natural hand's is the entry pose's."""
+    from scipy.spatial.transform import Rotation
+
+    from mtpi.sim import hand as hand_model
+    from mtpi.sim.tasks import HAND_ENTRY, ROBOT_REST_GRIP
+
+    robot, human = drawers["robot"], drawers["human"]
+    robot.reset(seed=4)
+    np.testing.assert_allclose(robot.eef_pose()[0], ROBOT_REST_GRIP, atol=2e-5)
+
+    def tool_point_at_start(style: str) -> np.ndarray:
+        human.reset(seed=4)
+        ScriptedExpert(human, np.random.default_rng([4, 1]), style_preset(style))
+        body = human.hand.root_body
+        R = human.mj_data.xmat[body].reshape(3, 3)
+        return human.mj_data.xpos[body] + R @ hand_model.GRASP_POINT
+
+    np.testing.assert_allclose(tool_point_at_start("matched"), ROBOT_REST_GRIP, atol=1e-6)
+    wrist, (w, x, y, z) = HAND_ENTRY
+    entry = wrist + Rotation.from_quat([x, y, z, w]).apply(hand_model.GRASP_POINT)
+    np.testing.assert_allclose(tool_point_at_start("natural"), entry, atol=1e-6)
+    assert np.linalg.norm(entry - ROBOT_REST_GRIP) > 0.05
+
+
 def test_the_store_key_tells_styles_apart():
     def key(style: str) -> str:
         emb = {"name": "human", "style": vars(style_preset(style))}

@@ -87,11 +87,12 @@ def revisions(df: pd.DataFrame) -> str:
     return ", ".join(f"{t} {int(r)}" for t, r in pairs.values) or "-"
 
 
-def _grasp_rules(df: pd.DataFrame) -> str:
-    """``tasks that grasp``, ``every task`` (the mask heuristic before 2026-12-21), or both:
-    where the jobs trained with human video labelled grasps."""
-    ok = df[(df["status"] == "ok") & df["human_grasp_labels"].notna()]
-    return ", ".join(sorted(ok["human_grasp_labels"].unique())) or "-"
+def _human_values(df: pd.DataFrame, column: str) -> str:
+    """The values of a column of how the jobs' human video was made (``human_grasp_labels``:
+    ``tasks that grasp``, or ``every task``, the mask heuristic before 2026-12-21;
+    ``human_start``: ``the gripper's rest``, or ``the hand's entry``, before 2026-12-22)."""
+    ok = df[(df["status"] == "ok") & df[column].notna()]
+    return ", ".join(sorted(ok[column].unique())) or "-"
 
 
 def provenance_markdown(df: pd.DataFrame) -> list[str]:
@@ -110,9 +111,12 @@ def provenance_markdown(df: pd.DataFrame) -> list[str]:
         f"- code (commit of the evaluation): {_values(df, 'eval_commit')}",
         f"- scene and demonstrator revision (`core.schema.TASK_REVISIONS`): {revisions(df)}",
         *(
-            [f"- human grasp labels (`grasp_label.prehensile_only`): {_grasp_rules(df)}"]
-            if "human_grasp_labels" in df and df["human_grasp_labels"].notna().any()
-            else []
+            f"- {line}: {_human_values(df, column)}"
+            for column, line in (
+                ("human_grasp_labels", "human grasp labels (`grasp_label.prehensile_only`)"),
+                ("human_start", "where the hand's demos start (`style.start_at_robot_rest`)"),
+            )
+            if column in df and df[column].notna().any()
         ),
         f"- machine: CPU instruction set {_values(df, 'cpu_capability')}; torch "
         f"{_values(df, 'torch_version')}",

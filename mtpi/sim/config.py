@@ -65,6 +65,9 @@ class DemoStyleConfig:
     push_speed_scale: float = 1.0  # the drawer push's speed and its cap, times the robot's
     push_height: float | None = None  # m, the drawer push's tool point above the table; None:
     # the plan's (experts.DRAWER_PUSH_HEIGHT, where the gripper's leading finger meets the door)
+    # the hand's tool point starts where the gripper's grip site rests (tasks.ROBOT_REST_GRIP),
+    # else at the hand's own entry pose (MtpiEnv.hand_home, 6.6 cm away)
+    start_at_robot_rest: bool = True
 
     def __post_init__(self):
         if self.speed <= 0 or self.push_speed_scale <= 0:

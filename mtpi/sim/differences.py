@@ -27,7 +27,7 @@ from mtpi.sim.experts import (
     FLANGE_ABOVE_DOOR,
     style_preset,
 )
-from mtpi.sim.tasks import TABLE_TOP, DrawerEnv
+from mtpi.sim.tasks import HAND_ENTRY, ROBOT_REST_GRIP, TABLE_TOP, DrawerEnv
 
 STYLES = ("robot", "matched", "natural")  # the columns: the robot, the hand in either style
 STYLE_MEANING = {  # one row per DemoStyleConfig field (a test checks none is missing)
@@ -38,6 +38,8 @@ STYLE_MEANING = {  # one row per DemoStyleConfig field (a test checks none is mi
     "min_jerk": "segment profile: min-jerk, else constant speed",
     "push_speed_scale": "drawer push speed and its cap, times the robot's",
     "push_height": "drawer push: tool point above the table, m (-: the plan's, {push_height:.3f} m)",
+    "start_at_robot_rest": "the tool point starts where the gripper's grip site rests, {rest}; "
+    "else where the hand enters, {entry} ({away:.3f} m away)",
 }
 
 
@@ -130,6 +132,18 @@ def _cell(value) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
+def starts() -> dict[str, str | float]:
+    """Where the tool point starts: the gripper's rest and the hand's entry (world m)."""
+    wrist, (w, x, y, z) = HAND_ENTRY
+    entry = wrist + Rotation.from_quat([x, y, z, w]).apply(hand_model.GRASP_POINT)
+    away = float(np.linalg.norm(entry - ROBOT_REST_GRIP))
+    return {"rest": _point(ROBOT_REST_GRIP), "entry": _point(entry), "away": away}
+
+
+def _point(p) -> str:
+    return "(" + ", ".join(f"{v:.3f}" for v in p) + ")"
+
+
 def style_table() -> list[str]:
     presets = {name: style_preset(name) for name in STYLES}
     rows = ["| | robot | hand, `matched` | hand, `natural` (default) |", "|---|---|---|---|"]
@@ -137,7 +151,7 @@ def style_table() -> list[str]:
         if f.name == "name":
             continue
         values = " | ".join(_cell(getattr(presets[s], f.name)) for s in STYLES)
-        meaning = STYLE_MEANING[f.name].format(push_height=DRAWER_PUSH_HEIGHT)
+        meaning = STYLE_MEANING[f.name].format(push_height=DRAWER_PUSH_HEIGHT, **starts())
         rows.append(f"| {meaning} (`{f.name}`) | {values} |")
     return rows
 

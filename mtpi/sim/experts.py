@@ -22,7 +22,15 @@ from scipy.spatial.transform import Rotation
 from mtpi.core.paths import CONF
 from mtpi.sim import hand as hand_model
 from mtpi.sim.config import DemoStyleConfig
-from mtpi.sim.tasks import TABLE_TOP, DrawerEnv, HandTarget, LiftEnv, MtpiEnv, ServeEnv
+from mtpi.sim.tasks import (
+    ROBOT_REST_GRIP,
+    TABLE_TOP,
+    DrawerEnv,
+    HandTarget,
+    LiftEnv,
+    MtpiEnv,
+    ServeEnv,
+)
 
 
 @dataclass
@@ -169,7 +177,11 @@ class ScriptedExpert:
         self.plan = plan(env, self.style)
         if self.human:
             self._hand_yaw = rng.uniform(-self.style.yaw_noise, self.style.yaw_noise)
-            start_pos = self._tool_from_wrist(*env.hand_home())
+            wrist, quat = env.hand_home()
+            if self.style.start_at_robot_rest:  # the tool point where the gripper's rests
+                wrist = wrist + ROBOT_REST_GRIP - self._tool_from_wrist(wrist, quat)
+                env.place_hand(wrist, quat)
+            start_pos = self._tool_from_wrist(wrist, quat)
         else:
             start_pos, R0 = env.eef_pose()
             self._R0 = Rotation.from_matrix(R0)

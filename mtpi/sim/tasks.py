@@ -27,6 +27,12 @@ from mtpi.sim.cameras import camera_xml, task_cameras
 from mtpi.sim.outcomes import CONTROL_HZ
 
 TABLE_TOP = 0.8
+# where the gripper's grip site rests after every reset (robosuite's Panda init_qpos, no
+# initialization noise), world m: the robot's start, and the hand's under a style's
+# ``start_at_robot_rest`` (tests/test_demo_style.py measures it)
+ROBOT_REST_GRIP = np.array([-0.10277, 0.0, 1.01104])
+# the wrist pose (m, quaternion wxyz) where the hand enters the scene, palm down (hand_home)
+HAND_ENTRY = (np.array([-0.22, 0.0, TABLE_TOP + 0.30]), np.array([1.0, 0.0, 0.0, 0.0]))
 # robot keypoints: (body, local offset) for [anchor, a1, a2, b1, b2]; a = the finger on +y at reset
 _PANDA_KEYPOINTS = (
     ("gripper0_right_right_gripper", (0.0, 0.0, 0.0524)),
@@ -214,8 +220,17 @@ class MtpiEnv(ManipulationEnv):
         self.sim.data.set_joint_qpos(joint, np.concatenate([pos, q]))
 
     def hand_home(self) -> tuple[np.ndarray, np.ndarray]:
-        """Wrist pose where the hand enters the scene (near the robot's rest pose)."""
-        return np.array([-0.22, 0.0, TABLE_TOP + 0.30]), np.array([1.0, 0.0, 0.0, 0.0])
+        """Wrist pose (m, quaternion wxyz) where the hand enters the scene (``HAND_ENTRY``): its
+        tool point 3 cm behind and 6 cm above the gripper's rest (``ROBOT_REST_GRIP``)."""
+        pos, quat = HAND_ENTRY
+        return pos.copy(), quat.copy()
+
+    def place_hand(self, wrist: np.ndarray, quat_wxyz: np.ndarray) -> None:
+        """Human only: move the hand to this wrist pose now, before the first frame (a
+        demonstrator's start; ``hand_home`` is the default)."""
+        self.hand.set_pose(self.mj_data, wrist, quat_wxyz)
+        self._hand_from = self._hand_to = HandTarget(wrist, quat_wxyz, self.hand.curl)
+        mujoco.mj_forward(self.mj_model, self.mj_data)
 
     # ---- stepping ------------------------------------------------------------------------
     def set_hand_target(self, target: HandTarget) -> None:
