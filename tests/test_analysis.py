@@ -383,6 +383,17 @@ def test_a_record_mixing_revisions_of_a_task_is_refused(tmp_path):
         load_sweep(record)
 
 
+def test_a_missing_value_reads_as_a_dash_in_a_table():
+    """A model trained without human video has no human style: ``-``, not ``nan``."""
+    import numpy as np
+    import pandas as pd
+
+    from mtpi.analysis.report import markdown_table
+
+    frame = pd.DataFrame({"style": ["matched", np.nan, None], "k": [3, 0, 1]})
+    assert markdown_table(frame).splitlines()[2:] == ["| matched | 3 |", "| - | 0 |", "| - | 1 |"]
+
+
 def test_drawer_outcomes_are_counted_by_the_doors_starting_offset():
     import pandas as pd
 

@@ -173,6 +173,10 @@ def test_the_demonstrators_page_is_what_the_code_generates():
     for side in ("thumb_side", "pinky_side"):
         assert abs(gripper["finger_side"] - hand[side]) < 0.02, (side, gripper, hand)
     assert gripper["flange_height"] == pytest.approx(GRIPPER_FLANGE_HEIGHT, abs=1e-3)
+    # the hand follows its targets exactly (the plan's speed from the first step), the arm lags
+    speeds = differences.follow_speeds()
+    np.testing.assert_allclose(speeds["human"], style_preset("matched").speed, rtol=0.02)
+    assert speeds["robot"][0] < 0.5 * speeds["human"][0] and np.all(np.diff(speeds["robot"]) > 0)
     # hand_anchor=palm puts the hand's anchor where the robot's sits, within a centimetre
     anchors = differences.keypoint_anchors()
     assert np.linalg.norm(anchors["palm"] - anchors["robot"]) < 0.01

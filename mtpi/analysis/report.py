@@ -19,6 +19,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from mtpi.analysis.convergence import TAIL, TOL, convergence_table
@@ -61,10 +62,15 @@ def splits(df: pd.DataFrame) -> str:
 
 
 def markdown_table(frame: pd.DataFrame) -> str:
+    """A markdown table; a missing value (a human-free model's style) reads ``-``."""
     cols = list(frame.columns)
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    lines += ["| " + " | ".join(str(v) for v in row) + " |" for row in frame.itertuples(False)]
+    lines += ["| " + " | ".join(map(_cell, row)) + " |" for row in frame.itertuples(False)]
     return "\n".join(lines)
+
+
+def _cell(value) -> str:
+    return "-" if np.ndim(value) == 0 and pd.isna(value) else str(value)
 
 
 def _values(df: pd.DataFrame, column: str) -> str:

@@ -3,9 +3,10 @@ makes them and measured on the simulated bodies, as a page that cannot drift fro
 
     python -m mtpi.sim.differences [--page docs/demonstrators.md]
 
-Three kinds: how a plan is executed (the style, ``conf/style/``: a knob), what the hand's
-geometry forces on the plan (``experts.DRAWER_CONTACT``), and what each embodiment's sensing
-gives (keypoints, tracking, grasp labels). ``tests/test_demo_style.py`` regenerates the page.
+Four kinds: how a plan is executed (the style, ``conf/style/``: a knob), what the hand's
+geometry forces on the plan (``experts.DRAWER_CONTACT``), how each body follows the plan's
+targets (the arm's controller, the hand's mocap), and what each embodiment's sensing gives
+(keypoints, tracking, grasp labels). ``tests/test_demo_style.py`` regenerates the page.
 """
 
 from __future__ import annotations
@@ -98,6 +99,59 @@ def gripper_extent() -> dict[str, float]:
         return {"finger_side": side, "flange_height": flange}
     finally:
         env.close()
+
+
+FOLLOW_TIMES = (0.1, 0.2, 0.3, 0.5)  # s after a demo starts
+
+
+def follow_speeds() -> dict[str, list[float]]:
+    """The tool point's speed, m/s, ``FOLLOW_TIMES`` after a drawer demo starts (scene 0), each
+    body executing the robot's style (the hand: ``matched``): ``robot`` (its grip site, moved
+    by the arm's controller) and ``human`` (the hand's tool point, a mocap body)."""
+    from mtpi.sim.experts import ScriptedExpert
+    from mtpi.sim.tasks import make_env
+
+    out = {}
+    for embodiment, style in (("robot", "robot"), ("human", "matched")):
+        env = make_env("drawer", embodiment)
+        try:
+            env.reset(seed=0)
+            expert = ScriptedExpert(env, np.random.default_rng(0), style_preset(style))
+            steps = int(round(max(FOLLOW_TIMES) / env.control_timestep))
+            path = [_tool_point(env)]
+            for _ in range(steps):
+                action = expert.act(env)
+                env.step(action if action is not None else np.zeros(env.action_dim))
+                path.append(_tool_point(env))
+            speed = np.linalg.norm(np.diff(path, axis=0), axis=1) / env.control_timestep
+            out[embodiment] = [
+                float(speed[int(round(t / env.control_timestep)) - 1]) for t in FOLLOW_TIMES
+            ]
+        finally:
+            env.close()
+    return out
+
+
+def _tool_point(env) -> np.ndarray:
+    if env.embodiment == "robot":
+        return env.eef_pose()[0].copy()
+    body = env.hand.root_body
+    R = env.mj_data.xmat[body].reshape(3, 3)
+    return env.mj_data.xpos[body] + R @ hand_model.GRASP_POINT
+
+
+def follow_table(speeds: dict[str, list[float]]) -> list[str]:
+    times = ", ".join(f"{t:g}" for t in FOLLOW_TIMES)
+    robot, human = (", ".join(f"{v:.3f}" for v in speeds[e]) for e in ("robot", "human"))
+    return [
+        "| | robot | hand (`matched`) | why |",
+        "|---|---|---|---|",
+        f"| tool point speed {times} s after the demo starts, m/s (the plan: "
+        f"{style_preset('robot').speed:g}) | {robot} | {human} | the arm's operational-space "
+        "controller accelerates the arm toward its targets and lags them; the hand is a mocap "
+        "body that reaches each target within its control step. No style field changes it: "
+        "the robot's tracks start slower than the hand's from the same state |",
+    ]
 
 
 def keypoint_anchors() -> dict[str, np.ndarray]:
@@ -256,6 +310,10 @@ def page() -> str:
         "hand measured at the push's curl, palm down):",
         "",
         *drawer_table(extent, gripper_extent()),
+        "",
+        "## How each body follows its demonstrator's targets",
+        "",
+        *follow_table(follow_speeds()),
         "",
         "## What each embodiment's sensing gives",
         "",
