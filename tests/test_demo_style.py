@@ -173,10 +173,15 @@ def test_the_demonstrators_page_is_what_the_code_generates():
     for side in ("thumb_side", "pinky_side"):
         assert abs(gripper["finger_side"] - hand[side]) < 0.02, (side, gripper, hand)
     assert gripper["flange_height"] == pytest.approx(GRIPPER_FLANGE_HEIGHT, abs=1e-3)
-    # the hand follows its targets exactly (the plan's speed from the first step), the arm lags
-    speeds = differences.follow_speeds()
-    np.testing.assert_allclose(speeds["human"], style_preset("matched").speed, rtol=0.02)
-    assert speeds["robot"][0] < 0.5 * speeds["human"][0] and np.all(np.diff(speeds["robot"]) > 0)
+    # the arm lags its targets; a hand with follow_tau=0 moves at the plan's speed from the first
+    # step, and the matched hand (follow_tau) follows the gripper's own path within 5 mm
+    paths = differences.follow_paths()
+    speeds = differences.follow_speeds(paths)
+    np.testing.assert_allclose(speeds["at_once"], style_preset("matched").speed, rtol=0.02)
+    assert speeds["robot"][0] < 0.5 * speeds["at_once"][0] and np.all(np.diff(speeds["robot"]) > 0)
+    np.testing.assert_allclose(speeds["matched"], speeds["robot"], rtol=0.2)
+    apart = {k: np.linalg.norm(paths[k] - paths["robot"], axis=1) for k in ("matched", "at_once")}
+    assert apart["matched"].mean() < 0.005 < 0.02 < apart["at_once"].mean()
     # hand_anchor=palm puts the hand's anchor where the robot's sits, within a centimetre
     anchors = differences.keypoint_anchors()
     assert np.linalg.norm(anchors["palm"] - anchors["robot"]) < 0.01

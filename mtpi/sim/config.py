@@ -68,6 +68,10 @@ class DemoStyleConfig:
     # the hand's tool point starts where the gripper's grip site rests (tasks.ROBOT_REST_GRIP),
     # else at the hand's own entry pose (MtpiEnv.hand_home, 6.6 cm away)
     start_at_robot_rest: bool = True
+    # s: the hand's tool point follows its targets as a critically damped second-order system
+    # of this time constant, as the arm's controller moves the gripper (0.16 s reproduces the
+    # arm's path within 3 mm, docs/demonstrators.md); 0: it reaches each target in its step
+    follow_tau: float = 0.16
 
     def __post_init__(self):
         if self.speed <= 0 or self.push_speed_scale <= 0:
@@ -76,6 +80,8 @@ class DemoStyleConfig:
             raise ValueError(f"style.speed_jitter must be in [0, 1), got {self.speed_jitter}")
         if self.via_noise < 0 or self.yaw_noise < 0:
             raise ValueError("style.via_noise and style.yaw_noise must be >= 0")
+        if self.follow_tau < 0:
+            raise ValueError(f"style.follow_tau must be >= 0 s (0: no lag), got {self.follow_tau}")
         if self.push_height is not None and self.push_height <= 0:
             raise ValueError(f"style.push_height must be > 0 m or null, got {self.push_height}")
 

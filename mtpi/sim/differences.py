@@ -12,6 +12,7 @@ targets (the arm's controller, the hand's mocap), and what each embodiment's sen
 from __future__ import annotations
 
 import argparse
+import functools
 from dataclasses import fields
 from pathlib import Path
 
@@ -39,6 +40,8 @@ STYLE_MEANING = {  # one row per DemoStyleConfig field (a test checks none is mi
     "min_jerk": "segment profile: min-jerk, else constant speed",
     "push_speed_scale": "drawer push speed and its cap, times the robot's",
     "push_height": "drawer push: tool point above the table, m (-: the plan's, {push_height:.3f} m)",
+    "follow_tau": "the hand's tool point follows its targets as a critically damped "
+    "second-order system of this time constant, s (0: at once; the robot: its arm's controller)",
     "start_at_robot_rest": "the tool point starts where the gripper's grip site rests, {rest}; "
     "else where the hand enters, {entry} ({away:.3f} m away)",
 }
@@ -102,33 +105,51 @@ def gripper_extent() -> dict[str, float]:
 
 
 FOLLOW_TIMES = (0.1, 0.2, 0.3, 0.5)  # s after a demo starts
+FOLLOW_SECONDS = 4.5  # the path compared: the drawer's approach and the push's start
 
 
-def follow_speeds() -> dict[str, list[float]]:
-    """The tool point's speed, m/s, ``FOLLOW_TIMES`` after a drawer demo starts (scene 0), each
-    body executing the robot's style (the hand: ``matched``): ``robot`` (its grip site, moved
-    by the arm's controller) and ``human`` (the hand's tool point, a mocap body)."""
+@functools.cache  # simulated once per process (the page and its test read it)
+def follow_paths() -> dict[str, np.ndarray]:
+    """The tool point's path, (T, 3) m at every control step of the first ``FOLLOW_SECONDS`` of
+    a drawer demo (scene 0, both bodies in the same scene), each body executing the robot's
+    plan: ``robot`` (its grip site, moved by the arm's controller), ``matched`` (the hand under
+    the matched style) and ``at_once`` (the same with ``follow_tau=0``)."""
+    from dataclasses import replace
+
     from mtpi.sim.experts import ScriptedExpert
     from mtpi.sim.tasks import make_env
 
+    matched = style_preset("matched")
+    bodies = {
+        "robot": ("robot", style_preset("robot")),
+        "matched": ("human", matched),
+        "at_once": ("human", replace(matched, follow_tau=0.0)),
+    }
     out = {}
-    for embodiment, style in (("robot", "robot"), ("human", "matched")):
+    for name, (embodiment, style) in bodies.items():
         env = make_env("drawer", embodiment)
         try:
             env.reset(seed=0)
-            expert = ScriptedExpert(env, np.random.default_rng(0), style_preset(style))
-            steps = int(round(max(FOLLOW_TIMES) / env.control_timestep))
+            expert = ScriptedExpert(env, np.random.default_rng(0), style)
             path = [_tool_point(env)]
-            for _ in range(steps):
+            for _ in range(int(round(FOLLOW_SECONDS / env.control_timestep))):
                 action = expert.act(env)
                 env.step(action if action is not None else np.zeros(env.action_dim))
                 path.append(_tool_point(env))
-            speed = np.linalg.norm(np.diff(path, axis=0), axis=1) / env.control_timestep
-            out[embodiment] = [
-                float(speed[int(round(t / env.control_timestep)) - 1]) for t in FOLLOW_TIMES
-            ]
+            out[name] = np.array(path)
         finally:
             env.close()
+    return out
+
+
+def follow_speeds(paths: dict[str, np.ndarray]) -> dict[str, list[float]]:
+    """Each path's speed, m/s, ``FOLLOW_TIMES`` after the start."""
+    from mtpi.sim.outcomes import CONTROL_HZ
+
+    out = {}
+    for name, path in paths.items():
+        speed = np.linalg.norm(np.diff(path, axis=0), axis=1) * CONTROL_HZ
+        out[name] = [float(speed[int(round(t * CONTROL_HZ)) - 1]) for t in FOLLOW_TIMES]
     return out
 
 
@@ -140,17 +161,22 @@ def _tool_point(env) -> np.ndarray:
     return env.mj_data.xpos[body] + R @ hand_model.GRASP_POINT
 
 
-def follow_table(speeds: dict[str, list[float]]) -> list[str]:
+def follow_table(paths: dict[str, np.ndarray]) -> list[str]:
     times = ", ".join(f"{t:g}" for t in FOLLOW_TIMES)
-    robot, human = (", ".join(f"{v:.3f}" for v in speeds[e]) for e in ("robot", "human"))
+    speeds = {k: ", ".join(f"{v:.3f}" for v in vs) for k, vs in follow_speeds(paths).items()}
+    apart = {
+        k: 1000 * float(np.linalg.norm(paths[k] - paths["robot"], axis=1).mean())
+        for k in ("matched", "at_once")
+    }
+    tau = style_preset("matched").follow_tau
     return [
-        "| | robot | hand (`matched`) | why |",
+        f"| | robot | hand, `matched` (`follow_tau={tau:g}`) | hand, `follow_tau=0` |",
         "|---|---|---|---|",
         f"| tool point speed {times} s after the demo starts, m/s (the plan: "
-        f"{style_preset('robot').speed:g}) | {robot} | {human} | the arm's operational-space "
-        "controller accelerates the arm toward its targets and lags them; the hand is a mocap "
-        "body that reaches each target within its control step. No style field changes it: "
-        "the robot's tracks start slower than the hand's from the same state |",
+        f"{style_preset('robot').speed:g}) | {speeds['robot']} | {speeds['matched']} | "
+        f"{speeds['at_once']} |",
+        f"| mean distance from the robot's tool point at the same step, first "
+        f"{FOLLOW_SECONDS:g} s, mm | 0 | {apart['matched']:.1f} | {apart['at_once']:.1f} |",
     ]
 
 
@@ -313,7 +339,12 @@ def page() -> str:
         "",
         "## How each body follows its demonstrator's targets",
         "",
-        *follow_table(follow_speeds()),
+        "The arm's operational-space controller accelerates the gripper toward its targets and "
+        "lags them; the hand is a mocap body that reaches each target within its control step, "
+        "unless the style makes it follow as the arm does (`follow_tau`, a critically damped "
+        "second-order response; the drawer, scene 0, both bodies on the robot's plan):",
+        "",
+        *follow_table(follow_paths()),
         "",
         "## What each embodiment's sensing gives",
         "",

@@ -182,6 +182,7 @@ class ScriptedExpert:
                 wrist = wrist + ROBOT_REST_GRIP - self._tool_from_wrist(wrist, quat)
                 env.place_hand(wrist, quat)
             start_pos = self._tool_from_wrist(wrist, quat)
+            self._follow = [start_pos.copy(), np.zeros(3)]  # tool point, velocity (m, m/s)
         else:
             start_pos, R0 = env.eef_pose()
             self._R0 = Rotation.from_matrix(R0)
@@ -269,10 +270,25 @@ class ScriptedExpert:
         w, x, y, z = quat_wxyz
         return pos + Rotation.from_quat([x, y, z, w]).apply(hand_model.GRASP_POINT)
 
+    def _followed(self, target: np.ndarray, substeps: int = 20) -> np.ndarray:
+        """Where the hand's tool point is commanded this step: ``target`` itself, or (style
+        ``follow_tau`` > 0) a critically damped second-order response to it, as an arm follows."""
+        tau = self.style.follow_tau
+        if tau == 0:
+            return target
+        pos, vel = self._follow
+        h, w = self.dt / substeps, 1.0 / tau
+        for _ in range(substeps):  # semi-implicit Euler: stable for h * w << 1
+            vel = vel + h * (w * w * (target - pos) - 2 * w * vel)
+            pos = pos + h * vel
+        self._follow = [pos, vel]
+        return pos
+
     def _act_human(self, env: MtpiEnv, wp: Waypoint) -> None:
         quat = self._hand_quat(wp.yaw)
         w, x, y, z = quat
-        wrist = wp.pos - Rotation.from_quat([x, y, z, w]).apply(hand_model.GRASP_POINT)
+        tool = self._followed(wp.pos)
+        wrist = tool - Rotation.from_quat([x, y, z, w]).apply(hand_model.GRASP_POINT)
         # curl follows the grip command with a short human-like closing time
         curl_target = hand_model.REST_CURL + wp.grip * (1.0 - hand_model.REST_CURL)
         curl = env.hand.curl + np.clip(curl_target - env.hand.curl, -0.25, 0.25)
