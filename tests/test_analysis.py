@@ -442,6 +442,7 @@ def test_a_record_says_how_the_human_video_of_a_task_without_a_grasp_was_labelle
     assert not any("grasp labels" in line for line in provenance_markdown(serve))
     # and where its hand started: configs without ``start_at_robot_rest`` entered at its own pose
     assert set(old["human_start"]) == {"the hand's entry"}
+    assert set(old["human_follow_tau"]) == {"0 s"}
     assert "- where the hand's demos start (`style.start_at_robot_rest`): the hand's entry" in (
         provenance_markdown(serve)
     )

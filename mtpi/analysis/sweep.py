@@ -123,8 +123,10 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
         rule = (human.get("grasp_label") or {}).get("prehensile_only", False)  # absent: before
         row["human_grasp_labels"] = "tasks that grasp" if rule else "every task"
     if human and row.get("data.human_demos") != 0:  # where the hand's demos start
-        at_rest = (human.get("style") or {}).get("start_at_robot_rest", False)  # absent: before
+        style = human.get("style") or {}  # an absent field: the execution before it existed
+        at_rest = style.get("start_at_robot_rest", False)
         row["human_start"] = "the gripper's rest" if at_rest else "the hand's entry"
+        row["human_follow_tau"] = f"{style.get('follow_tau', 0.0):g} s"
     if row.get("data.human_demos") == 0:  # how human demos are made says nothing of a model
         for key in [k for k in row if "collect.human" in k]:  # trained without them (its style)
             row[key] = None
