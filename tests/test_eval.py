@@ -169,14 +169,17 @@ def test_the_oracle_replays_the_demonstrator_in_the_style_it_is_given():
 def test_the_oracle_carries_the_hands_demonstration_on_the_robots_keypoints():
     """``source=human``: the hand demonstrator performs the scene and the robot's keypoint
     template rides on the hand's tool point, turned as the hand turns. Frame 0 is the robot's
-    keypoints moved from the robot's grip site to the hand's tool point at its home (both at
-    rest orientation); every open-gripper frame is a rigid copy of them; and the robot following
-    those tracks lifts the cube (a wrong rotation mapping would miss the cube's yaw)."""
+    keypoints moved from the robot's grip site to the hand's tool point where it enters (a
+    natural hand; a matched one starts at the grip site itself), both at rest orientation;
+    every open-gripper frame is a rigid copy of them; and the robot following the matched
+    hand's tracks lifts the cube (a wrong rotation mapping would miss the cube's yaw)."""
     from mtpi.sim import hand as hand_model
     from mtpi.sim.tasks import make_env
 
     seed = episode_seed(0, "eval", 0)
-    oracle = OraclePolicy(source="human", style="matched")
+    matched = OraclePolicy(source="human", style="matched")
+    matched.reset(EpisodeContext("lift", seed))
+    oracle = OraclePolicy(source="human", style="natural")
     oracle.reset(EpisodeContext("lift", seed))
     robot, hand = make_env("lift", "robot"), make_env("lift", "human")
     robot.reset(seed=seed)
@@ -187,6 +190,8 @@ def test_the_oracle_carries_the_hands_demonstration_on_the_robots_keypoints():
     robot.close()
     hand.close()
     np.testing.assert_allclose(oracle.kp3d[0], start - grip_site + tool, atol=1e-6)
+    np.testing.assert_allclose(matched.kp3d[0], start, atol=1e-5)  # ROBOT_REST_GRIP, to 10 um
+    matched.close()
 
     def distances(kp):
         return np.linalg.norm(kp[:, None] - kp[None], axis=-1)
