@@ -156,9 +156,7 @@ def follow_speeds(paths: dict[str, np.ndarray]) -> dict[str, list[float]]:
 def _tool_point(env) -> np.ndarray:
     if env.embodiment == "robot":
         return env.eef_pose()[0].copy()
-    body = env.hand.root_body
-    R = env.mj_data.xmat[body].reshape(3, 3)
-    return env.mj_data.xpos[body] + R @ hand_model.GRASP_POINT
+    return env.hand.tool_point_3d(env.mj_data)
 
 
 def follow_table(paths: dict[str, np.ndarray]) -> list[str]:

@@ -179,8 +179,15 @@ class HandController:
 
     def palm_anchor_3d(self, data: mujoco.MjData) -> np.ndarray:
         """(3,) world position of ``PALM_ANCHOR``, fixed in the hand frame."""
+        return self._in_world(data, PALM_ANCHOR)
+
+    def tool_point_3d(self, data: mujoco.MjData) -> np.ndarray:
+        """(3,) world position of the tool point ``GRASP_POINT``, fixed in the hand frame."""
+        return self._in_world(data, GRASP_POINT)
+
+    def _in_world(self, data: mujoco.MjData, local: np.ndarray) -> np.ndarray:
         R = data.xmat[self.root_body].reshape(3, 3)
-        return data.xpos[self.root_body] + R @ PALM_ANCHOR
+        return data.xpos[self.root_body] + R @ local
 
 
 def _is_hand_body(model: mujoco.MjModel, body: int) -> bool:

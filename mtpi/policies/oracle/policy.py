@@ -149,7 +149,6 @@ def hand_motion_on_robot(
     m and grip (T,) in {0, 1} at every control step. The robot's grip site takes the hand's tool
     point (``hand.GRASP_POINT``), its orientation the hand's rotation from the hand's rest
     orientation applied to the robot's rest orientation (``robot_env``'s, after reset)."""
-    from mtpi.sim import hand as hand_model
     from mtpi.sim.experts import ScriptedExpert
 
     _, R_rest = robot_env.eef_pose()
@@ -159,7 +158,7 @@ def hand_motion_on_robot(
 
     def record(closed: bool) -> None:
         R_hand = data.xmat[hand.root_body].reshape(3, 3)
-        tool = data.xpos[hand.root_body] + R_hand @ hand_model.GRASP_POINT
+        tool = hand.tool_point_3d(data)
         R = R_hand @ R_rest  # the hand's rest orientation is the identity (mtpi.sim.hand)
         kp.append(tool + templates[closed] @ R.T)
         grip.append(float(closed))
