@@ -212,8 +212,7 @@ def _cell(value) -> str:
 
 def starts() -> dict[str, str | float]:
     """Where the tool point starts: the gripper's rest and the hand's entry (world m)."""
-    wrist, (w, x, y, z) = HAND_ENTRY
-    entry = wrist + Rotation.from_quat([x, y, z, w]).apply(hand_model.GRASP_POINT)
+    entry = hand_model.tool_from_wrist(*HAND_ENTRY)
     away = float(np.linalg.norm(entry - ROBOT_REST_GRIP))
     return {"rest": _point(ROBOT_REST_GRIP), "entry": _point(entry), "away": away}
 

@@ -179,9 +179,9 @@ class ScriptedExpert:
             self._hand_yaw = rng.uniform(-self.style.yaw_noise, self.style.yaw_noise)
             wrist, quat = env.hand_home()
             if self.style.start_at_robot_rest:  # the tool point where the gripper's rests
-                wrist = wrist + ROBOT_REST_GRIP - self._tool_from_wrist(wrist, quat)
+                wrist = wrist + ROBOT_REST_GRIP - hand_model.tool_from_wrist(wrist, quat)
                 env.place_hand(wrist, quat)
-            start_pos = self._tool_from_wrist(wrist, quat)
+            start_pos = hand_model.tool_from_wrist(wrist, quat)
             self._follow = [start_pos.copy(), np.zeros(3)]  # tool point, velocity (m, m/s)
         else:
             start_pos, R0 = env.eef_pose()
@@ -266,10 +266,6 @@ class ScriptedExpert:
         x, y, z, w = Rotation.from_euler("z", yaw + self._hand_yaw).as_quat()
         return np.array([w, x, y, z])
 
-    def _tool_from_wrist(self, pos: np.ndarray, quat_wxyz: np.ndarray) -> np.ndarray:
-        w, x, y, z = quat_wxyz
-        return pos + Rotation.from_quat([x, y, z, w]).apply(hand_model.GRASP_POINT)
-
     def _followed(self, target: np.ndarray, substeps: int = 20) -> np.ndarray:
         """Where the hand's tool point is commanded this step: ``target`` itself, or (style
         ``follow_tau`` > 0) a critically damped second-order response to it, as an arm follows."""
@@ -304,7 +300,7 @@ class ScriptedExpert:
         body = env.graspable[0]
         attached = hand.attached(env.mj_data)
         if not attached and curl > 0.9:
-            tool = self._tool_from_wrist(
+            tool = hand_model.tool_from_wrist(
                 env.mj_data.mocap_pos[hand.ids.root_mocap],
                 env.mj_data.mocap_quat[hand.ids.root_mocap],
             )

@@ -190,6 +190,13 @@ class HandController:
         return data.xpos[self.root_body] + R @ local
 
 
+def tool_from_wrist(pos: np.ndarray, quat_wxyz: np.ndarray) -> np.ndarray:
+    """(3,) world tool point (``GRASP_POINT``) of a hand whose wrist is at ``pos`` (m), turned
+    by ``quat_wxyz``."""
+    w, x, y, z = quat_wxyz
+    return pos + Rotation.from_quat([x, y, z, w]).apply(GRASP_POINT)
+
+
 def _is_hand_body(model: mujoco.MjModel, body: int) -> bool:
     name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body) or ""
     return name.startswith("hand_")
