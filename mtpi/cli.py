@@ -50,7 +50,11 @@ def entry_point(config_name: str):
 
         @functools.wraps(fn)
         def job(cfg):
+            from mtpi.core.provenance import code_version
+
             share_cores_with_parallel_jobs()
+            code_version()  # read now: the checkout this job started from (a record written
+            # an hour later would otherwise name whatever HEAD had moved to by then)
             return fn(cfg)
 
         # an absolute path: the same tree whether run as ``python -m`` or called in-process

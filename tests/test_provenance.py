@@ -72,3 +72,37 @@ def test_a_checkout_under_the_working_directory_is_the_one_named(tmp_path):
         "commit": head,
         "dirty": True,
     }
+
+
+JOB_PROBE = """
+import json, subprocess, sys
+from mtpi.cli import entry_point
+from mtpi.core.provenance import code_version
+
+@entry_point("collect")
+def main(cfg):
+    subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q",
+                    "--allow-empty", "-m", "a commit made while the job runs"], check=True)
+    print(json.dumps(code_version()))
+
+sys.argv = ["probe", "hydra.run.dir=hydra_out", "hydra.output_subdir=null"]
+main()
+"""
+
+
+def test_a_job_names_the_commit_it_started_from(tmp_path):
+    """A record written at a job's end names the HEAD when the job began: a commit made while a
+    sweep job trains (another worktree's merge) did not run in it."""
+    shutil.copytree(PACKAGE, tmp_path / "mtpi", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(PACKAGE.parent / "conf", tmp_path / "conf")
+    _git(tmp_path, "init", "-q")
+    _git(tmp_path, "add", "mtpi", "conf")
+    _git(tmp_path, "commit", "-q", "-m", "copy")
+    started = _git(tmp_path, "rev-parse", "HEAD")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    r = subprocess.run(
+        [sys.executable, "-c", JOB_PROBE], cwd=tmp_path, env=env, capture_output=True, text=True
+    )
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert _git(tmp_path, "rev-parse", "HEAD") != started  # the job did move HEAD
+    assert json.loads(r.stdout.strip().splitlines()[-1])["commit"] == started

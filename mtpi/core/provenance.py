@@ -25,7 +25,9 @@ def _git(root: Path, *args: str) -> str | None:
 @functools.cache
 def code_version() -> dict:
     """``{"path": the imported mtpi package's folder, "commit": its checkout's HEAD (None outside
-    a git checkout), "dirty": whether mtpi/ has uncommitted changes (None without a commit)}``."""
+    a git checkout), "dirty": whether mtpi/ has uncommitted changes (None without a commit)}``,
+    read once per process: every entry point calls it when its job starts (``mtpi.cli``), so a
+    record names the code its modules were imported from, not a HEAD that moved during the job."""
     package = Path(mtpi.__file__).resolve().parent
     commit = _git(package, "rev-parse", "HEAD")
     status = _git(package, "status", "--porcelain", "--", ".") if commit else None
