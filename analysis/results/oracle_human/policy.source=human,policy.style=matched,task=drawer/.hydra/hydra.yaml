@@ -10,9 +10,9 @@ hydra:
     _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper
     max_batch_size: null
     params:
-      task: drawer
-      policy.style: matched,natural
-      policy.source: human,human_at_contact
+      task: lift,serve,drawer
+      policy.style: matched
+      policy.source: human
   help:
     app_name: ${hydra.job.name}
     header: '${hydra.help.app_name} is powered by Hydra.
@@ -113,7 +113,7 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.sweeper.params={task:drawer,policy.source:'human,human_at_contact',policy.style:'matched,natural'}
+    - hydra.sweeper.params={task:'lift,serve,drawer',policy.source:human,policy.style:matched}
     task:
     - task=drawer
     - policy.style=matched
@@ -122,8 +122,8 @@ hydra:
     name: eval
     chdir: false
     override_dirname: policy.source=human,policy.style=matched,task=drawer
-    id: '0'
-    num: 0
+    id: '2'
+    num: 2
     config_name: oracle_human
     env_set: {}
     env_copy: []
@@ -135,21 +135,21 @@ hydra:
   runtime:
     version: 1.3.8
     version_base: '1.3'
-    cwd: /work/wt
+    cwd: /work/run
     config_sources:
     - path: hydra.conf
       schema: pkg
       provider: hydra
-    - path: /work/wt/conf
+    - path: /work/run/conf
       schema: file
       provider: main
-    - path: /work/wt/sweeps
+    - path: /work/run/sweeps
       schema: file
       provider: command-line
     - path: ''
       schema: structured
       provider: schema
-    output_dir: /work/wt/multirun/oracle_human/policy.source=human,policy.style=matched,task=drawer
+    output_dir: /work/run/multirun/oracle_human/policy.source=human,policy.style=matched,task=drawer
     choices:
       perturb: none
       control: topdown

@@ -11,7 +11,7 @@ hydra:
     max_batch_size: null
     params:
       task: lift,serve,drawer
-      policy.style: matched,natural
+      policy.style: matched
       policy.source: human
   help:
     app_name: ${hydra.job.name}
@@ -112,7 +112,8 @@ hydra:
   callbacks: {}
   output_subdir: .hydra
   overrides:
-    hydra: []
+    hydra:
+    - hydra.sweeper.params={task:'lift,serve,drawer',policy.source:human,policy.style:matched}
     task:
     - task=lift
     - policy.style=matched
@@ -134,21 +135,21 @@ hydra:
   runtime:
     version: 1.3.8
     version_base: '1.3'
-    cwd: /work/wt
+    cwd: /work/run
     config_sources:
     - path: hydra.conf
       schema: pkg
       provider: hydra
-    - path: /work/wt/conf
+    - path: /work/run/conf
       schema: file
       provider: main
-    - path: /work/wt/sweeps
+    - path: /work/run/sweeps
       schema: file
       provider: command-line
     - path: ''
       schema: structured
       provider: schema
-    output_dir: /work/wt/multirun/oracle_human/policy.source=human,policy.style=matched,task=lift
+    output_dir: /work/run/multirun/oracle_human/policy.source=human,policy.style=matched,task=lift
     choices:
       perturb: none
       control: topdown
