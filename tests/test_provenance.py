@@ -26,14 +26,15 @@ def _git(cwd, *args):
     ).stdout.strip()
 
 
-def _probe(cwd: Path) -> dict:
-    """code_version() in a fresh interpreter started in ``cwd`` (which comes first on sys.path)."""
+def _probe(cwd: Path, script: str = PROBE) -> dict:
+    """The JSON that ``script`` (default: code_version()) prints last, run in a fresh interpreter
+    started in ``cwd`` (which comes first on sys.path)."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     r = subprocess.run(
-        [sys.executable, "-c", PROBE], cwd=cwd, env=env, capture_output=True, text=True
+        [sys.executable, "-c", script], cwd=cwd, env=env, capture_output=True, text=True
     )
     assert r.returncode == 0, r.stderr[-2000:]
-    return json.loads(r.stdout)
+    return json.loads(r.stdout.strip().splitlines()[-1])
 
 
 def test_code_version_is_the_imported_package_and_its_head():
@@ -99,10 +100,6 @@ def test_a_job_names_the_commit_it_started_from(tmp_path):
     _git(tmp_path, "add", "mtpi", "conf")
     _git(tmp_path, "commit", "-q", "-m", "copy")
     started = _git(tmp_path, "rev-parse", "HEAD")
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    r = subprocess.run(
-        [sys.executable, "-c", JOB_PROBE], cwd=tmp_path, env=env, capture_output=True, text=True
-    )
-    assert r.returncode == 0, r.stderr[-2000:]
+    named = _probe(tmp_path, JOB_PROBE)["commit"]
     assert _git(tmp_path, "rev-parse", "HEAD") != started  # the job did move HEAD
-    assert json.loads(r.stdout.strip().splitlines()[-1])["commit"] == started
+    assert named == started
