@@ -186,3 +186,19 @@ def test_the_demonstrators_page_is_what_the_code_generates():
     anchors = differences.keypoint_anchors()
     assert np.linalg.norm(anchors["palm"] - anchors["robot"]) < 0.01
     assert np.linalg.norm(anchors["human"] - anchors["robot"]) > 0.05  # the wrist does not
+
+
+def test_the_matched_hand_is_told_to_grasp_where_the_lagging_gripper_is():
+    """The grip command comes at the same step of the plan for every body; the arm and the
+    matched hand lag their targets alike, so both get it ~2 cm above the object's centre (a
+    robot replaying the hand's tracks closes there, as one replaying its own demos does), a hand
+    that does not lag gets it at the centre. Lift and serve, 4 scenes each (the page's table)."""
+    from mtpi.sim import differences
+
+    for task, by_body in differences.grasp_closes().items():
+        robot, matched, at_once = by_body["robot"], by_body["matched"], by_body["at_once"]
+        np.testing.assert_array_equal(matched[:, 0], robot[:, 0], err_msg=task)
+        np.testing.assert_array_equal(at_once[:, 0], robot[:, 0], err_msg=task)
+        assert np.all(robot[:, 3] > 0.015), (task, robot)  # the arm is still descending
+        assert np.abs(matched[:, 3] - robot[:, 3]).max() < 0.008, (task, matched, robot)
+        assert np.abs(at_once[:, 3] - robot[:, 3]).min() > 0.015, (task, at_once, robot)

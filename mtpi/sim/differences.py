@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import argparse
 import functools
-from dataclasses import fields
+from dataclasses import fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -114,19 +114,11 @@ def follow_paths() -> dict[str, np.ndarray]:
     a drawer demo (scene 0, both bodies in the same scene), each body executing the robot's
     plan: ``robot`` (its grip site, moved by the arm's controller), ``matched`` (the hand under
     the matched style) and ``at_once`` (the same with ``follow_tau=0``)."""
-    from dataclasses import replace
-
     from mtpi.sim.experts import ScriptedExpert
     from mtpi.sim.tasks import make_env
 
-    matched = style_preset("matched")
-    bodies = {
-        "robot": ("robot", style_preset("robot")),
-        "matched": ("human", matched),
-        "at_once": ("human", replace(matched, follow_tau=0.0)),
-    }
     out = {}
-    for name, (embodiment, style) in bodies.items():
+    for name, (embodiment, style) in _bodies().items():
         env = make_env("drawer", embodiment)
         try:
             env.reset(seed=0)
@@ -139,6 +131,52 @@ def follow_paths() -> dict[str, np.ndarray]:
             out[name] = np.array(path)
         finally:
             env.close()
+    return out
+
+
+def _bodies() -> dict[str, tuple[str, DemoStyleConfig]]:
+    """The bodies compared on the robot's plan: name -> (embodiment, style)."""
+    matched = style_preset("matched")
+    return {
+        "robot": ("robot", style_preset("robot")),
+        "matched": ("human", matched),
+        "at_once": ("human", replace(matched, follow_tau=0.0)),
+    }
+
+
+GRASP_TASKS = {"lift": "cube", "serve": "item"}  # the tasks that grasp, and what they grasp
+GRASP_SCENES = (0, 1, 2, 3)
+
+
+@functools.cache  # simulated once per process (the page and its test read it)
+def grasp_closes() -> dict[str, dict[str, np.ndarray]]:
+    """Where each body (``_bodies``) is when its demonstrator first commands the grip closed,
+    scenes ``GRASP_SCENES``: ``{task: {body: (S, 4)}}``, each row the control step and the tool
+    point minus the grasped object's centre (m, world). A robot that replays the hand's tracks
+    closes at the hand's command (``oracle.hand_motion_on_robot``)."""
+    from mtpi.sim.experts import ScriptedExpert
+    from mtpi.sim.tasks import make_env
+
+    out: dict[str, dict[str, np.ndarray]] = {}
+    for task, item in GRASP_TASKS.items():
+        out[task] = {}
+        for name, (embodiment, style) in _bodies().items():
+            env = make_env(task, embodiment)
+            rows = []
+            try:
+                for scene in GRASP_SCENES:
+                    env.reset(seed=scene)
+                    expert = ScriptedExpert(env, np.random.default_rng([scene, 1]), style)
+                    centre = env.body_pos(item).copy()
+                    step = 0
+                    while not expert.grip_closed:
+                        action = expert.act(env)
+                        env.step(action if action is not None else np.zeros(env.action_dim))
+                        step += 1
+                    rows.append([step, *(_tool_point(env) - centre)])
+            finally:
+                env.close()
+            out[task][name] = np.array(rows)
     return out
 
 
@@ -176,6 +214,25 @@ def follow_table(paths: dict[str, np.ndarray]) -> list[str]:
         f"| mean distance from the robot's tool point at the same step, first "
         f"{FOLLOW_SECONDS:g} s, mm | 0 | {apart['matched']:.1f} | {apart['at_once']:.1f} |",
     ]
+
+
+def grasp_table(closes: dict[str, dict[str, np.ndarray]]) -> list[str]:
+    scenes = f"scenes {GRASP_SCENES[0]}-{GRASP_SCENES[-1]}"
+    rows = [
+        "| where the tool point is when the grip is first commanded closed, cm from the "
+        f"object's centre (mean of {scenes}): above / beside; control step | robot | hand, "
+        "`matched` | hand, `follow_tau=0` |",
+        "|---|---|---|---|",
+    ]
+    for task, by_body in closes.items():
+        cells = []
+        for name in ("robot", "matched", "at_once"):
+            c = by_body[name]
+            beside = 100 * np.linalg.norm(c[:, 1:3], axis=1).mean()
+            steps = ", ".join(str(int(s)) for s in c[:, 0])
+            cells.append(f"{100 * c[:, 3].mean():+.1f} / {beside:.1f}; {steps}")
+        rows.append(f"| {task} | " + " | ".join(cells) + " |")
+    return rows
 
 
 def keypoint_anchors() -> dict[str, np.ndarray]:
@@ -342,6 +399,12 @@ def page() -> str:
         "second-order response; the drawer, scene 0, both bodies on the robot's plan):",
         "",
         *follow_table(follow_paths()),
+        "",
+        "Both bodies get the grip command at the same step of the plan; a body that lags its "
+        "targets gets it above the object and keeps descending while its fingers close. In the "
+        "tasks that grasp:",
+        "",
+        *grasp_table(grasp_closes()),
         "",
         "## What each embodiment's sensing gives",
         "",
