@@ -214,6 +214,42 @@ def test_the_oracle_carries_the_hands_demonstration_on_the_robots_keypoints():
         OraclePolicy(source="video")
 
 
+def test_the_oracles_closed_gripper_holds_the_object_as_the_robots_demonstrator_does():
+    """The carried closed gripper is the robot's closed on the task's object, where its fingers
+    stop at the object's width; closed on nothing (the drawer, which grasps nothing) its finger
+    keypoints sit 2 cm farther in each, at the controller's 2 cm fit gate, which then drops a
+    finger's points and shifts the grip site sideways: serve's test scene 3, replayed from the
+    matched hand, was grasped at the item's edge and never lifted."""
+    from mtpi.policies.oracle.policy import robot_demonstration, robot_keypoint_templates
+    from mtpi.sim.experts import style_preset
+    from mtpi.sim.tasks import make_env
+
+    def spread(kp):  # (K, 3) -> the keypoints' pairwise distances, frame-free
+        return np.linalg.norm(kp[:, None] - kp[None], axis=-1)
+
+    for task in ("serve", "drawer"):
+        env = make_env(task, "robot")
+        env.reset(seed=5)
+        templates = robot_keypoint_templates(env)
+        env.reset(seed=5)
+        kp, grip = robot_demonstration(env, np.random.default_rng(0), style_preset("robot"))
+        env.close()
+        travel = np.abs(spread(templates[True]) - spread(templates[False])).max()
+        if task == "serve":  # as the demonstrator holds the item, to a millimetre
+            held = kp[np.flatnonzero(grip)[0] + 15]
+            np.testing.assert_allclose(spread(templates[True]), spread(held), atol=1e-3)
+            assert travel < 0.01
+        else:
+            assert grip.max() == 0 and travel > 0.035  # each finger 2 cm in
+
+    control = ControlConfig(rotation="yaw", replan_at_grip_change=True)  # as control=topdown
+    policy = OraclePolicy(source="human", style="matched")
+    ev = Evaluator(EvalConfig(task=TaskConfig(name="serve"), control=control), policy)
+    result = ev.run_episode(3, scene_seed(0, "test", 3))
+    ev.close()
+    assert result["success"], result
+
+
 @pytest.mark.parametrize("direction", ["left", "right"])
 def test_the_robot_closes_the_drawer_on_the_hands_matched_push(direction):
     """The drawer's revision 2: the gripper's leading finger meets the door where the hand's side

@@ -63,7 +63,7 @@ class OraclePolicy(Policy):
         self.noise_px = noise_px
         self._seed = seed
         self._envs: dict = {}  # (embodiment, task, options) -> private environment
-        self._templates: dict[bool, np.ndarray] | None = None  # the gripper's, in any scene
+        self._templates: dict[str, dict[bool, np.ndarray]] = {}  # task -> the gripper's
         self.kp3d = self.grip = None
 
     def _env(self, context: EpisodeContext, embodiment: str):
@@ -86,13 +86,13 @@ class OraclePolicy(Policy):
         if self.source == "robot":
             self.kp3d, self.grip = robot_demonstration(robot, rng, self.style)
         else:
-            if self._templates is None:  # once: the gripper's shape does not change with the scene
-                self._templates = robot_keypoint_templates(robot)
-                robot = self._env(context, "robot")  # the templates closed its gripper
+            if context.task not in self._templates:  # once: the object's width is the task's
+                self._templates[context.task] = robot_keypoint_templates(robot)
+                robot = self._env(context, "robot")  # the templates moved its gripper
             hand = self._env(context, "human")
             shift = contact_shift(hand) if self.source == "human_at_contact" else np.zeros(3)
             self.kp3d, self.grip = hand_motion_on_robot(
-                hand, robot, self._templates, rng, self.style
+                hand, robot, self._templates[context.task], rng, self.style
             )
             self.kp3d = self.kp3d + shift
         self._rng = np.random.default_rng([self._seed, context.seed])
@@ -131,14 +131,22 @@ def robot_demonstration(env, rng: np.random.Generator, style) -> tuple[np.ndarra
 
 def robot_keypoint_templates(env) -> dict[bool, np.ndarray]:
     """The robot's keypoints in its grip-site frame, gripper open (False) and closed (True):
-    (K, 3) m each. Closes the gripper of ``env`` (reset it afterwards)."""
-    out = {}
-    for closed in (False, True):
-        if closed:
-            for _ in range(_CLOSE_STEPS):
-                env.step(np.r_[np.zeros(6), 1.0])
-        pos, R = env.eef_pose()
-        out[closed] = (env.keypoints_3d() - pos) @ R  # R^T (kp - pos), row-wise
+    (K, 3) m each. Closed as the robot's demonstrator closes it on the task's object (its
+    fingers stop at the object's width), or on nothing where the task grasps nothing: a gripper
+    closed on nothing has its finger keypoints 2 cm farther in, a shape a robot that holds the
+    object cannot take. Steps ``env`` (reset it afterwards)."""
+    from mtpi.sim.experts import ScriptedExpert, style_preset
+
+    pos, R = env.eef_pose()
+    out = {False: (env.keypoints_3d() - pos) @ R}  # R^T (kp - pos), row-wise
+    expert = ScriptedExpert(env, np.random.default_rng(0), style_preset("robot"))
+    closed_steps = 0
+    while closed_steps < _CLOSE_STEPS:
+        grasp = env.graspable and not expert.done
+        env.step(expert.act(env) if grasp else np.r_[np.zeros(6), 1.0])
+        closed_steps += expert.grip_closed if grasp else 1
+    pos, R = env.eef_pose()
+    out[True] = (env.keypoints_3d() - pos) @ R
     return out
 
 
