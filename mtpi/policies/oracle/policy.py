@@ -11,7 +11,8 @@ prediction at control step ``s``, it projects those keypoints at steps
 - ``robot``: the robot demonstrator executes its plan and its own keypoints are replayed.
 - ``human``: the hand demonstrator performs the scene (its plan, with what the hand's geometry
   forces: ``docs/demonstrators.md``), and its motion is carried by the robot's keypoints: at each
-  step the robot's keypoint template (open or closed gripper, in the grip-site frame) is placed
+  step the robot's keypoint template (the gripper open, or closed on the task's object as the
+  robot's demonstrator holds it, in the grip-site frame) is placed
   at the hand's tool point and turned as the hand is turned from its rest orientation. These are
   the tracks a perfectly retargeted human demonstration of this scene would give; the robot
   starts from its own rest pose, so the first plans carry it to the hand's path.
