@@ -143,7 +143,7 @@ def robot_keypoint_templates(env) -> dict[bool, np.ndarray]:
     expert = ScriptedExpert(env, np.random.default_rng(0), style_preset("robot"))
     closed_steps = 0
     while closed_steps < _CLOSE_STEPS:
-        grasp = env.graspable and not expert.done
+        grasp = bool(env.graspable) and not expert.done  # else: close on nothing
         env.step(expert.act(env) if grasp else np.r_[np.zeros(6), 1.0])
         closed_steps += expert.grip_closed if grasp else 1
     pos, R = env.eef_pose()

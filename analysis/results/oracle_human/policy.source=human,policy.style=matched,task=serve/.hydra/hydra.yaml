@@ -10,8 +10,8 @@ hydra:
     _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper
     max_batch_size: null
     params:
-      task: lift,serve,drawer
-      policy.style: matched
+      task: lift,serve
+      policy.style: matched,natural
       policy.source: human
   help:
     app_name: ${hydra.job.name}
@@ -113,7 +113,7 @@ hydra:
   output_subdir: .hydra
   overrides:
     hydra:
-    - hydra.sweeper.params={task:'lift,serve,drawer',policy.source:human,policy.style:matched}
+    - hydra.sweeper.params={task:'lift,serve',policy.source:human,policy.style:'matched,natural'}
     task:
     - task=serve
     - policy.style=matched
@@ -122,8 +122,8 @@ hydra:
     name: eval
     chdir: false
     override_dirname: policy.source=human,policy.style=matched,task=serve
-    id: '1'
-    num: 1
+    id: '2'
+    num: 2
     config_name: oracle_human
     env_set: {}
     env_copy: []
@@ -135,21 +135,21 @@ hydra:
   runtime:
     version: 1.3.8
     version_base: '1.3'
-    cwd: /work/run
+    cwd: /work/run2
     config_sources:
     - path: hydra.conf
       schema: pkg
       provider: hydra
-    - path: /work/run/conf
+    - path: /work/run2/conf
       schema: file
       provider: main
-    - path: /work/run/sweeps
+    - path: /work/run2/sweeps
       schema: file
       provider: command-line
     - path: ''
       schema: structured
       provider: schema
-    output_dir: /work/run/multirun/oracle_human/policy.source=human,policy.style=matched,task=serve
+    output_dir: /work/run2/multirun/oracle_human/policy.source=human,policy.style=matched,task=serve
     choices:
       perturb: none
       control: topdown

@@ -10,7 +10,7 @@ hydra:
     _target_: hydra._internal.core_plugins.basic_sweeper.BasicSweeper
     max_batch_size: null
     params:
-      task: lift,serve,drawer
+      task: lift,serve
       policy.style: matched,natural
       policy.source: human
   help:
@@ -112,7 +112,8 @@ hydra:
   callbacks: {}
   output_subdir: .hydra
   overrides:
-    hydra: []
+    hydra:
+    - hydra.sweeper.params={task:'lift,serve',policy.source:human,policy.style:'matched,natural'}
     task:
     - task=serve
     - policy.style=natural
@@ -134,21 +135,21 @@ hydra:
   runtime:
     version: 1.3.8
     version_base: '1.3'
-    cwd: /work/wt
+    cwd: /work/run2
     config_sources:
     - path: hydra.conf
       schema: pkg
       provider: hydra
-    - path: /work/wt/conf
+    - path: /work/run2/conf
       schema: file
       provider: main
-    - path: /work/wt/sweeps
+    - path: /work/run2/sweeps
       schema: file
       provider: command-line
     - path: ''
       schema: structured
       provider: schema
-    output_dir: /work/wt/multirun/oracle_human/policy.source=human,policy.style=natural,task=serve
+    output_dir: /work/run2/multirun/oracle_human/policy.source=human,policy.style=natural,task=serve
     choices:
       perturb: none
       control: topdown

@@ -1,0 +1,5 @@
+- data.robot_demos=10
+- experiment=quickstart
+- data.human_demos=50
+- seed=0
+- style@collect.human.embodiment.style=natural
