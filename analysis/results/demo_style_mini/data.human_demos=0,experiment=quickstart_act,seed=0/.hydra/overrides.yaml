@@ -1,0 +1,3 @@
+- experiment=quickstart_act
+- data.human_demos=0
+- seed=0
