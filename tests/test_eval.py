@@ -220,7 +220,11 @@ def test_the_oracles_closed_gripper_holds_the_object_as_the_robots_demonstrator_
     keypoints sit 2 cm farther in each, at the controller's 2 cm fit gate, which then drops a
     finger's points and shifts the grip site sideways: serve's test scene 3, replayed from the
     matched hand, was grasped at the item's edge and never lifted."""
-    from mtpi.policies.oracle.policy import robot_demonstration, robot_keypoint_templates
+    from mtpi.policies.oracle.policy import (
+        _CLOSE_STEPS,
+        robot_demonstration,
+        robot_keypoint_templates,
+    )
     from mtpi.sim.experts import style_preset
     from mtpi.sim.tasks import make_env
 
@@ -236,7 +240,7 @@ def test_the_oracles_closed_gripper_holds_the_object_as_the_robots_demonstrator_
         env.close()
         travel = np.abs(spread(templates[True]) - spread(templates[False])).max()
         if task == "serve":  # as the demonstrator holds the item, to a millimetre
-            held = kp[np.flatnonzero(grip)[0] + 15]
+            held = kp[np.flatnonzero(grip)[0] + _CLOSE_STEPS]
             np.testing.assert_allclose(spread(templates[True]), spread(held), atol=1e-3)
             assert travel < 0.01
         else:

@@ -22,7 +22,7 @@ from scipy.spatial.transform import Rotation
 
 from mtpi.core.paths import CONF
 from mtpi.sim import hand as hand_model
-from mtpi.sim.config import DemoStyleConfig
+from mtpi.sim.config import DemoStyleConfig, TaskConfig
 from mtpi.sim.experts import (
     DRAWER_CONTACT,
     DRAWER_PUSH_HEIGHT,
@@ -125,13 +125,18 @@ def follow_paths() -> dict[str, np.ndarray]:
             expert = ScriptedExpert(env, np.random.default_rng(0), style)
             path = [_tool_point(env)]
             for _ in range(int(round(FOLLOW_SECONDS / env.control_timestep))):
-                action = expert.act(env)
-                env.step(action if action is not None else np.zeros(env.action_dim))
+                _step(env, expert)
                 path.append(_tool_point(env))
             out[name] = np.array(path)
         finally:
             env.close()
     return out
+
+
+def _step(env, expert) -> None:
+    """One control step of a scripted demonstrator (no action yet: hold still)."""
+    action = expert.act(env)
+    env.step(action if action is not None else np.zeros(env.action_dim))
 
 
 def _bodies() -> dict[str, tuple[str, DemoStyleConfig]]:
@@ -170,8 +175,12 @@ def grasp_closes() -> dict[str, dict[str, np.ndarray]]:
                     centre = env.body_pos(item).copy()
                     step = 0
                     while not expert.grip_closed:
-                        action = expert.act(env)
-                        env.step(action if action is not None else np.zeros(env.action_dim))
+                        if step == TaskConfig().max_steps:
+                            raise RuntimeError(
+                                f"{task} scene {scene}: the {name} demonstrator never commanded "
+                                f"the grip closed in {step} steps; check its plan (mtpi/sim/experts.py)"
+                            )
+                        _step(env, expert)
                         step += 1
                     rows.append([step, *(_tool_point(env) - centre)])
             finally:
