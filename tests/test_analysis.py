@@ -383,6 +383,34 @@ def test_a_record_mixing_revisions_of_a_task_is_refused(tmp_path):
         load_sweep(record)
 
 
+def test_jobs_that_set_a_field_and_jobs_that_leave_it_to_the_preset_are_not_pooled():
+    """Matched-style H+R training jobs, one family also overriding ``style.follow_tau=0``: two
+    cells, each its own seeds. ``num_episodes``, which only the evaluation of a checkpoint (an
+    ``mtpi.eval`` job) sets, keeps that job in its training jobs' cell."""
+    import pandas as pd
+
+    from mtpi.analysis.report import swept_keys
+    from mtpi.analysis.sweep import cell_summary
+
+    tau = "collect.human.embodiment.style.follow_tau"
+
+    def job(seed, wins, entry="run", **overrides):
+        return {"method": "MT-π", "entry": entry, "seed": seed, "successes": wins,
+                "overridden": ",".join(["seed", *overrides]), **overrides}  # fmt: skip
+
+    jobs = pd.DataFrame(
+        [job(0, 11), job(1, 49), job(0, 0, **{tau: 0.0}), job(1, 0, **{tau: 0.0})]
+        + [job(2, 30, entry="eval", num_episodes=50)]
+    ).assign(status="ok", episodes=50)
+    keys = swept_keys(jobs)
+    assert keys == [tau]
+    cells = cell_summary(jobs, ["method", *keys])
+    preset, zero = cells[cells[tau].isna()].iloc[0], cells[cells[tau] == 0].iloc[0]
+    assert (preset["successes"], preset["seeds"]) == (90, 3)
+    assert preset["success_rate"] == pytest.approx(0.6)
+    assert (zero["successes"], zero["seeds"]) == (0, 2)
+
+
 def test_a_missing_value_reads_as_a_dash_in_a_table():
     """A model trained without human video has no human style: ``-``, not ``nan``."""
     import numpy as np

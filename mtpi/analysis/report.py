@@ -42,16 +42,25 @@ PAIRED_STATS = ("seeds", "pairs", "lost", "gained", "change", "change_low", "cha
 
 
 def swept_keys(df: pd.DataFrame) -> list[str]:
-    """The overrides that vary across the jobs that set them: a cell's coordinates besides its
-    method. A key that each method has one value of names no more than the method does; a key
-    only some jobs set (``num_episodes`` of an ``mtpi.eval`` job beside ``mtpi.run`` jobs) is a
-    coordinate only where its values differ."""
+    """The overrides that vary within a method: a cell's coordinates besides its method. A key
+    that each method has one value of names no more than the method does; jobs of one method
+    and entry point (``mtpi.run``) that set a key and jobs that leave it to their presets
+    (``style.follow_tau=0`` beside the matched style's own) are different cells, never pooled:
+    not setting it is a setting (it reads ``-``). A key only one entry point has
+    (``num_episodes`` of an ``mtpi.eval`` job beside ``mtpi.run`` jobs) is not a coordinate
+    by that alone."""
     keys = dict.fromkeys(k for ks in df["overridden"].dropna() for k in ks.split(",") if k)
     by_method = df.groupby("method", dropna=False)
+    by_entry = df.groupby(["method", "entry"] if "entry" in df else "method", dropna=False)
+
+    def partly_set(column: pd.Series) -> bool:
+        return column.isna().any() and column.notna().any()
+
     return [
         k
         for k in keys
-        if k not in NOT_CELL and df[k].nunique() > 1 and by_method[k].nunique().max() > 1
+        if k not in NOT_CELL
+        and (by_method[k].nunique().max() > 1 or by_entry[k].agg(partly_set).any())
     ]
 
 

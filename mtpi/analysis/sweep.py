@@ -322,7 +322,7 @@ def human_video_gain(episodes: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
     where = [k for k in where if k not in own]
 
     def hr_setting(row) -> str:
-        extra = "".join(f", {k.rsplit('.', 1)[-1]} {row[k]}" for k in own)
+        extra = "".join(f", {k.rsplit('.', 1)[-1]} {row[k]}" for k in own if pd.notna(row[k]))
         return f"MT-π (H+R, {int(row[human])} human{extra})"
 
     ok["setting"] = [
