@@ -411,6 +411,37 @@ def test_jobs_that_set_a_field_and_jobs_that_leave_it_to_the_preset_are_not_pool
     assert (zero["successes"], zero["seeds"]) == (0, 2)
 
 
+def test_a_field_some_jobs_override_is_paired_against_the_preset_of_the_others():
+    """``style.follow_tau=0`` beside matched-style jobs that keep the preset's lag: the table
+    reads the override minus ``preset``, paired by seed and scene."""
+    import pandas as pd
+
+    from mtpi.analysis.report import PRESET, factor_changes
+
+    tau = "collect.human.embodiment.style.follow_tau"
+    episodes = pd.DataFrame(
+        [
+            {
+                "entry": "run",
+                "method": "MT-π",
+                "seed": seed,
+                tau: value,
+                "episode": i,
+                "successes": int(i < wins),
+                "status": "ok",
+                "overridden": "seed",
+            }
+            for value, wins in ((None, 12), (0.0, 3))
+            for seed in (0, 1)
+            for i in range(20)
+        ]  # fmt: skip
+    )
+    table = factor_changes(episodes, [tau])[tau].iloc[0]
+    assert (table["base"], table[tau]) == (PRESET, 0.0)
+    assert (table["seeds"], table["lost"], table["gained"]) == (2, 18, 0)
+    assert table["change"] == pytest.approx(-45)
+
+
 def test_a_missing_value_reads_as_a_dash_in_a_table():
     """A model trained without human video has no human style: ``-``, not ``nan``."""
     import numpy as np

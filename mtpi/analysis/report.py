@@ -37,6 +37,7 @@ from mtpi.core.paths import CONF
 # seeds (and the checkpoints an evaluation job names: trained models) pool into a cell; the
 # method column names the method
 NOT_CELL = {"seed", "checkpoint", "experiment", "policy"}
+PRESET = "preset"  # a factor's setting in the jobs that do not override it (their preset's)
 PAIRED_STATS = ("seeds", "pairs", "lost", "gained", "change", "change_low", "change_high",
                 "separated", "p")  # fmt: skip
 
@@ -214,12 +215,15 @@ def factor_changes(episodes: pd.DataFrame, keys: list[str]) -> dict[str, pd.Data
         others = tuple(o for k, o in shared.items() if k != factor)
         base = default_setting(str(entries[0]), factor, others) if len(entries) == 1 else None
         base = next((v for v in ok[factor].dropna().unique() if str(v) == str(base)), None)
-        if base is None:
-            continue
+        bases = [(ok, base)] if base is not None else []
+        if ok[factor].isna().any():  # set by some jobs only: the others run their preset's value
+            bases.append((ok.assign(**{factor: ok[factor].astype(object).fillna(PRESET)}), PRESET))
         group = ["method", *[k for k in keys if k != factor and k in ok]]
-        table = paired_change(ok, factor, base, group=group)
-        if not table.empty:
-            changes[factor] = table.assign(base=base)
+        for frame, base in bases:  # the default setting where it ran, else the preset's
+            table = paired_change(frame, factor, base, group=group)
+            if not table.empty:
+                changes[factor] = table.assign(base=base)
+                break
     return changes
 
 

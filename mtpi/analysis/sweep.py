@@ -270,7 +270,7 @@ def paired_change(
     ok = episodes[episodes["status"] == "ok"]
     model = [c for c in ("seed", "checkpoint") if c in ok]
     rows = []
-    for key, g in ok.groupby(group, sort=True):
+    for key, g in ok.groupby(group, sort=True, dropna=False):  # a missing coordinate is one
         success = g.pivot_table(
             index=[*model, "episode"], columns=factor, values="successes", aggfunc="first"
         )
