@@ -198,7 +198,8 @@ def factor_changes(episodes: pd.DataFrame, keys: list[str]) -> dict[str, pd.Data
     """For each swept factor besides the demo counts (``control``, ``perturb``, ``loss``, ...):
     every other setting against the default one on the same (training seed or checkpoint,
     scene) pairs, within each cell of the other coordinates (``paired_change``). A factor whose
-    default was not run is left out."""
+    default was not run is left out; one that only some jobs override is paired against the
+    others' (``PRESET``) where that pairs anything; the task is no factor (no shared scenes)."""
     ok = episodes[episodes["status"] == "ok"]
     entries = ok["entry"].dropna().unique() if "entry" in ok else []
     overridden = {k for row in ok.get("overridden", pd.Series(dtype=str)).dropna()
@@ -210,7 +211,8 @@ def factor_changes(episodes: pd.DataFrame, keys: list[str]) -> dict[str, pd.Data
     }
     changes = {}
     for factor in keys:
-        if factor in (ROBOT, HUMAN, "direction", "split") or factor not in ok:
+        # demo counts have their own tables; scenes of two tasks or directions are no pairs
+        if factor in (ROBOT, HUMAN, "direction", "split", "task") or factor not in ok:
             continue
         others = tuple(o for k, o in shared.items() if k != factor)
         base = default_setting(str(entries[0]), factor, others) if len(entries) == 1 else None
