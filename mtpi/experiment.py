@@ -15,9 +15,11 @@ from pathlib import Path
 from mtpi.config import RunConfig
 from mtpi.core.errors import UserError
 from mtpi.core.parallel import core_seconds
+from mtpi.core.provenance import code_version
 from mtpi.core.records import finished, write_record
 from mtpi.data.collection import collect, format_summary
 from mtpi.evaluation.job import run_eval
+from mtpi.evaluation.protocol import check_protocol
 from mtpi.policies.registry import declared_spec
 from mtpi.run_report import write_report
 from mtpi.training.pipeline import train
@@ -55,6 +57,8 @@ def run_experiment(
         print(f"{out}: skipped (data.human_demos={cfg.data.human_demos}): {why}")
         return None
     try:
+        # a protocol's job runs from committed code: refused here, before any training
+        check_protocol(cfg.evaluate.split, cfg.evaluate.protocol, code_version())
         return _run(cfg, out, overrides, choices)
     except Exception as e:
         error = f"{type(e).__name__}: {e}".splitlines()[0]
@@ -100,6 +104,7 @@ def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) 
                 "torch_threads",
                 "torch_version",
                 "cpu_capability",
+                "cpu",
                 "code",
                 "data",
                 "retargeter",

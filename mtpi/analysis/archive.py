@@ -33,25 +33,28 @@ def archive_sweep(sweep: str | Path, out: str | Path) -> list[Path]:
         raise FileNotFoundError(f"no Hydra job (.hydra/overrides.yaml) below {sweep}")
     if out.resolve().is_relative_to(sweep.resolve()):
         raise ValueError(f"the archive {out} must not lie inside the sweep {sweep}")
-    done = []
-    for job in jobs:
-        files = [Path(".hydra") / f for f in HYDRA_FILES]
-        results = job / "results.json"
-        if results.exists():
-            files.append(Path("results.json"))
-            named = (read_record(results) or {}).get("eval_results")
-            if named and not Path(named).is_absolute():
-                files.append(Path(named))
-        files.append(Path("train") / "metrics.jsonl")
-        dst = out / job.relative_to(sweep)
-        if dst.exists():
-            shutil.rmtree(dst)
-        for rel in files:
-            if (job / rel).exists():
-                (dst / rel).parent.mkdir(parents=True, exist_ok=True)
-                shutil.copy2(job / rel, dst / rel)
-        done.append(dst)
-    return done
+    return [archive_job(job, sweep, out) for job in jobs]
+
+
+def archive_job(job: Path, sweep: Path, out: Path) -> Path:
+    """Copy one job's results (``job`` below ``sweep``) to the same place below ``out``,
+    replacing an earlier copy; returns the archived folder."""
+    files = [Path(".hydra") / f for f in HYDRA_FILES]
+    results = job / "results.json"
+    if results.exists():
+        files.append(Path("results.json"))
+        named = (read_record(results) or {}).get("eval_results")
+        if named and not Path(named).is_absolute():
+            files.append(Path(named))
+    files.append(Path("train") / "metrics.jsonl")
+    dst = out / job.relative_to(sweep)
+    if dst.exists():
+        shutil.rmtree(dst)
+    for rel in files:
+        if (job / rel).exists():
+            (dst / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(job / rel, dst / rel)
+    return dst
 
 
 def sweep_folder(name: str, repo: str | Path = "..") -> Path:

@@ -142,6 +142,7 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     row["torch_threads"] = res.get("train", {}).get("torch_threads")
     where = res.get("train") or res.get("machine") or {}  # mtpi.run's training, or mtpi.eval's
     row["cpu_capability"] = where.get("cpu_capability")
+    row["cpu_model"] = (where.get("cpu") or {}).get("model")  # None: before it was kept
     row["torch_version"] = where.get("torch_version")
     row["eval_commit"] = (evaluation.get("code") or {}).get("commit")  # None: before it was kept
     row["samples_per_s"] = _median_samples_per_s(job / "train" / "metrics.jsonl")

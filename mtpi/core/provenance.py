@@ -36,3 +36,22 @@ def code_version() -> dict:
         "commit": commit,
         "dirty": None if status is None else bool(status),
     }
+
+
+@functools.cache
+def cpu_info() -> dict:
+    """``{"model": the CPU's model name, "avx512": whether it has AVX-512}`` (Linux; None where
+    /proc/cpuinfo is absent): the machine class a record ran on. torch's own kernel choice
+    (``cpu_capability``) can be pinned lower (``ATEN_CPU_CAPABILITY=avx2``); this is the chip."""
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return {"model": None, "avx512": None}
+    fields = dict(
+        line.split(":", 1) for line in text.splitlines()[:40] if ":" in line
+    )  # the first processor's block
+    fields = {k.strip(): v.strip() for k, v in fields.items()}
+    return {
+        "model": fields.get("model name"),
+        "avx512": "avx512f" in fields.get("flags", "").split(),
+    }

@@ -1,6 +1,8 @@
 """Independent seed streams, so robot and human scenes are not paired and evaluation scenes never
-repeat a training scene. Test scenes come in two splits, each its own stream: ``dev`` (what
-presets, control and thresholds are chosen on) and ``test`` (what tables report)."""
+repeat a training scene. Test scenes come in three splits, each its own stream: ``dev`` (what
+presets, control and thresholds are chosen on and everything exploratory runs), ``test`` (what
+the tables before the protocols reported) and ``final`` (only runs of a committed protocol,
+``docs/results/protocols/``: ``mtpi.evaluation.protocol`` refuses any other)."""
 
 from __future__ import annotations
 
@@ -8,8 +10,22 @@ import numpy as np
 
 # "eval" / "perturb": the dev split's scenes and their test-time changes (the one stream before
 # the split existed, so dev scenes are the scenes of every earlier record); "test" / "perturb_test"
-STREAMS = {"robot": 1, "human": 2, "eval": 3, "perturb": 4, "test": 5, "perturb_test": 6}
-SPLITS = {"dev": ("eval", "perturb"), "test": ("test", "perturb_test")}  # scene, change streams
+STREAMS = {
+    "robot": 1,
+    "human": 2,
+    "eval": 3,
+    "perturb": 4,
+    "test": 5,
+    "perturb_test": 6,
+    "final": 7,
+    "perturb_final": 8,
+}
+SPLITS = {  # scene, change streams
+    "dev": ("eval", "perturb"),
+    "test": ("test", "perturb_test"),
+    "final": ("final", "perturb_final"),
+}
+PROTOCOL_SPLITS = ("final",)  # evaluated only under a committed protocol (evaluation/protocol.py)
 
 
 def episode_seed(seed: int, stream: str, index: int, attempt: int = 0) -> int:
@@ -19,7 +35,7 @@ def episode_seed(seed: int, stream: str, index: int, attempt: int = 0) -> int:
 
 
 def scene_seed(seed: int, split: str, index: int) -> int:
-    """The seed of test scene ``index`` of ``split`` (``dev`` or ``test``)."""
+    """The seed of test scene ``index`` of ``split`` (``dev``, ``test`` or ``final``)."""
     return episode_seed(seed, _split(split)[0], index)
 
 

@@ -8,6 +8,7 @@ from typing import Any
 
 from mtpi.control.config import ControlConfig
 from mtpi.core.seeds import SPLITS, check_seed
+from mtpi.evaluation.protocol import require_protocol
 from mtpi.sim.config import CameraConfig, PerturbConfig, TaskConfig
 
 
@@ -23,9 +24,11 @@ class EvalConfig:
     episodes: list[int] | None = None  # only these test scenes (indices < num_episodes), e.g.
     # the failures of an earlier evaluation, again with video=true
     seed: int = 0
-    # which test scenes: ``dev`` (choose settings on these) or ``test`` (report these); each its
-    # own seed stream (core/seeds.py), so a test scene was never looked at while tuning
+    # which test scenes, each split its own seed stream (core/seeds.py): ``dev`` (explore and
+    # choose settings on these), ``test`` (the earlier records' reported scenes), ``final`` (only
+    # under a committed protocol: ``protocol=NAME``, docs/results/protocols/NAME.md)
     split: str = "dev"
+    protocol: str | None = None
     workers: int = 1
     video: bool = False
     resume: bool = False  # a run dir whose results.json says ok is not evaluated again (sweeps)
@@ -59,6 +62,7 @@ class EvalConfig:
             raise ValueError(
                 f"split must be one of {', '.join(SPLITS)} (test scenes to run), got {self.split!r}"
             )
+        require_protocol(self.split, self.protocol)
         if self.workers < 1:
             raise ValueError(
                 f"workers must be >= 1 (processes running episodes), got {self.workers}"

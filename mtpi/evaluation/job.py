@@ -9,10 +9,11 @@ import traceback
 from pathlib import Path
 
 from mtpi.core.errors import UserError
-from mtpi.core.provenance import code_version
+from mtpi.core.provenance import code_version, cpu_info
 from mtpi.core.records import write_record
 from mtpi.evaluation.config import EvalConfig
 from mtpi.evaluation.evaluator import evaluate
+from mtpi.evaluation.protocol import check_protocol
 from mtpi.evaluation.summary import summary
 
 
@@ -98,12 +99,13 @@ def check_frame_rate(fps: float | None, steps_per_track_step: int, checkpoint: s
 
 
 def machine() -> dict:
-    """What evaluated: torch's version and the CPU instruction set its kernels used."""
+    """What evaluated: torch's version, the CPU instruction set its kernels used, the CPU."""
     import torch
 
     return {
         "torch_version": torch.__version__,
         "cpu_capability": torch.backends.cpu.get_cpu_capability(),
+        "cpu": cpu_info(),
     }
 
 
@@ -129,7 +131,11 @@ def run_eval(
         "trained": trained,
         "machine": machine(),
         "code": code_version(),  # the checkout that evaluated (its controller, its gates)
+        # the committed protocol this evaluation belongs to; None: exploratory
+        "protocol": check_protocol(cfg.split, cfg.protocol, code_version()),
     }
+    if result["protocol"] is None and cfg.split != "dev":
+        print(f"warning: exploratory evaluation on split={cfg.split} (no evaluate.protocol)")
     try:
         metrics = evaluate(cfg, factory, video_dir, picture_path)
         result.update(status="ok", metrics=metrics)

@@ -30,7 +30,7 @@ from mtpi.core.checkpoint import (
     upgrade_hint,
 )
 from mtpi.core.errors import UserError
-from mtpi.core.provenance import code_version
+from mtpi.core.provenance import code_version, cpu_info
 from mtpi.core.records import read_record, write_record
 from mtpi.core.typed import typed
 from mtpi.data.action_windows import ActionWindowDataset
@@ -390,6 +390,7 @@ def train(
             # (kernels differ by instruction set): what a non-reproduction should check first
             torch_version=torch.__version__,
             cpu_capability=torch.backends.cpu.get_cpu_capability(),
+            cpu=cpu_info(),
             code=code_version(),
             wall_s=round(time.time() - t_start, 1),
             diagnostics=diagnostics(trainer, result),

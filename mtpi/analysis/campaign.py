@@ -1,0 +1,202 @@
+"""A sweep run as a campaign: from a frozen worktree at one commit, each finished job archived
+into the sweep's record and committed as it finishes, the same command again resuming it (also
+on a new machine, from the committed record).
+
+    python -m mtpi.analysis.campaign sweeps/heatmap_cpu.yaml [--jobs 2] [--no-commit]
+
+- The first launch pins the repository's HEAD (which must be clean) in the record's
+  ``campaign.json``; every later launch runs that commit, in a worktree of it
+  (``--root``/NAME-COMMIT), so every job's code is the same whatever main has become since.
+- Jobs run with ``hydra/launcher=joblib hydra.launcher.n_jobs=JOBS`` (a core each on 2 cores)
+  and torch's kernels pinned to one instruction set (``ATEN_CPU_CAPABILITY``, default avx2), so
+  chips of different classes train with the same kernels; each launch's chip is logged.
+- A job whose ``results.json`` changed (ok, failed or skipped) is archived
+  (``archive.archive_job``) into ``analysis/results/NAME`` and committed there alone.
+- A relaunch first copies the record's finished jobs into the worktree's sweep folder, so the
+  sweep (``resume=true``) leaves them alone even where the worktree is new.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from mtpi.analysis.archive import RECORD, archive_job
+from mtpi.analysis.sweep import job_folders
+from mtpi.core import paths
+from mtpi.core.errors import UserError, exit_with_error
+from mtpi.core.provenance import cpu_info
+from mtpi.core.records import read_record
+
+STATE = "campaign.json"  # in the record: the pinned commit and each launch
+POLL_S = 60
+
+
+def git(repo: Path, *args: str, check: bool = True) -> str:
+    done = subprocess.run(["git", "-C", str(repo), *args], capture_output=True, text=True)
+    if check and done.returncode != 0:
+        raise UserError(f"git {' '.join(args)} in {repo}: {done.stderr.strip()}")
+    return done.stdout.strip()
+
+
+def pinned_commit(repo: Path, record: Path) -> str:
+    """The campaign's commit: the one ``campaign.json`` names, else HEAD (clean) at this first
+    launch."""
+    state = record / STATE
+    if state.exists():
+        return json.loads(state.read_text())["commit"]
+    if git(repo, "status", "--porcelain", "--untracked-files=no"):
+        raise UserError(
+            f"{repo} has uncommitted changes: a campaign runs one commit; commit them (the sweep"
+            " and its protocol first) and launch again"
+        )
+    return git(repo, "rev-parse", "HEAD")
+
+
+def frozen_worktree(repo: Path, commit: str, path: Path) -> Path:
+    """A detached worktree of ``commit`` at ``path`` (made if missing; never dirty)."""
+    if not (path / ".git").exists():
+        git(repo, "worktree", "prune")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        git(repo, "worktree", "add", "--detach", str(path), commit)
+    if git(path, "rev-parse", "HEAD") != commit:
+        raise UserError(f"the worktree {path} is not at the campaign's commit {commit[:10]}")
+    if git(path, "status", "--porcelain", "--untracked-files=no"):
+        raise UserError(f"the worktree {path} has changes: remove it and launch again")
+    return path
+
+
+def restore_finished(record: Path, sweep_dir: Path) -> int:
+    """Copy the record's ``ok`` jobs into the sweep folder where it lacks them; returns how many."""
+    restored = 0
+    for job in job_folders(record) if record.exists() else []:
+        dst = sweep_dir / job.relative_to(record)
+        if (read_record(job / "results.json") or {}).get("status") != "ok":
+            continue
+        if (read_record(dst / "results.json") or {}).get("status") == "ok":
+            continue
+        shutil.copytree(job, dst, dirs_exist_ok=True)
+        restored += 1
+    return restored
+
+
+def archive_changed(sweep_dir: Path, record: Path) -> list[Path]:
+    """Archive each job whose ``results.json`` differs from its archived copy."""
+    changed = []
+    for job in job_folders(sweep_dir) if sweep_dir.exists() else []:
+        src, dst = job / "results.json", record / job.relative_to(sweep_dir) / "results.json"
+        if not src.exists() or (dst.exists() and dst.read_bytes() == src.read_bytes()):
+            continue
+        if (read_record(src) or {}).get("status") not in ("ok", "failed", "skipped"):
+            continue
+        changed.append(archive_job(job, sweep_dir, record))
+    return changed
+
+
+def job_line(job: Path) -> str:
+    """``NAME: ok, 23/50`` for a commit message."""
+    res = read_record(job / "results.json") or {}
+    status, line = res.get("status"), f"{job.name}: {res.get('status')}"
+    ev = read_record(job / "eval" / "results.json") or {}
+    if status == "ok" and ev.get("metrics"):
+        eps = ev["metrics"]["episodes"]
+        line += f", {sum(e['success'] for e in eps)}/{len(eps)}"
+    return line
+
+
+def commit_record(repo: Path, record: Path, jobs: list[Path], name: str) -> None:
+    """Commit the record's folder alone (other staged or changed files are left as they are)."""
+    rel = str(record.relative_to(repo))
+    lines = [job_line(j) for j in jobs]
+    message = f"{name}: {len(jobs)} job(s) archived\n\n" + "\n".join(lines)
+    for _ in range(10):  # another git command may hold the index for a moment
+        git(repo, "add", "--", rel, check=False)
+        done = subprocess.run(
+            ["git", "-C", str(repo), "commit", "-q", "-m", message, "--only", "--", rel],
+            capture_output=True,
+            text=True,
+        )
+        if done.returncode == 0 or "nothing to commit" in done.stdout + done.stderr:
+            return
+        time.sleep(3)
+    print(f"warning: could not commit {rel}: {done.stderr.strip()}", file=sys.stderr)
+
+
+def log_launch(record: Path, commit: str, worktree: Path, jobs: int, isa: str) -> None:
+    state = record / STATE
+    data = json.loads(state.read_text()) if state.exists() else {"commit": commit, "launches": []}
+    data["launches"].append(
+        {
+            "started": datetime.datetime.now().isoformat(timespec="seconds"),
+            "cpu": cpu_info(),
+            "aten_cpu_capability": isa,
+            "jobs": jobs,
+            "worktree": str(worktree),
+        }
+    )
+    record.mkdir(parents=True, exist_ok=True)
+    state.write_text(json.dumps(data, indent=2) + "\n")
+
+
+def run_campaign(
+    sweep_file: Path, jobs: int, root: Path, isa: str, commit_each: bool, extra: list[str]
+) -> int:
+    repo = paths.REPO
+    if not sweep_file.is_file():
+        raise UserError(f"no sweep file {sweep_file}: name one in sweeps/ (sweeps/NAME.yaml)")
+    name = sweep_file.stem
+    record = repo / RECORD / name
+    commit = pinned_commit(repo, record)
+    tree = frozen_worktree(repo, commit, root / f"{name}-{commit[:10]}")
+    if not (tree / "sweeps" / sweep_file.name).is_file():
+        raise UserError(f"commit {commit[:10]} has no sweeps/{sweep_file.name}")
+    sweep_dir = tree / "multirun" / name
+    print(f"{name}: commit {commit[:10]}, worktree {tree}")
+    print(f"restored {restore_finished(record, sweep_dir)} finished jobs from {record}")
+    log_launch(record, commit, tree, jobs, isa)
+    if commit_each:
+        commit_record(repo, record, [], name)
+    cmd = [sys.executable, "-m", "mtpi.run", "--config-dir", "sweeps", "--config-name", name]
+    cmd += [f"hydra.launcher.n_jobs={jobs}", "hydra/launcher=joblib"] if jobs > 1 else []
+    env = {**os.environ, "ATEN_CPU_CAPABILITY": isa, "PYTHONPATH": str(tree)}
+    log = (tree / "multirun" / f"{name}.log").open("a")
+    proc = subprocess.Popen([*cmd, *extra], cwd=tree, env=env, stdout=log, stderr=log)
+    print(f"sweep running (pid {proc.pid}); its log: {log.name}")
+    while True:
+        ended = proc.poll() is not None
+        changed = archive_changed(sweep_dir, record)
+        if changed:
+            print("\n".join(job_line(j) for j in changed), flush=True)
+            if commit_each:
+                commit_record(repo, record, changed, name)
+        if ended:
+            print(f"sweep ended with exit code {proc.returncode}")
+            return proc.returncode
+        time.sleep(POLL_S)
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("sweep", type=Path, help="the sweep file (sweeps/NAME.yaml)")
+    p.add_argument("--jobs", type=int, default=2, help="jobs side by side (default 2)")
+    p.add_argument("--root", type=Path, default=paths.REPO.parent / "campaigns")
+    p.add_argument("--isa", default="avx2", help="ATEN_CPU_CAPABILITY for every job")
+    p.add_argument("--no-commit", action="store_true", help="archive, but do not commit")
+    p.add_argument("overrides", nargs="*", help="more Hydra overrides for the sweep")
+    a = p.parse_args(argv)
+    try:
+        code = run_campaign(a.sweep, a.jobs, a.root, a.isa, not a.no_commit, a.overrides)
+    except UserError as e:
+        exit_with_error(str(e))
+    raise SystemExit(code)
+
+
+if __name__ == "__main__":
+    main()
