@@ -9,7 +9,7 @@
 # - A seed draws its own demos: data.robot_demos=N trains on the first N of the seed's permutation
 #   of the robot store (the 5 inside the 10 inside the 25 ...), and likewise for the human demos;
 #   the store's first data.val_demos episodes are the validation pool of every job.
-# - Seeds vary slowest, so the grid of seed 0 finishes first.
+# - Jobs run row by row (robot demos vary slowest): the robot-5 row of every seed first.
 defaults:
   - heatmap
   - _self_
