@@ -115,7 +115,11 @@ def commit_record(repo: Path, record: Path, jobs: list[Path], name: str) -> None
     """Commit the record's folder alone (other staged or changed files are left as they are)."""
     rel = str(record.relative_to(repo))
     lines = [job_line(j) for j in jobs]
-    message = f"{name}: {len(jobs)} job(s) archived\n\n" + "\n".join(lines)
+    message = (
+        f"{name}: {len(jobs)} job(s) archived\n\n" + "\n".join(lines)
+        if jobs
+        else (f"{name}: launched on {cpu_info()['model']}")
+    )
     for _ in range(10):  # another git command may hold the index for a moment
         git(repo, "add", "--", rel, check=False)
         done = subprocess.run(
@@ -166,6 +170,7 @@ def run_campaign(
     cmd = [sys.executable, "-m", "mtpi.run", "--config-dir", "sweeps", "--config-name", name]
     cmd += [f"hydra.launcher.n_jobs={jobs}", "hydra/launcher=joblib"] if jobs > 1 else []
     env = {**os.environ, "ATEN_CPU_CAPABILITY": isa, "PYTHONPATH": str(tree)}
+    (tree / "multirun").mkdir(exist_ok=True)
     log = (tree / "multirun" / f"{name}.log").open("a")
     proc = subprocess.Popen([*cmd, *extra], cwd=tree, env=env, stdout=log, stderr=log)
     print(f"sweep running (pid {proc.pid}); its log: {log.name}")
