@@ -90,7 +90,8 @@ def test_paired_change_counts_the_scenes_a_setting_lost_and_gained():
     assert row["change_low"] < -10 < row["change_high"] and pd.isna(row["p"])
     one = paired_change(pd.DataFrame(rows[:100]), "perturb", "none").iloc[0]
     assert (one["lost"], one["gained"], one["change"]) == (11, 1, pytest.approx(-20.0))
-    assert one["p"] == pytest.approx(26 / 4096) and one["separated"]
+    assert one["p"] == pytest.approx(26 / 4096) and one["interval_excludes_0"]
+    assert not one["established"] and pd.isna(one["seed_p"])  # one seed: no seed-level test
 
 
 def test_a_factor_is_paired_against_its_default_setting_even_a_boolean_one():

@@ -9,8 +9,12 @@ import pytest
 from mtpi.analysis.stats import (
     cell_estimate,
     format_estimate,
+    holm,
     mcnemar,
     paired_difference,
+    seed_bootstrap_mean,
+    seed_slopes,
+    seed_test,
     two_level_bootstrap,
     wilson_interval,
 )
@@ -61,23 +65,23 @@ def test_seeds_that_all_fail_keep_the_wilson_interval_of_their_scenes():
     assert est.high == pytest.approx(wilson_interval(0, 102)[1]) and est.high > 0.03
 
 
-def test_difference_of_identical_settings_is_zero_and_not_separated():
+def test_difference_of_identical_settings_is_zero_with_an_interval_around_it():
     a = {s: outcomes(20 + s, 50, s) for s in range(3)}
     est = paired_difference(a, a)  # no discordant pair: +- the Wilson bound of 0 of 150 pairs
     bound = wilson_interval(0, 150)[1]
-    assert (est.value, est.low, est.high) == (0.0, -bound, bound) and not est.separated
+    assert (est.value, est.low, est.high) == (0.0, -bound, bound) and not est.excludes_zero
     # the same setting run twice (independent scene outcomes at the same rate): around 0
     b = {s: outcomes(20 + s, 50, 100 + s) for s in range(3)}
     est = paired_difference(a, b)
-    assert est.value == 0.0 and est.low < 0 < est.high and not est.separated
+    assert est.value == 0.0 and est.low < 0 < est.high and not est.excludes_zero
 
 
-def test_a_difference_every_seed_shows_is_separated():
+def test_a_difference_every_seed_shows_has_an_interval_above_zero():
     base = {s: outcomes(10, 50, s) for s in range(2)}
     better = {s: np.maximum(base[s], outcomes(30, 50, 10 + s)) for s in range(2)}
     est = paired_difference(base, better)
     assert est.value == pytest.approx(np.mean([(better[s] - base[s]).mean() for s in range(2)]))
-    assert est.separated and est.low > 0
+    assert est.excludes_zero and est.low > 0
     assert format_estimate(est, points=True).endswith(", 2 seeds")
 
 
@@ -136,7 +140,9 @@ def test_paired_change_gives_mcnemar_only_within_one_seed():
     rows = {("base", s): base[s] for s in range(2)} | {("new", s): better[s] for s in range(2)}
     two = paired_change(_episodes(rows), "knob", "base").iloc[0]
     assert two["seeds"] == 2 and two["pairs"] == 100 and np.isnan(two["p"])
-    assert two["separated"] and two["change_low"] > 0
+    assert two["interval_excludes_0"] and two["change_low"] > 0
+    per_seed = [100 * (better[s].mean() - base[s].mean()) for s in range(2)]
+    assert two["per_seed"] == pytest.approx(per_seed) and two["agree"] == 2
     one = paired_change(_episodes({k: v for k, v in rows.items() if k[1] == 0}), "knob", "base")
     lost, gained, p = mcnemar(base[0], better[0])
     assert one.iloc[0][["lost", "gained", "p"]].tolist() == [lost, gained, pytest.approx(p)]
@@ -166,3 +172,48 @@ def test_human_video_gain_pairs_each_style_of_human_demos_with_the_methods_witho
     m = gain.loc["MT-π (H+R, 100 human, style matched)"]
     assert m["change"] == pytest.approx(100 * (matched.mean() - r.mean()))
     assert gain.loc["MT-π (H+R, 100 human, style natural)", "change"] == 0
+
+
+def test_seed_test_on_the_drawer_claims_per_seed_differences():
+    """The per-seed differences the heatmap issue quotes (H+R - R and palm - wrist on the
+    drawer): sign-flip p 0.25 and 0.19 (8 of 32 and 6 of 32 sign patterns), t-intervals that
+    span 0; neither established."""
+    hr = seed_test([22, 96, 0, 0, 8])
+    palm = seed_test([78, 4, 31, 27, -6])
+    assert hr.sign_flip_p == 8 / 32 and palm.sign_flip_p == 6 / 32
+    assert hr.low < 0 < hr.high and palm.low < 0 < palm.high
+    assert not hr.established() and hr.wording() == "3 of 5 seeds in the same direction"
+    assert palm.wording() == "4 of 5 seeds in the same direction"
+
+
+def test_seed_test_t_interval_by_hand():
+    """mean +- t(0.975, df=2) * sd / sqrt(3), t from a table: 4.302653; p from the t statistic
+    t = mean / (sd / sqrt 3) = 10 / (5 / sqrt 3) = 3.4641 (df 2): two-sided 0.0742."""
+    t = seed_test([5, 10, 15])
+    half = 4.302653 * 5 / np.sqrt(3)
+    assert (t.low, t.high) == pytest.approx((10 - half, 10 + half), abs=1e-4)
+    assert t.p == pytest.approx(0.0742, abs=1e-4) and not t.established()
+    assert t.sign_flip_p == 2 / 8  # only all + and all -: the floor with 3 seeds
+    strong = seed_test([40, 41, 39])
+    assert strong.p < 0.001 and strong.wording() == "established"
+    assert seed_test([0, 0, 0]).p == 1.0 and seed_test([3, 3, 3]).p == 0.0
+    assert (
+        np.isnan(seed_test([7]).p)
+        and seed_test([7]).wording() == "1 of 1 seed in the same direction"
+    )
+
+
+def test_holm_adjusts_in_step_down_order():
+    """Holm (1979) on 0.01, 0.04, 0.03 (3 tests): 0.03, min-monotone 0.06, 0.06."""
+    assert holm([0.01, 0.04, 0.03]) == pytest.approx([0.03, 0.06, 0.06])
+    adjusted = holm([0.2, np.nan, 0.001])
+    assert adjusted[2] == pytest.approx(0.002) and adjusted[0] == pytest.approx(0.2)
+    assert np.isnan(adjusted[1])
+
+
+def test_seed_slopes_are_points_per_doubling():
+    """Rates 10, 20, 30 at 25, 50, 100 demos rise 10 points per doubling of the count."""
+    slopes = seed_slopes([25, 50, 100], {0: [10, 20, 30], 1: [5, 5, 5], 2: [1, np.nan, 2]})
+    assert slopes == pytest.approx({0: 10.0, 1: 0.0})
+    lo, hi = seed_bootstrap_mean([10.0, 0.0])
+    assert (lo, hi) == (0.0, 10.0)

@@ -40,7 +40,36 @@ from mtpi.core.paths import CONF
 NOT_CELL = {"seed", "checkpoint", "experiment", "policy"}
 PRESET = "preset"  # a factor's setting in the jobs that do not override it (their preset's)
 PAIRED_STATS = ("seeds", "pairs", "lost", "gained", "change", "change_low", "change_high",
-                "separated", "p")  # fmt: skip
+                "interval_excludes_0", "per_seed", "seed_p", "sign_flip_p", "agree",
+                "established", "p")  # fmt: skip
+SEED_LEVEL = (
+    "*Seed-level*: the per-seed differences and the two-sided t-test over them (df = seeds - 1;"
+    " the sign-flip permutation p beside it, never below 0.25 with 3 seeds); **established**"
+    " only where that test rejects at 0.05, else how many seeds lie in the mean's direction. The"
+    " bootstrap interval says less than it seems to with few seeds: its ends are near the"
+    " extreme seeds' values."
+)
+
+
+def seed_level(row) -> str:
+    """A paired change's seed-level cell: ``+40, +36, +38: t p 0.004, sign-flip 0.25,
+    **established**`` (``row``: a ``paired_change`` row)."""
+    values = ", ".join(f"{d:+.0f}" for d in row["per_seed"])
+    if row["seeds"] < 2:
+        return f"{values}: 1 seed, no seed-level test"
+    if not any(row["per_seed"]):
+        return f"{values}: no seed differs"
+    verdict = (
+        "**established**"
+        if row["established"]
+        else (f"{row['agree']} of {row['seeds']} seeds in the same direction")
+    )
+    return f"{values}: t p {row['seed_p']:.3f}, sign-flip {row['sign_flip_p']:.2f}, {verdict}"
+
+
+def change_cell(row) -> str:
+    """``+12 [-4, +28]``: a paired change in points with its bootstrap interval."""
+    return f"{row['change']:+.0f} [{row['change_low']:+.0f}, {row['change_high']:+.0f}]"
 
 
 def swept_keys(df: pd.DataFrame) -> list[str]:
@@ -150,16 +179,14 @@ def provenance_markdown(df: pd.DataFrame) -> list[str]:
 
 
 def gain_markdown(gain: pd.DataFrame, keys: list[str]) -> list[str]:
-    """The H+R-against-the-rest table: points, interval, separated, scenes only one solved."""
+    """The H+R-against-the-rest table: points, interval, the seed-level test, scenes only one
+    solved."""
     if gain.empty:
         return []
     table = gain[["H+R", "against", *[k for k in keys if k in gain]]].copy()
-    table["H+R minus it, points [95% CI]"] = [
-        f"{c:+.0f} [{lo:+.0f}, {hi:+.0f}]" + (" **separated**" if s else "")
-        for c, lo, hi, s in gain[["change", "change_low", "change_high", "separated"]].itertuples(
-            False
-        )
-    ]
+    rows = [r for _, r in gain.iterrows()]
+    table["H+R minus it, points [95% CI]"] = [change_cell(r) for r in rows]
+    table["seed-level"] = [seed_level(r) for r in rows]
     table["paired seeds / scenes"] = [
         f"{s} / {n}" for s, n in gain[["seeds", "pairs"]].itertuples(False)
     ]
@@ -171,7 +198,7 @@ def gain_markdown(gain: pd.DataFrame, keys: list[str]) -> list[str]:
         "## Human video: MT-π (H+R) against each method without human demos",
         "",
         "Paired on the same (training seed, scene) pairs of the seeds both have; the interval "
-        "from the two-level bootstrap; *separated*: it excludes 0.",
+        "from the two-level bootstrap. " + SEED_LEVEL,
         "",
         markdown_table(table),
     ]
@@ -244,12 +271,9 @@ def factor_markdown(changes: dict[str, pd.DataFrame]) -> list[str]:
         base = table["base"].iloc[0]
         keep = [c for c in table.columns if c not in PAIRED_STATS and c != "base"]
         shown = table[keep].copy()
-        shown[f"minus {factor}={base}, points [95% CI]"] = [
-            f"{c:+.0f} [{lo:+.0f}, {hi:+.0f}]" + (" **separated**" if s else "")
-            for c, lo, hi, s in table[
-                ["change", "change_low", "change_high", "separated"]
-            ].itertuples(False)
-        ]
+        rows = [r for _, r in table.iterrows()]
+        shown[f"minus {factor}={base}, points [95% CI]"] = [change_cell(r) for r in rows]
+        shown["seed-level"] = [seed_level(r) for r in rows]
         shown["paired seeds / scenes"] = [f"{s} / {n}" for s, n in table[["seeds", "pairs"]]
                                           .itertuples(False)]  # fmt: skip
         shown[f"solved at {base} only / here only"] = [
@@ -261,9 +285,9 @@ def factor_markdown(changes: dict[str, pd.DataFrame]) -> list[str]:
             f"## {factor}: each setting against {factor}={base}",
             "",
             "Paired on the same (trained model, scene) pairs; the interval from the two-level "
-            "bootstrap (seeds, then scenes); *separated*: it excludes 0. With one seed the "
-            "interval counts scenes only: another training seed may move the difference more "
-            "(seed variance unknown). McNemar's exact test only within one seed.",
+            "bootstrap (seeds, then scenes). With one seed the interval counts scenes only: "
+            "another training seed may move the difference more (seed variance unknown). "
+            "McNemar's exact test only within one seed. " + SEED_LEVEL,
             "",
             markdown_table(shown),
         ]

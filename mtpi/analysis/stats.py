@@ -12,10 +12,17 @@ ignores how much the training seed moves the result, so here:
   that are all equal (0 of 102) give the bootstrap no spread, yet allow a rate of a few percent.
 - ``paired_difference``: setting B minus setting A on the same (seed, scene) pairs, the mean over
   seeds of the per-seed differences, with the same two-level bootstrap of the paired
-  differences; ``separated`` only when the interval excludes 0. With no discordant pair at all
+  differences, and whether its interval excludes 0. With no discordant pair at all
   (every scene ended the same under both) the bootstrap has no spread either: the interval is
   then +- the Wilson upper bound of a discordant pair's rate (0 of n).
 - ``mcnemar``: the exact McNemar test of one seed's paired scenes (within a seed only).
+- ``seed_test``: the seed-level test of a paired difference, where the seed is the unit: the
+  two-sided t-test on the per-seed differences (df = seeds - 1) with its t-interval, and the
+  exact sign-flip permutation p (never below 2 / 2^seeds: 0.25 with 3 seeds). With few seeds
+  the bootstrap's interval is about the range of the seeds' values and says less than it
+  seems to; a difference is *established* only where the seed-level test rejects
+  (``holm`` adjusts a family of them), else it is "k of n seeds in the same direction".
+- ``seed_slopes``: per seed, the least-squares slope of a rate against a log2 count.
 
 Inputs are ``{seed: (n,) 0/1 successes}`` (scene order matters only for pairing). Every
 bootstrap is seeded (``rng_seed``), so a table regenerated from a record is the same table.
@@ -27,11 +34,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import stats as sps
 from scipy.stats import binomtest
 
 from mtpi.evaluation.summary import LEVEL, wilson_interval
 
 N_BOOT = 10_000
+ALPHA = 0.05  # the seed-level tests' level
 
 
 @dataclass(frozen=True)
@@ -50,7 +59,7 @@ class Estimate:
         return self.seeds == 1
 
     @property
-    def separated(self) -> bool:
+    def excludes_zero(self) -> bool:
         """The interval excludes 0 (for a difference: the two settings are told apart)."""
         return self.low > 0 or self.high < 0
 
@@ -134,3 +143,97 @@ def format_estimate(e: Estimate, points: bool = False) -> str:
     v, lo, hi = 100 * e.value, 100 * e.low, 100 * e.high
     text = f"{v:+.0f} [{lo:+.0f}, {hi:+.0f}]" if points else f"{v:.0f}% [{lo:.0f}, {hi:.0f}]"
     return text + (", 1 seed" if e.one_seed else f", {e.seeds} seeds")
+
+
+@dataclass(frozen=True)
+class SeedTest:
+    """A paired difference tested with the seed as the unit (values in the units given)."""
+
+    per_seed: tuple[float, ...]  # each seed's difference, in seed order
+    mean: float
+    low: float  # the 95% t-interval on the mean (NaN with one seed)
+    high: float
+    p: float  # two-sided one-sample t-test of the per-seed differences against 0
+    sign_flip_p: float  # exact two-sided sign-flip permutation p over the seeds
+
+    @property
+    def seeds(self) -> int:
+        return len(self.per_seed)
+
+    @property
+    def agree(self) -> int:
+        """How many seeds lie in the direction of the mean (0 where the mean is 0)."""
+        sign = np.sign(self.mean)
+        return int(sum(np.sign(d) == sign for d in self.per_seed)) if sign else 0
+
+    def established(self, p: float | None = None) -> bool:
+        """The seed-level test rejects at ``ALPHA`` (``p``: an adjusted p, e.g. ``holm``'s)."""
+        return (self.p if p is None else p) < ALPHA
+
+    def wording(self, p: float | None = None) -> str:
+        """``established`` or ``k of n seeds in the same direction`` (``p``: adjusted)."""
+        if self.established(p):
+            return "established"
+        n = self.seeds
+        if n > 1 and not any(self.per_seed):
+            return "no seed differs"
+        return f"{self.agree} of {n} seed{'s' if n > 1 else ''} in the same direction"
+
+
+def seed_test(per_seed) -> SeedTest:
+    """The seed-level test of per-seed paired differences (a seed's difference: its mean over
+    the paired scenes). All equal: p = 1 when they are 0, else 0 (no spread, no doubt left
+    about the sign; the t statistic is infinite). One seed: p and the interval are NaN."""
+    d = np.asarray(per_seed, dtype=float)
+    if d.size == 0:
+        raise ValueError("a seed-level test needs at least one seed's difference")
+    mean = float(d.mean())
+    if d.size == 1:
+        return SeedTest(tuple(d.tolist()), mean, np.nan, np.nan, np.nan, 1.0)
+    if np.allclose(d, d[0]):
+        p, low, high = (1.0 if d[0] == 0 else 0.0), mean, mean
+    else:
+        test = sps.ttest_1samp(d, 0.0)
+        p = float(test.pvalue)
+        low, high = (float(x) for x in test.confidence_interval(1 - ALPHA))
+    return SeedTest(tuple(d.tolist()), mean, low, high, p, sign_flip_p(d))
+
+
+def sign_flip_p(per_seed) -> float:
+    """Exact two-sided sign-flip permutation p of the mean of ``per_seed`` against 0: the share
+    of the 2^n sign patterns whose |mean| is at least the observed one."""
+    d = np.asarray(per_seed, dtype=float)
+    signs = np.array(np.meshgrid(*[[-1, 1]] * d.size)).reshape(d.size, -1).T
+    means = np.abs(signs @ d) / d.size
+    return float(np.mean(means >= abs(d.mean()) - 1e-12))
+
+
+def holm(pvalues) -> np.ndarray:
+    """Holm's step-down adjusted p-values of one family (NaN stays NaN, outside the family)."""
+    p = np.asarray(pvalues, dtype=float)
+    out = np.full(p.shape, np.nan)
+    ok = np.flatnonzero(~np.isnan(p))
+    order = ok[np.argsort(p[ok], kind="stable")]
+    running = 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (len(order) - rank) * p[i]))
+        out[i] = running
+    return out
+
+
+def seed_slopes(counts, by_seed: Mapping) -> dict:
+    """Per seed, the least-squares slope of its rates against log2(``counts``): ``by_seed`` maps
+    a seed to its rates, one per count (a seed missing a count is left out)."""
+    x = np.log2(np.asarray(counts, dtype=float))
+    return {
+        s: float(np.polyfit(x, np.asarray(r, dtype=float), 1)[0])
+        for s, r in by_seed.items()
+        if len(r) == len(x) and not np.isnan(np.asarray(r, dtype=float)).any()
+    }
+
+
+def seed_bootstrap_mean(values, n_boot: int = N_BOOT, rng_seed: int = 0) -> tuple[float, float]:
+    """The 95% interval of the mean of per-seed ``values`` from seeds drawn with replacement."""
+    v = np.asarray(values, dtype=float)
+    rng = np.random.default_rng(rng_seed)
+    return _interval(v[rng.integers(v.size, size=(n_boot, v.size))].mean(axis=1))

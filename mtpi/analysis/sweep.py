@@ -35,7 +35,13 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from mtpi.analysis.stats import cell_estimate, mcnemar, paired_difference, wilson_interval
+from mtpi.analysis.stats import (
+    cell_estimate,
+    mcnemar,
+    paired_difference,
+    seed_test,
+    wilson_interval,
+)
 from mtpi.core.errors import UserError, exit_with_error
 from mtpi.core.overrides import override_dict
 from mtpi.core.records import find_records, read_record
@@ -264,9 +270,12 @@ def paired_change(
     within each ``group`` (default ``method``). Per group and setting: ``seeds``, ``pairs``,
     ``lost`` (success at ``base``, failure here), ``gained``, ``change`` (points: the mean over
     seeds of the per-seed difference) with its 95% interval ``change_low`` / ``change_high``
-    (two-level bootstrap over seeds and paired scenes, ``mtpi.analysis.stats``), ``separated``
-    (that interval excludes 0) and, with one seed only, ``p``: the exact McNemar test (a
-    p-value within one model pair says nothing about another seed; NaN with several)."""
+    (two-level bootstrap over seeds and paired scenes, ``mtpi.analysis.stats``),
+    ``interval_excludes_0``; the seed-level test (``stats.seed_test``, a model as the unit):
+    ``per_seed`` (each model's difference, points), ``seed_p`` (the t-test over them, NaN with
+    one), ``sign_flip_p``, ``agree`` (models in the mean's direction), ``established``
+    (``seed_p`` < 0.05); and, with one seed only, ``p``: the exact McNemar test (a p-value
+    within one model pair says nothing about another seed; NaN with several)."""
     group = ["method"] if group is None else group
     ok = episodes[episodes["status"] == "ok"]
     model = [c for c in ("seed", "checkpoint") if c in ok]
@@ -286,6 +295,7 @@ def paired_change(
             b = {m: p["here"].to_numpy() for m, p in by_model.items()}
             lost, gained, p = mcnemar(both["base"].to_numpy(), both["here"].to_numpy())
             est = paired_difference(a, b) if len(both) else None
+            seed = seed_test([100 * (b[m].mean() - a[m].mean()) for m in a]) if len(both) else None
             rows.append(
                 {
                     **dict(zip(group, key if isinstance(key, tuple) else (key,), strict=True)),
@@ -297,7 +307,12 @@ def paired_change(
                     "change": 100 * est.value if est else np.nan,
                     "change_low": 100 * est.low if est else np.nan,
                     "change_high": 100 * est.high if est else np.nan,
-                    "separated": bool(est and est.separated),
+                    "interval_excludes_0": bool(est and est.excludes_zero),
+                    "per_seed": seed.per_seed if seed else (),
+                    "seed_p": seed.p if seed else np.nan,
+                    "sign_flip_p": seed.sign_flip_p if seed else np.nan,
+                    "agree": seed.agree if seed else 0,
+                    "established": bool(seed and seed.established()),
                     "p": p if len(by_model) == 1 else np.nan,
                 }
             )
@@ -308,7 +323,7 @@ def human_video_gain(episodes: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
     """MT-π with human demos (H+R) against each method without them, at the same coordinates
     (``keys`` other than the human-demo count, e.g. the robot-demo count or the drawer's
     direction): ``change`` = H+R minus the other, points, paired by (training seed, scene) on
-    the seeds both have, with its two-level bootstrap interval and ``separated``
+    the seeds both have, with its two-level bootstrap interval and the seed-level test
     (``paired_change``). Empty when the sweep has no H+R job."""
     human = "data.human_demos"
     # different models by design: paired by training seed and scene, never by checkpoint
@@ -338,6 +353,7 @@ def human_video_gain(episodes: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
             continue
         for c in ("change", "change_low", "change_high"):
             table[c] = 0.0 - table[c]  # H+R minus the other (0.0 - : no "-0")
+        table["per_seed"] = [tuple(0.0 - d for d in ds) for ds in table["per_seed"]]
         table = table.rename(columns={"change_low": "change_high", "change_high": "change_low"})
         rows.append(
             table.drop(columns="_g").assign(**{"H+R": hr}).rename(columns={"setting": "against"})
