@@ -173,9 +173,30 @@ def provenance_markdown(df: pd.DataFrame) -> list[str]:
             )
             if column in df and df[column].notna().any()
         ),
+        f"- uncommitted code: {_dirty(df)}",
+        f"- protocol: {_values(df, 'protocol') if df.get('protocol') is not None and df['protocol'].notna().any() else 'none (exploratory)'}",
         f"- machine: CPU instruction set {_values(df, 'cpu_capability')}; torch "
-        f"{_values(df, 'torch_version')}",
+        f"{_values(df, 'torch_version')}"
+        + (
+            f"; chip {_values(df, 'cpu_model')}"
+            if "cpu_model" in df and df["cpu_model"].notna().any()
+            else ""
+        ),
     ]
+
+
+def _dirty(df: pd.DataFrame) -> str:
+    """How many finished jobs trained or evaluated from uncommitted code (``dirty``)."""
+    ok = df[df["status"] == "ok"]
+    if "dirty" not in ok or ok["dirty"].isna().all():
+        return "not recorded"
+    dirty = ok[ok["dirty"] == True]  # noqa: E712 (a column of True / False / None)
+    if dirty.empty:
+        return f"none (0 of {len(ok)} finished jobs)"
+    return (
+        f"**{len(dirty)} of {len(ok)} finished jobs** trained or evaluated from uncommitted code"
+        f" (their commit is where they started, not all that ran): {', '.join(sorted(Path(j).name for j in dirty['job']))}"
+    )
 
 
 def gain_markdown(gain: pd.DataFrame, keys: list[str]) -> list[str]:

@@ -151,6 +151,12 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     row["cpu_model"] = (where.get("cpu") or {}).get("model")  # None: before it was kept
     row["torch_version"] = where.get("torch_version")
     row["eval_commit"] = (evaluation.get("code") or {}).get("commit")  # None: before it was kept
+    # uncommitted code in the training or the evaluation (None: not recorded)
+    dirty = [
+        (c or {}).get("dirty") for c in (res.get("train", {}).get("code"), evaluation.get("code"))
+    ]
+    row["dirty"] = True if True in dirty else (False if False in dirty else None)
+    row["protocol"] = (evaluation.get("protocol") or {}).get("name")  # None: exploratory
     row["samples_per_s"] = _median_samples_per_s(job / "train" / "metrics.jsonl")
     if not episodes:
         return row
