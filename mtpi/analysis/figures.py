@@ -10,9 +10,17 @@ import pandas as pd
 ROBOT, HUMAN = "data.robot_demos", "data.human_demos"
 
 
-def heatmap(cells: pd.DataFrame, method: str = "method", rows: str = ROBOT, cols: str = HUMAN):
+def heatmap(
+    cells: pd.DataFrame,
+    method: str = "method",
+    rows: str = ROBOT,
+    cols: str = HUMAN,
+    per_seed: pd.DataFrame | None = None,
+    title: str = "",
+):
     """One panel per method: success rate per (rows, cols) cell, each annotated with the rate,
-    its 95% interval and the number of seeds; rows grow upwards as in the paper."""
+    its 95% interval and the number of seeds (``per_seed``, ``scaling.per_seed_rates``: each
+    seed's rate instead of the count); rows grow upwards as in the paper; a colour bar."""
     methods = list(dict.fromkeys(cells[method]))
     widths = [max(1, cells.loc[cells[method] == m, cols].nunique()) for m in methods]
     fig, axes = plt.subplots(
@@ -23,24 +31,29 @@ def heatmap(cells: pd.DataFrame, method: str = "method", rows: str = ROBOT, cols
         squeeze=False,
     )
     row_values = sorted(cells[rows].unique())
+    image = None
     for ax, m in zip(axes[0], methods, strict=True):
         sub = cells[cells[method] == m]
         col_values = sorted(sub[cols].unique())
         grid = np.full((len(row_values), len(col_values)), np.nan)
         for _, c in sub.iterrows():
             grid[row_values.index(c[rows]), col_values.index(c[cols])] = c["success_rate"]
-        ax.imshow(grid, cmap="viridis", vmin=0, vmax=1, origin="lower", aspect="auto")
+        image = ax.imshow(grid, cmap="viridis", vmin=0, vmax=1, origin="lower", aspect="auto")
         for _, c in sub.iterrows():
             i, j = row_values.index(c[rows]), col_values.index(c[cols])
             if not c["episodes"]:
                 ax.text(j, i, "-", ha="center", va="center", color="grey")
                 continue
             light = c["success_rate"] < 0.6
+            seeds = f"{c['seeds']} seed{'s' if c['seeds'] != 1 else ''}"
+            key = (m, c[rows], c[cols])
+            if per_seed is not None and key in per_seed.index:
+                seeds = " ".join(f"{v:.0f}" for v in per_seed.loc[key].dropna())
             ax.text(
                 j,
                 i,
                 f"{100 * c['success_rate']:.0f}%\n[{100 * c['ci_low']:.0f}, "
-                f"{100 * c['ci_high']:.0f}]\n{c['seeds']} seed{'s' if c['seeds'] != 1 else ''}",
+                f"{100 * c['ci_high']:.0f}]\n{seeds}",
                 ha="center",
                 va="center",
                 fontsize=8,
@@ -51,6 +64,66 @@ def heatmap(cells: pd.DataFrame, method: str = "method", rows: str = ROBOT, cols
         ax.set_xlabel("human demos")
         ax.set_title(m)
     axes[0][0].set_ylabel("robot demos")
+    if title:
+        fig.suptitle(title + ("; cells: mean [95% CI], per-seed %" if per_seed is not None else ""))
+    fig.tight_layout()
+    if image is not None:
+        fig.colorbar(image, ax=axes[0].tolist(), fraction=0.03, pad=0.02, label="success rate")
+    return fig
+
+
+def scaling_figure(rates: pd.DataFrame, title: str = ""):
+    """Three panels from per-seed rates (``scaling.per_seed_rates``: (method, robot, human) x
+    seed, points): MT-π (H+R) - MT-π (R) at each robot count (mean and per-seed differences);
+    MT-π's success against human demos per robot count; and against robot demos, MT-π at each
+    human count beside DP and ACT (dots: seeds, lines: their mean)."""
+    mt = rates.loc["MT-π"]
+    robots = sorted(mt.index.get_level_values(0).unique())
+    humans = sorted(mt.index.get_level_values(1).unique())
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 4.2))
+    gain = np.full((len(robots), len(humans) - 1), np.nan)
+    for i, r in enumerate(robots):
+        for j, h in enumerate(humans[1:]):
+            if (r, h) in mt.index and (r, 0) in mt.index:
+                d = (mt.loc[(r, h)] - mt.loc[(r, 0)]).dropna()
+                if len(d):
+                    gain[i, j] = d.mean()
+                    a.text(j, i, f"{d.mean():+.0f}\n" + " ".join(f"{v:+.0f}" for v in d),
+                           ha="center", va="center", fontsize=8)  # fmt: skip
+    image = a.imshow(gain, cmap="RdBu", vmin=-100, vmax=100, origin="lower", aspect="auto")
+    a.set_xticks(range(len(humans) - 1), [str(h) for h in humans[1:]])
+    a.set_yticks(range(len(robots)), [str(r) for r in robots])
+    a.set(xlabel="human demos", ylabel="robot demos", title="MT-π (H+R) - MT-π (R), points")
+    fig.colorbar(image, ax=a, fraction=0.05, label="points (mean over seeds; per seed below)")
+    colours = plt.cm.viridis(np.linspace(0, 0.85, max(len(robots), len(humans))))
+    x = {h: k for k, h in enumerate(humans)}  # human counts on an even axis (0 included)
+    for colour, r in zip(colours, robots, strict=False):
+        cell = mt.loc[r] if r in mt.index.get_level_values(0) else None
+        if cell is None:
+            continue
+        xs = [x[h] for h in cell.index]
+        b.plot(xs, cell.mean(axis=1), "-o", color=colour, label=f"{r} robot")
+        for s in cell.columns:
+            b.scatter(xs, cell[s], color=colour, s=10, alpha=0.5)
+    b.set_xticks(range(len(humans)), [str(h) for h in humans])
+    b.set(xlabel="human demos", ylabel="success (%)", ylim=(-3, 103), title="MT-π, per robot count")
+    b.legend(fontsize=8)
+    for colour, h in zip(colours, humans, strict=False):
+        cell = mt.xs(h, level=1)
+        c.plot(cell.index, cell.mean(axis=1), "-o", color=colour, label=f"MT-π, {h} human")
+        for s in cell.columns:
+            c.scatter(cell.index, cell[s], color=colour, s=10, alpha=0.5)
+    for style, m in (("--s", "DP"), (":^", "ACT")):
+        if m in rates.index.get_level_values(0):
+            cell = rates.loc[m].xs(0, level=1)
+            c.plot(cell.index, cell.mean(axis=1), style, color="grey" if m == "DP" else "black",
+                   label=m)  # fmt: skip
+    c.set_xscale("log", base=2)
+    c.set_xticks(robots, [str(r) for r in robots])
+    c.set(xlabel="robot demos", ylabel="success (%)", ylim=(-3, 103), title="against robot demos")
+    c.legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
     fig.tight_layout()
     return fig
 
