@@ -53,7 +53,7 @@ def compare(episodes: pd.DataFrame, a: tuple, b: tuple) -> dict | None:
     for s in seeds:
         both = pd.concat([ta[s], tb[s]], axis=1, keys=["a", "b"]).dropna()
         diffs.append(100 * (both["a"].mean() - both["b"].mean()))
-    t = seed_test(diffs)
+    t = seed_test(np.round(diffs, 9))  # 14.000000000000002 -> 14
     return {
         "seeds": len(seeds),
         "per_seed": t.per_seed,

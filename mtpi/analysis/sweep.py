@@ -145,6 +145,8 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     row.update(policy_ms=timing.get("policy"), render_ms=timing.get("render"))
     wall = res.get("wall_s", {})
     row.update(wall_train_s=wall.get("train"), wall_eval_s=wall.get("eval"))
+    core = res.get("core_s") or {}  # CPU seconds of every stage and its workers
+    row.update(wall_total_s=wall.get("total"), core_total_s=sum(core.values()) if core else None)
     row["torch_threads"] = res.get("train", {}).get("torch_threads")
     where = res.get("train") or res.get("machine") or {}  # mtpi.run's training, or mtpi.eval's
     row["cpu_capability"] = where.get("cpu_capability")
