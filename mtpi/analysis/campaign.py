@@ -147,6 +147,15 @@ def log_launch(record: Path, commit: str, worktree: Path, jobs: int, isa: str) -
     )
     record.mkdir(parents=True, exist_ok=True)
     state.write_text(json.dumps(data, indent=2) + "\n")
+    first = data["launches"][0]["cpu"]
+    if cpu_info() != first:
+        print(
+            f"warning: this chip ({cpu_info()}) is not the first launch's ({first}): the jobs of"
+            " one comparison run on one machine class; before more jobs count, train one finished"
+            " job again here (a sweep folder of its own: hydra.sweep.dir=multirun/NAME_on_CHIP"
+            " with that job's overrides) and compare its scene outcomes with the record's",
+            file=sys.stderr,
+        )
 
 
 def run_campaign(
