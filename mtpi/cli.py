@@ -34,9 +34,11 @@ def one_line_errors(fn):
     return wrapper
 
 
-def entry_point(config_name: str):
+def entry_point(config_name: str, aliases: dict[str, str] | None = None):
     """``@entry_point("train")`` on ``main(cfg)``: a ``main()`` that composes ``conf/train.yaml``
-    with the command line's overrides and calls it (schemas registered at call time, not import)."""
+    with the command line's overrides and calls it (schemas registered at call time, not import).
+    ``aliases``: a group the config mounts elsewhere, by the name a user types (``mtpi.run``'s
+    ``control=sixdof`` is ``control@evaluate.control=sixdof``)."""
 
     def decorate(fn):
         import hydra
@@ -46,6 +48,7 @@ def entry_point(config_name: str):
             from mtpi.config import register
 
             register()
+            sys.argv[1:] = [expand_alias(a, aliases or {}) for a in sys.argv[1:]]
             return composed()
 
         @functools.wraps(fn)
@@ -65,6 +68,16 @@ def entry_point(config_name: str):
         return main
 
     return decorate
+
+
+def expand_alias(arg: str, aliases: dict[str, str]) -> str:
+    """``control=sixdof`` -> ``control@evaluate.control=sixdof`` where ``aliases`` maps
+    ``control`` so (``+``, ``~`` and ``++`` prefixes kept); any other argument unchanged."""
+    prefix = arg[: len(arg) - len(arg.lstrip("+~"))]
+    key, sep, value = arg[len(prefix) :].partition("=")
+    if key in aliases and (sep or prefix == "~"):
+        return f"{prefix}{aliases[key]}{sep}{value}"
+    return arg
 
 
 def share_cores_with_parallel_jobs() -> None:

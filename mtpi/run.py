@@ -17,8 +17,11 @@ from omegaconf import DictConfig
 
 from mtpi.cli import config_choices, entry_point, hydra_overrides
 
+# the groups conf/run.yaml mounts under evaluate, by the names mtpi.eval gives them
+ALIASES = {"control": "control@evaluate.control", "perturb": "perturb@evaluate.perturb"}
 
-@entry_point("run")
+
+@entry_point("run", aliases=ALIASES)
 def main(cfg: DictConfig) -> None:
     from mtpi.config import typed
     from mtpi.experiment import run_experiment
