@@ -4,4 +4,9 @@ Data flow (docs/architecture.md): sim -> data (zarr episode store) -> models/pol
 -> evaluation -> analysis.
 """
 
-__version__ = "0.1.0"
+from importlib.metadata import PackageNotFoundError, version
+
+try:
+    __version__ = version("mtpi")  # one version string: pyproject.toml's
+except PackageNotFoundError:  # a checkout on sys.path that was never installed
+    __version__ = "unknown"
