@@ -1,8 +1,8 @@
 # The paper's human-vs-robot data-scaling heatmap on serve: closed-loop success of MT-π in every
 # (robot demos, human demos) cell, of DP and ACT in the human = 0 column, 3 training seeds per
-# cell, 50 test scenes per job. Paper-sized models: one GPU per job (README "Sweeps on a Slurm
-# cluster"); heatmap_mini is the 2-core twin.
-#   python -m mtpi.run --config-dir sweeps --config-name heatmap [hydra/launcher=submitit_slurm]
+# cell, 50 test scenes per job. Paper-sized models: one GPU per job (docs/sweeps.md "Sweeps on a Slurm
+# cluster"); heatmap_cpu is its 2-core twin (the full grid), heatmap_mini its 2x2 corner.
+#   python -m mtpi.run --config-dir sweeps --config-name heatmap [hydra/launcher=slurm hydra.launcher.partition=gpu]
 #   python -m mtpi.analysis.report multirun/heatmap
 # - DP and ACT learn from robot demos only: their jobs in a human > 0 column end at once with
 #   status "skipped" (their human = 0 job is the cell).

@@ -2,7 +2,7 @@
 # alignment losses x retargeting. Each job collects nothing once data/quickstart exists.
 #   python -m mtpi.run --config-dir sweeps --config-name quickstart_ablations
 #   python -m mtpi.analysis.sweep multirun/quickstart_ablations/DATE --rows loss --cols retarget
-# Slurm: add hydra/launcher=submitit_slurm hydra.launcher.partition=... (the submitit plugin is installed).
+# Slurm: add hydra/launcher=slurm hydra.launcher.partition=... (conf/hydra/launcher/slurm.yaml).
 defaults:
   - run
   - _self_

@@ -155,7 +155,11 @@ def test_still_stop_counts_what_each_window_would_cost_and_save(tmp_path):
     assert table.loc[8, "failures_ended"] == 0 and table.loc[8, "successes"] == 1
 
 
-RESULTS_PAGES = sorted((Path(__file__).resolve().parents[1] / "docs" / "results").glob("*.md"))
+RESULTS_PAGES = sorted(  # the generated pages (README.md: their index, by hand)
+    p
+    for p in (Path(__file__).resolve().parents[1] / "docs" / "results").glob("*.md")
+    if p.name != "README.md"
+)
 
 
 @pytest.mark.parametrize("page", RESULTS_PAGES, ids=lambda p: p.stem)
@@ -220,20 +224,27 @@ def test_convergence_reads_the_last_quarter_of_each_validation_curve(tmp_path, c
 
 
 def test_the_readme_claims_quote_their_results_pages():
-    """Each figure with an interval in a README claims row (``38% [21, 56]``, ``+26 points
-    [+15, +38]``) is in a results page that row links to: numbers a user reads come from a
-    record, not from a hand-typed table."""
+    """Each figure with an interval in a claims row of README.md or docs/results/README.md
+    (``38% [21, 56]``, ``+26 points [+15, +38]``) is in a results page that row links to:
+    numbers a user reads come from a record, not from a hand-typed table."""
     import re
 
     repo = Path(__file__).resolve().parents[1]
-    link = re.compile(r"\((docs/results/[\w.-]+\.md)\)")
-    rows = [r for r in (repo / "README.md").read_text().splitlines() if link.search(r)]
-    assert rows
-    for row in rows:  # a row citing several records: the figure is in one of their pages
-        pages = [(repo / p).read_text() for p in link.findall(row)]
-        for value, interval in re.findall(r"([+-]?\d+)(?:%| points) (\[[+-]?\d+, [+-]?\d+\])", row):
-            quoted = rf"{re.escape(value)}%? {re.escape(interval)}"
-            assert any(re.search(quoted, page) for page in pages), (value, row)
+    for doc, folder in (
+        (repo / "README.md", "docs/results/"),
+        (repo / "docs/results/README.md", ""),
+    ):
+        link = re.compile(rf"\]\(({re.escape(folder)}[\w.-]+\.md)\)")
+        rows = [r for r in doc.read_text().splitlines() if link.search(r)]
+        assert rows, doc
+        for row in rows:  # a row citing several records: the figure is in one of their pages
+            pages = [(doc.parent / p).read_text() for p in link.findall(row)
+                     if (doc.parent / p).name != "README.md"]  # fmt: skip
+            for value, interval in re.findall(
+                r"([+-]?\d+)(?:%| points) (\[[+-]?\d+, [+-]?\d+\])", row
+            ):
+                quoted = rf"{re.escape(value)}%? {re.escape(interval)}"
+                assert any(re.search(quoted, page) for page in pages), (doc.name, value, row)
 
 
 # each analysis notebook and the sweep record it reads when no sweep folder is present
