@@ -7,6 +7,7 @@ over jobs. ``run_jobs`` does that with a progress bar: in-process for ``workers 
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import os
 import resource
@@ -55,6 +56,24 @@ def _call(job):
     return _STATE["worker"](job)
 
 
+@contextlib.contextmanager
+def _children_can_start():
+    """While a spawn pool starts its workers, a host whose default start method is one a fresh
+    interpreter does not know (``loky`` in a joblib launcher's job) has ``spawn`` as its
+    default: a spawned child sets its parent's default start method, and one it cannot find
+    kills it (the pool then waits forever). The host's own default is back afterwards."""
+    if mp.get_start_method(allow_none=True) in (None, *mp.get_all_start_methods()):
+        yield
+        return
+    default = mp.context._default_context  # the module-level context behind mp.get_start_method
+    saved = default._actual_context
+    default._actual_context = default.get_context("spawn")
+    try:
+        yield
+    finally:
+        default._actual_context = saved
+
+
 def run_jobs(
     make_worker: Callable, args: tuple, jobs: Sequence, workers: int, desc: str, progress: bool
 ) -> list:
@@ -79,14 +98,12 @@ def run_jobs(
             finally:
                 worker.close()
         else:
-            if mp.get_start_method(allow_none=True) not in (None, *mp.get_all_start_methods()):
-                # e.g. "loky" in a joblib launcher's job: a spawned child sets its parent's start
-                # method, cannot find that one and dies, and the pool waits for it forever
-                mp.set_start_method("spawn", force=True)
             gl = os.environ.get("MUJOCO_GL", "egl")
             threads = max(1, available_cores() // workers)
             init_args = (make_worker, args, gl, threads)
-            with mp.get_context("spawn").Pool(workers, _init, init_args) as pool:
+            with _children_can_start():
+                pool = mp.get_context("spawn").Pool(workers, _init, init_args)
+            with pool:
                 for r in pool.imap_unordered(_call, jobs):
                     results.append(r)
                     bar.update()
