@@ -185,10 +185,22 @@ def test_retargeter_report_and_data_selection(stores, tmp_path):
         pipeline.train(config(stores, tmp_path / "y", "data.human_path=null"))
 
 
-def test_wandb_logger_runs_offline(stores, tmp_path):
-    result = pipeline.train(config(stores, tmp_path, "trainer.steps=2", "logger=wandb"))
+def test_wandb_logger_runs_offline(stores, tmp_path, monkeypatch):
+    """``logger=wandb`` as a sweep job runs it (docs/sweeps.md): offline, nothing sent; the run's
+    transaction log (what ``wandb sync`` uploads later) holds the sweep's group, the job's name
+    and tags, its config and its metrics."""
+    monkeypatch.setenv("WANDB_MODE", "offline")
+    monkeypatch.setenv("WANDB_SILENT", "true")
+    job = ["logger.group=heatmap_test", "logger.run_name='data.robot_demos=5,seed=0'"]
+    result = pipeline.train(
+        config(stores, tmp_path, "trainer.steps=2", "logger=wandb", *job, "logger.tags=[t1]")
+    )
     assert result["status"] == "ok"
-    assert list((tmp_path / "wandb").glob("offline-run-*")), "wandb wrote no offline run"
+    runs = list((tmp_path / "wandb").glob("offline-run-*/run-*.wandb"))
+    assert len(runs) == 1, "wandb wrote no offline run"
+    log = runs[0].read_bytes()
+    for expected in (b"heatmap_test", b"data.robot_demos=5,seed=0", b"t1", b"trainer", b"train/"):
+        assert expected in log, expected
     assert (tmp_path / "metrics.jsonl").exists()  # the local log is always written
 
 
