@@ -49,6 +49,7 @@ def entry_point(config_name: str, aliases: dict[str, str] | None = None):
 
             register()
             sys.argv[1:] = [expand_alias(a, aliases or {}) for a in sys.argv[1:]]
+            refuse_unknown_partition(sys.argv[1:])
             return composed()
 
         @functools.wraps(fn)
@@ -68,6 +69,28 @@ def entry_point(config_name: str, aliases: dict[str, str] | None = None):
         return main
 
     return decorate
+
+
+def refuse_unknown_partition(argv: list[str]) -> None:
+    """A sweep for Slurm (``hydra/launcher=slurm``) naming a partition the cluster does not
+    have: one line and exit 2 before anything is submitted (``sinfo`` says which exist)."""
+    import shutil
+    import subprocess
+
+    if "hydra/launcher=slurm" not in argv or not shutil.which("sinfo"):
+        return
+    named = [a.split("=", 1)[1] for a in argv if a.startswith("hydra.launcher.partition=")]
+    if not named or named[-1] in ("null", ""):
+        return  # the cluster's default partition
+    done = subprocess.run(["sinfo", "-h", "-o", "%R"], capture_output=True, text=True)
+    have = sorted(set(done.stdout.split()))
+    if done.returncode == 0 and named[-1] not in have:
+        print(
+            f"error: hydra.launcher.partition={named[-1]}: this cluster has no such partition;"
+            f" it has {', '.join(have) or 'none'} (sinfo)",
+            file=sys.stderr,
+        )
+        sys.exit(2)
 
 
 def expand_alias(arg: str, aliases: dict[str, str]) -> str:

@@ -15,7 +15,7 @@ from pathlib import Path
 from mtpi.config import RunConfig
 from mtpi.core.errors import UserError
 from mtpi.core.parallel import core_seconds
-from mtpi.core.provenance import code_version
+from mtpi.core.provenance import code_version, scheduler
 from mtpi.core.records import finished, write_record
 from mtpi.data.collection import collect, format_summary
 from mtpi.evaluation.job import run_eval
@@ -68,7 +68,8 @@ def run_experiment(
 
 def _record_status(cfg: RunConfig, overrides, choices, **fields) -> None:
     """``results.json`` of a run that did not finish (skipped / failed), for the sweep tables."""
-    record = {**fields, "overrides": overrides or [], "choices": choices, "task": cfg.task.name}
+    record = {**fields, "overrides": overrides or [], "choices": choices, "task": cfg.task.name,
+              "scheduler": scheduler()}  # fmt: skip
     write_record(cfg.out, "run", record)
 
 
@@ -112,6 +113,7 @@ def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) 
             )
         },
         "eval_results": "eval/results.json",  # relative to the job's folder (a sweep can move)
+        "scheduler": scheduler(),  # the cluster job (Slurm id, its log), if any
         "wall_s": wall,
         "core_s": cpu,  # CPU seconds of each stage, its worker processes included
     }

@@ -405,9 +405,12 @@ def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: li
     bad = df[df["status"].isin(["failed", "incomplete"])]
     if len(bad):
         parts += ["", "## Jobs not finished", ""]
+        logs = bad["log"] if "log" in bad else [None] * len(bad)
         parts += [
-            f"- `{j}`: {s}" + (f" ({e})" if e else "")
-            for j, s, e in bad[["job", "status", "error"]].itertuples(False)
+            f"- `{j}`: {s}" + (f" ({e})" if e else "") + (f"; its log: `{log}`" if log else "")
+            for (j, s, e), log in zip(
+                bad[["job", "status", "error"]].itertuples(False), logs, strict=True
+            )
         ]
     ok = df[df["status"] == "ok"]
     if len(ok):

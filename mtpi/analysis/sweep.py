@@ -105,6 +105,7 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     row["method"] = method_label(target)  # a checkpoint's policy: in results.json (mtpi.eval)
     row["status"] = res.get("status", "incomplete") if res else "incomplete"
     row["error"] = (res or {}).get("error") or (res or {}).get("reason")
+    row["log"] = ((res or {}).get("scheduler") or {}).get("log")  # a cluster job's stdout file
     if row["status"] != "ok":
         return [row] if episodes else row
     evaluation = read_record(job / res["eval_results"]) if "eval_results" in res else res

@@ -55,3 +55,22 @@ def cpu_info() -> dict:
         "model": fields.get("model name"),
         "avx512": "avx512f" in fields.get("flags", "").split(),
     }
+
+
+def scheduler() -> dict | None:
+    """Where a cluster ran this job: ``{"slurm_job_id", "log"}`` (``log``: submitit's stdout file
+    of the job, where its traceback lands) inside a Slurm job, else None."""
+    import os
+
+    job = os.environ.get("SLURM_JOB_ID")
+    if not job:
+        return None
+    try:
+        import submitit
+
+        log = str(submitit.JobEnvironment().paths.stdout)
+    except Exception:  # a Slurm job not started by submitit (srun / sbatch by hand)
+        log = None
+    array = os.environ.get("SLURM_ARRAY_JOB_ID")
+    task = os.environ.get("SLURM_ARRAY_TASK_ID")
+    return {"slurm_job_id": f"{array}_{task}" if array and task else job, "log": log}

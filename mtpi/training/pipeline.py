@@ -372,6 +372,8 @@ def train(
         "overrides": overrides or [],
         "choices": choices or {},
         "task": c.task.name,
+        # the step a resumed run continued from (None: a fresh run)
+        "resumed_from_step": int(ckpt["train_state"]["step"]) if ckpt is not None else None,
     }
     trainer = None
     t_start = time.time()
