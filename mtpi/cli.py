@@ -55,7 +55,9 @@ def entry_point(config_name: str, aliases: dict[str, str] | None = None):
         @functools.wraps(fn)
         def job(cfg):
             from mtpi.core.provenance import code_version
+            from mtpi.policies.registry import load_plugins
 
+            load_plugins()  # $MTPI_PLUGINS: in each job's process (joblib, submitit) too
             share_cores_with_parallel_jobs()
             code_version()  # read now: the checkout this job started from (a record written
             # an hour later would otherwise name whatever HEAD had moved to by then)

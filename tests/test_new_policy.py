@@ -81,3 +81,34 @@ def test_a_minimal_policy_trains_reloads_and_runs_closed_loop(stores, tmp_path):
         assert metrics["episodes"][0]["cycles"] >= 2
     finally:
         registry._registered["policy"].discard(target)
+
+
+def test_a_plugin_module_registers_a_policy_from_the_command_line(tmp_path, monkeypatch):
+    """``MTPI_PLUGINS=mod``: every entry point imports ``mod`` first; its register_* calls let
+    a config (and a checkpoint) name a class outside conf/; a module that is not there is one
+    line and exit 2."""
+    import os
+    import subprocess
+    import sys
+
+    from mtpi.core.errors import UserError
+
+    target = "tests.mean_motion.MeanMotionPolicy"
+    registry._registered["policy"].discard(target)
+    (tmp_path / "my_plugin.py").write_text(
+        f"from mtpi.policies.registry import register_policy\nregister_policy({target!r})\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert target not in registry.policy_targets()
+    assert registry.load_plugins("my_plugin") == ["my_plugin"]
+    assert target in registry.policy_targets()
+    registry.check_policy_config({"_target_": target, "horizon": 4}, "a test config")
+    with pytest.raises(UserError, match="cannot import no_such_plugin"):
+        registry.load_plugins("my_plugin, no_such_plugin")
+    proc = subprocess.run(
+        [sys.executable, "-m", "mtpi.eval", "policy=oracle", "task=lift", "num_episodes=1"],
+        env={**os.environ, "MTPI_PLUGINS": "no_such_plugin"},
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines()[-1].startswith("error: MTPI_PLUGINS=no_such_plugin")

@@ -2,8 +2,10 @@
 
 A policy is one of the ``_target_``s of ``conf/policy/`` (``policy=mtpi|dp|act|oracle``); its
 parts (``encoder``, ``backbone``, the retargeter of ``retarget``) are ``_target_``s of those groups.
-A class of your own is registered by a yaml in the group (``conf/policy/mine.yaml``) or, from
-Python, by ``register_policy("mypkg.MyPolicy")`` / ``register_component("mypkg.MyEncoder")``.
+A class of your own is registered by a yaml in the group (``conf/policy/mine.yaml``), from
+Python by ``register_policy("mypkg.MyPolicy")`` / ``register_component("mypkg.MyEncoder")``, or
+from the command line by a module that makes those calls: ``MTPI_PLUGINS=mypkg.register
+python -m mtpi.run policy._target_=mypkg.MyPolicy ...`` (every entry point imports it first).
 
     check_policy_config(cfg, source)   # one-line UserError for anything else
     policy = build_policy(cfg, source) # checked, then instantiate_policy
@@ -40,6 +42,28 @@ def register_policy(target: str) -> None:
 def register_component(target: str) -> None:
     """Allow ``target`` as a part inside a policy config (an encoder, a backbone, ...)."""
     _registered["component"].add(target)
+
+
+PLUGINS_ENV = "MTPI_PLUGINS"  # modules of your own to import first: they register their classes
+
+
+def load_plugins(names: str | None = None) -> list[str]:
+    """Import each module of ``names`` (comma-separated; default ``$MTPI_PLUGINS``), so that
+    the ``register_policy`` / ``register_component`` calls they make at import take effect;
+    returns the modules imported. A module that cannot be imported is a one-line ``UserError``."""
+    import os
+
+    names = os.environ.get(PLUGINS_ENV, "") if names is None else names
+    modules = [n.strip() for n in names.split(",") if n.strip()]
+    for name in modules:
+        try:
+            importlib.import_module(name)
+        except ImportError as e:
+            raise UserError(
+                f"{PLUGINS_ENV}={names}: cannot import {name} ({e}); name modules importable"
+                " from here (pip install -e your package, or set PYTHONPATH)"
+            ) from e
+    return modules
 
 
 def _targets(node) -> list[str]:
