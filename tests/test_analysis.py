@@ -517,3 +517,16 @@ def test_a_record_says_how_the_human_video_of_a_task_without_a_grasp_was_labelle
     assert "- where the hand's demos start (`style.start_at_robot_rest`): the hand's entry" in (
         provenance_markdown(serve)
     )
+
+
+def test_training_segments_add_up_the_processes_of_a_resumed_run(tmp_path):
+    """time_s restarts at 0 in each process that trained a run: a run killed at 30 s and
+    resumed for 20 s trained 50 s; a cut last line is skipped."""
+    from mtpi.analysis.sweep import training_segments
+
+    lines = [{"step": 1, "time_s": 10.0}, {"step": 2, "time_s": 30.0}, {"step": 2, "x": 1},
+             {"step": 3, "time_s": 5.0}, {"step": 4, "time_s": 20.0}]  # fmt: skip
+    path = tmp_path / "metrics.jsonl"
+    path.write_text("\n".join(json.dumps(r) for r in lines) + '\n{"step": 5, "ti')
+    assert training_segments(path) == [30.0, 20.0]
+    assert training_segments(tmp_path / "none.jsonl") == []

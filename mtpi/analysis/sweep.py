@@ -82,6 +82,26 @@ def _median_samples_per_s(metrics_jsonl: Path) -> float | None:
     return float(np.median(values)) if values else None
 
 
+def training_segments(metrics_jsonl: Path) -> list[float]:
+    """Seconds of each process that trained the run: ``metrics.jsonl``'s ``time_s`` starts at 0
+    in every process, so a resumed run has one segment per start (each its last ``time_s``).
+    A results.json's ``wall_s`` counts its own process only; these add up all of them."""
+    if not metrics_jsonl.exists():
+        return []
+    segments, last = [], None
+    for line in metrics_jsonl.read_text().splitlines():
+        try:
+            t = json.loads(line).get("time_s")
+        except json.JSONDecodeError:  # a line cut by a kill
+            continue
+        if t is None:
+            continue
+        if last is None or t < last:
+            segments.append(0.0)
+        segments[-1], last = t, t
+    return segments
+
+
 def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     """One job folder (``mtpi.run`` or ``mtpi.eval``) as a row; with ``episodes``, a row per
     test episode of a finished job (``successes`` 0/1, ``episodes`` 1, its ``task_info`` such
@@ -161,6 +181,9 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     row["dirty"] = True if True in dirty else (False if False in dirty else None)
     row["protocol"] = (evaluation.get("protocol") or {}).get("name")  # None: exploratory
     row["samples_per_s"] = _median_samples_per_s(job / "train" / "metrics.jsonl")
+    segments = training_segments(job / "train" / "metrics.jsonl")
+    # how many processes trained it (2+: resumed; its wall_s counts the last one only)
+    row.update(train_starts=len(segments), train_log_s=sum(segments) if segments else None)
     if not episodes:
         return row
     return [
