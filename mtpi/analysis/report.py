@@ -458,13 +458,11 @@ def write_report(root: str | Path, out: str | Path | None = None) -> Path:
     (out / "summary.md").write_text(
         summary_markdown(root, df, cells, cell_keys, gain, changes, episodes)
     )
-    if heatmap_keys(keys) and not split:
+    if ROBOT in keys and HUMAN in keys and not split:
         title = f"closed-loop success, {splits(df)} scenes ({_scenes(episodes)})"
-        heatmap(cells, per_seed=per_seed_rates(episodes), title=title).savefig(
-            out / "heatmap.png", dpi=120
-        )
-        rates = per_seed_rates(episodes)
-        if "MT-π" in rates.index.get_level_values(0):
+        rates = per_seed_rates(episodes) if heatmap_keys(keys) else None
+        heatmap(cells, per_seed=rates, title=title).savefig(out / "heatmap.png", dpi=120)
+        if rates is not None and "MT-π" in rates.index.get_level_values(0):
             scaling_figure(rates, title).savefig(out / "heatmap_scaling.png", dpi=120)
     elif keys or split:
         x = "direction" if split else keys[0]  # the bars' groups; a bar per method and the rest
