@@ -42,7 +42,7 @@ NOT_CELL = {"seed", "checkpoint", "experiment", "policy"}
 PRESET = "preset"  # a factor's setting in the jobs that do not override it (their preset's)
 PAIRED_STATS = ("seeds", "pairs", "lost", "gained", "change", "change_low", "change_high",
                 "interval_excludes_0", "per_seed", "seed_p", "sign_flip_p", "agree",
-                "established", "p")  # fmt: skip
+                "established", "verdict", "p")  # fmt: skip
 SEED_LEVEL = (
     "*Seed-level*: the per-seed differences and the two-sided t-test over them (df = seeds - 1;"
     " the sign-flip permutation p beside it, never below 0.25 with 3 seeds); **established**"
@@ -60,11 +60,7 @@ def seed_level(row) -> str:
         return f"{values}: 1 seed, no seed-level test"
     if not any(row["per_seed"]):
         return f"{values}: no seed differs"
-    verdict = (
-        "**established**"
-        if row["established"]
-        else (f"{row['agree']} of {row['seeds']} seeds in the same direction")
-    )
+    verdict = "**established**" if row["established"] else row["verdict"]  # stats' wording
     return f"{values}: t p {row['seed_p']:.3f}, sign-flip {row['sign_flip_p']:.2f}, {verdict}"
 
 

@@ -92,6 +92,15 @@ def human_gain(episodes: pd.DataFrame, robots=(5, 10)) -> pd.DataFrame:
     return _decide(rows)
 
 
+def _positive_count_slopes(cell: pd.DataFrame) -> tuple[list, dict]:
+    """A (count x seed) table of rates: its counts > 0 and, where there are two or more, each
+    seed's slope against log2 of them (``stats.seed_slopes``; else no slopes)."""
+    counts = [c for c in cell.index if c > 0]
+    if len(counts) < 2:
+        return counts, {}
+    return counts, seed_slopes(counts, {s: cell.loc[counts, s].to_numpy() for s in cell.columns})
+
+
 def doubling_gain(episodes: pd.DataFrame, robots=(5, 10)) -> pd.DataFrame:
     """(S2) per robot count: points per doubling of human demos over h > 0 (per-seed slopes),
     mean with its t-interval and seed-bootstrap interval; Holm over the robot counts."""
@@ -100,11 +109,7 @@ def doubling_gain(episodes: pd.DataFrame, robots=(5, 10)) -> pd.DataFrame:
     for r in robots:
         if (MT, r) not in rates.index.droplevel(HUMAN):
             continue
-        cell = rates.loc[(MT, r)]
-        counts = [h for h in cell.index if h > 0]
-        if len(counts) < 2:
-            continue
-        slopes = seed_slopes(counts, {s: cell.loc[counts, s].to_numpy() for s in cell.columns})
+        counts, slopes = _positive_count_slopes(rates.loc[(MT, r)])
         if not slopes:
             continue
         t = seed_test(list(slopes.values()))
@@ -187,11 +192,7 @@ def trends(episodes: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for along, fixed in ((HUMAN, ROBOT), (ROBOT, HUMAN)):
         for value in sorted(mt.index.get_level_values(fixed).unique()):
-            cell = mt.xs(value, level=fixed)
-            counts = [c for c in cell.index if c > 0]
-            if len(counts) < 2:
-                continue
-            slopes = seed_slopes(counts, {s: cell.loc[counts, s].to_numpy() for s in cell.columns})
+            counts, slopes = _positive_count_slopes(mt.xs(value, level=fixed))
             if not slopes:
                 continue
             lo, hi = seed_bootstrap_mean(list(slopes.values()))

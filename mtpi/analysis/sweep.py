@@ -345,6 +345,7 @@ def paired_change(
                     "sign_flip_p": seed.sign_flip_p if seed else np.nan,
                     "agree": seed.agree if seed else 0,
                     "established": bool(seed and seed.established()),
+                    "verdict": seed.wording() if seed else "",
                     "p": p if len(by_model) == 1 else np.nan,
                 }
             )
