@@ -86,11 +86,40 @@ def test_bench_cell_times_each_stage_of_real_cells_side_by_side(stores, tmp_path
     assert record["seeds"] == [0, 1] and record["summary"]["this checkout"]["jobs"] == 2
 
 
+def test_behaviours_differ_exactly_where_a_metric_or_an_episode_does():
+    """--same's comparison: equal trees are the same; a changed loss, a missing key or one more
+    episode is named by its path; timings never count."""
+    from mtpi.bench.cell import differences
+
+    a = {
+        "train_log": [{"step": 1, "train/total": 0.5}],
+        "episodes": [{"index": 0, "success": True, "trace": [{"grip_pos": [0.1, 0.2]}]}],
+    }
+    b = json.loads(json.dumps(a))
+    assert differences(a, b) == []
+    b["train_log"][0]["train/total"] = 0.5000001
+    b["episodes"][0]["trace"][0]["grip_pos"][1] = 0.3
+    assert differences(a, b) == [
+        "/episodes[0]/trace[0]/grip_pos[1]: 0.2 != 0.3",
+        "/train_log[0]/train/total: 0.5 != 0.5000001",
+    ]
+    b = json.loads(json.dumps(a))
+    b["episodes"].append({"index": 1})
+    del b["train_log"][0]["step"]
+    assert differences(a, b) == [
+        "/episodes: 1 items != 2",
+        "/train_log[0]/step: only in the first",
+    ]
+
+
 @pytest.mark.slow  # two tiny cells, one of them in a git worktree (~1 min)
 def test_bench_cell_against_a_revision_runs_that_code(stores, tmp_path, capsys):
-    rows = tiny_cell(stores, tmp_path, "--against=HEAD")
+    """Against HEAD (the code under test, in CI's clean clone) the cells behave the same: the
+    same training log, records and closed-loop episodes step by step."""
+    rows = tiny_cell(stores, tmp_path, "--against=HEAD", "--same", "evaluate.trace=true")
     out = capsys.readouterr().out
     assert "this checkout / HEAD: core-s per cell" in out
+    assert "seed 0: this checkout and HEAD behave the same" in out
     ref, new = rows["HEAD seed 0"], rows["this checkout seed 0"]
     assert ref["code"]["path"].startswith(str(tmp_path / "bench" / "against"))
     assert ref["episodes"] == new["episodes"] == 1

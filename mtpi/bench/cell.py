@@ -16,6 +16,10 @@ each revision's cells N at a time, each with its share of the cores (``MTPI_CORE
 ``hydra/launcher=joblib`` gives a sweep's jobs); the record gives core-seconds per cell and
 cells per hour.
 ``--tiny``: a few seconds of everything (the CI smoke test).
+``--same``: with ``--against``, also check that the two revisions behave the same (a refactor's
+proof): every logged training metric, the retargeter's and the probes' figures and every
+closed-loop episode (its outcome, length and, with ``evaluate.trace=true`` added, each plan's
+targets) must be equal, timings aside; prints the first differences and exits 1 if any.
 Nothing else should run meanwhile: on 2 cores a second process makes every figure meaningless.
 """
 
@@ -149,6 +153,53 @@ def cell_figures(checkout: Path, out: Path, batch: int, wall: float) -> dict:
     }
 
 
+TIMING = {"time_s", "train/samples_per_s", "train/data_fraction", "seconds", "wall_s"}
+TRAIN_FIGURES = ("steps", "retargeter", "domain_probe_init", "keypoint_probe", "metrics")
+
+
+def behaviour(out: Path) -> dict:
+    """What a cell did, timings aside: the training log (step by step), the training record's
+    figures and the evaluation's episodes (``out``: a finished cell's folder)."""
+
+    def untimed(x):
+        if isinstance(x, dict):
+            return {k: untimed(v) for k, v in x.items() if k not in TIMING}
+        return [untimed(v) for v in x] if isinstance(x, list) else x
+
+    result = read_record(out / "results.json")
+    train = read_record(out / "train" / "results.json")
+    log = [json.loads(line) for line in (out / "train" / "metrics.jsonl").read_text().splitlines()]
+    episodes = read_record(out / result["eval_results"])["metrics"]["episodes"]
+    return untimed(
+        {
+            "train_log": log,
+            "train": {k: train.get(k) for k in TRAIN_FIGURES},
+            "episodes": episodes,
+        }
+    )
+
+
+def differences(a, b, where: str = "") -> list[str]:
+    """Where two behaviours (``behaviour``) differ: ``path: a != b``, the first few."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        found = []
+        for k in sorted(set(a) | set(b), key=str):
+            if k not in a or k not in b:
+                found.append(f"{where}/{k}: only in {'the first' if k in a else 'the second'}")
+            else:
+                found += differences(a[k], b[k], f"{where}/{k}")
+        return found
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return [f"{where}: {len(a)} items != {len(b)}"]
+        return [
+            d
+            for i, (x, y) in enumerate(zip(a, b, strict=True))
+            for d in differences(x, y, f"{where}[{i}]")
+        ]
+    return [] if a == b else [f"{where}: {a!r} != {b!r}"]
+
+
 def worktree(rev: str, root: Path) -> Path:
     """A checkout of ``rev`` (a commit, branch or tag of this repository) under ``root``."""
     path = root / "against"
@@ -211,16 +262,21 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--experiment", default="quickstart", help="quickstart | quickstart_dp | ...")
     ap.add_argument("--robot", type=int, default=10, help="robot demos (data.robot_demos)")
     ap.add_argument("--human", type=int, default=50, help="human demos (0 for DP / ACT)")
-    ap.add_argument("--episodes", type=int, default=50, help="test scenes")
+    ap.add_argument("--episodes", type=int, help="test scenes (default 50, --tiny 1)")
     ap.add_argument("--seeds", default="0", help="training seeds, a cell each: 0,1")
     ap.add_argument("--jobs", type=int, default=1, help="cells run at once (a share of cores each)")
     ap.add_argument("--against", metavar="REV", help="also run the cells with this git revision")
     ap.add_argument("--tiny", action="store_true", help="seconds of everything (a smoke test)")
+    ap.add_argument(
+        "--same", action="store_true", help="with --against: fail unless both behave the same"
+    )
     ap.add_argument("--out", help="where the runs go (default: a temporary folder)")
     ap.add_argument("overrides", nargs="*", help="more Hydra overrides of the cell")
     args = ap.parse_args(argv)
-    if args.tiny:
-        args.episodes = 1
+    if args.same and not args.against:
+        ap.error("--same compares two revisions: give --against REV")
+    if args.episodes is None:
+        args.episodes = 1 if args.tiny else 50
     root = Path(args.out or tempfile.mkdtemp(prefix="mtpi_bench_cell_"))
     overrides = cell_overrides(args)
     stores, batch = collect_stores(overrides)
@@ -263,8 +319,21 @@ def main(argv: list[str] | None = None) -> None:
         )
     record = {"command": ["python", "-m", "mtpi.bench.cell", *(argv or sys.argv[1:])]}
     record.update(machine=machine(), cell=overrides, seeds=seeds, rows=rows, summary=summary)
+    if args.same:
+        record["differences"] = {
+            s: differences(behaviour(root / f"run0_seed{s}"), behaviour(root / f"run1_seed{s}"))
+            for s in seeds
+        }
     (root / "bench_cell.json").write_text(json.dumps(record, indent=2))
     print(f"figures: {root / 'bench_cell.json'}")
+    if args.same:
+        for s, found in record["differences"].items():
+            verdict = "behave the same" if not found else f"differ in {len(found)} place(s):"
+            print(f"seed {s}: this checkout and {args.against} {verdict}")
+            for line in found[:10]:
+                print(f"  {line}")
+        if any(record["differences"].values()):
+            sys.exit(1)
 
 
 if __name__ == "__main__":
