@@ -126,35 +126,6 @@ def test_a_factor_is_paired_against_its_default_setting_even_a_boolean_one():
     assert lr["base"] == 1e-3 and lr["trainer.lr"] == 1e-4 and lr["change"] == pytest.approx(5)
 
 
-def test_still_stop_counts_what_each_window_would_cost_and_save(tmp_path):
-    """Three recorded episodes: a success that stood still 3 s (not 5) on its way, a failure
-    still from step 200 (3 s at 260, 5 s at 300), a failure never still; and one evaluated with
-    the stop on, which is left out (its later steps are unknown)."""
-    from mtpi.analysis.still_stop import still_episodes, stop_table
-
-    def ep(success, length, still3, still5, stopped=False):
-        first = {"3": still3, "5": still5, "8": None, "12": None}
-        return {
-            "success": success,
-            "length_steps": length,
-            "first_still_step": first,
-            "stopped_stuck": stopped,
-        }
-
-    episodes = [ep(True, 150, 100, None), ep(False, 600, 260, 300), ep(False, 600, None, None)]
-    (tmp_path / "a").mkdir()
-    (tmp_path / "a" / "results.json").write_text(json.dumps({"metrics": {"episodes": episodes}}))
-    (tmp_path / "b").mkdir()
-    stopped = {"metrics": {"episodes": [ep(False, 260, 260, None, stopped=True)]}}
-    (tmp_path / "b" / "results.json").write_text(json.dumps(stopped))
-    table = stop_table(still_episodes([tmp_path])).set_index("window_s")
-    assert table.loc[3, "successes_lost"] == 1 and table.loc[5, "successes_lost"] == 0
-    assert table.loc[3, "failures_ended"] == table.loc[5, "failures_ended"] == 1
-    assert table.loc[3, "steps_saved"] == pytest.approx((600 - 260) / 1350)
-    assert table.loc[5, "steps_saved"] == pytest.approx((600 - 300) / 1350)
-    assert table.loc[8, "failures_ended"] == 0 and table.loc[8, "successes"] == 1
-
-
 RESULTS_PAGES = sorted(  # the generated pages (README.md: their index, by hand)
     p
     for p in (Path(__file__).resolve().parents[1] / "docs" / "results").glob("*.md")
@@ -353,23 +324,6 @@ def test_report_of_a_training_sweep_is_a_one_line_error(tmp_path, capsys):
     err = capsys.readouterr().err
     assert e.value.code == 2 and "is a training job" in err and err.count("\n") == 1
     assert not (tmp_path / "sweep" / "report").exists()
-
-
-def test_the_keypoint_probe_table_reads_the_anchor_of_each_job():
-    """The committed probe record: the wrist and the palm anchor, each with the retargeter on
-    and off; a store's hand_subset names its anchor (NUM_HAND_JOINTS: the palm point)."""
-    from mtpi.analysis.keypoint_probe import anchor_name, probe_table
-    from mtpi.core.schema import DEFAULT_HAND_SUBSET, NUM_HAND_JOINTS
-
-    assert anchor_name(list(DEFAULT_HAND_SUBSET)) == "wrist"
-    assert anchor_name([NUM_HAND_JOINTS, 2, 4, 5, 8]) == "palm"
-    repo = Path(__file__).resolve().parents[1]
-    table = probe_table(repo / "analysis" / "results" / "keypoint_probe_drawer")
-    assert sorted(zip(table["anchor"], table["retarget"], strict=True)) == [
-        ("palm", "off"), ("palm", "on"), ("wrist", "off"), ("wrist", "on"),
-    ]  # fmt: skip
-    on = table[table["retarget"] == "on"].set_index("anchor")
-    assert (on["retargeted_gap_px"] < on["spacing_gap_px"]).all()  # the retargeter narrows it
 
 
 def test_a_record_mixing_revisions_of_a_task_is_refused(tmp_path):

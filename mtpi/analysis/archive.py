@@ -11,13 +11,12 @@ The notebooks read ``multirun/NAME`` where a sweep ran, else this record (``swee
 
 from __future__ import annotations
 
-import argparse
 import os
 import shutil
 from pathlib import Path
 
 from mtpi.analysis.sweep import job_folders
-from mtpi.core.errors import exit_with_error
+from mtpi.core.commands import bad_input_exits, command_parser
 from mtpi.core.records import read_record
 
 HYDRA_FILES = ("overrides.yaml", "hydra.yaml", "config.yaml")
@@ -73,14 +72,12 @@ def sweep_folder(name: str, repo: str | Path = "..") -> Path:
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p = command_parser(__doc__)
     p.add_argument("sweep", help="a sweep folder (multirun/NAME)")
     p.add_argument("out", help="where the record goes (analysis/results/NAME)")
     a = p.parse_args(argv)
-    try:
+    with bad_input_exits(ValueError):
         jobs = archive_sweep(a.sweep, a.out)
-    except (FileNotFoundError, ValueError) as e:
-        exit_with_error(str(e))
     size = sum(f.stat().st_size for j in jobs for f in j.rglob("*") if f.is_file())
     print(f"archived {len(jobs)} jobs of {a.sweep} into {a.out} ({size / 1e6:.1f} MB)")
 

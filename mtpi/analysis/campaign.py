@@ -18,7 +18,6 @@ on a new machine, from the committed record).
 
 from __future__ import annotations
 
-import argparse
 import datetime
 import json
 import os
@@ -31,7 +30,8 @@ from pathlib import Path
 from mtpi.analysis.archive import RECORD, archive_job
 from mtpi.analysis.sweep import job_folders
 from mtpi.core import paths
-from mtpi.core.errors import UserError, exit_with_error
+from mtpi.core.commands import bad_input_exits, command_parser
+from mtpi.core.errors import UserError
 from mtpi.core.provenance import cpu_info
 from mtpi.core.records import read_record
 
@@ -197,7 +197,7 @@ def run_campaign(
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p = command_parser(__doc__)
     p.add_argument("sweep", type=Path, help="the sweep file (sweeps/NAME.yaml)")
     p.add_argument("--jobs", type=int, default=2, help="jobs side by side (default 2)")
     p.add_argument("--root", type=Path, default=paths.REPO.parent / "campaigns")
@@ -205,10 +205,8 @@ def main(argv=None) -> None:
     p.add_argument("--no-commit", action="store_true", help="archive, but do not commit")
     p.add_argument("overrides", nargs="*", help="more Hydra overrides for the sweep")
     a = p.parse_args(argv)
-    try:
+    with bad_input_exits():
         code = run_campaign(a.sweep, a.jobs, a.root, a.isa, not a.no_commit, a.overrides)
-    except UserError as e:
-        exit_with_error(str(e))
     raise SystemExit(code)
 
 

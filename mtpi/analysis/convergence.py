@@ -11,13 +11,12 @@ that stretch is ``still falling``: more steps would likely change the result.
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
 import pandas as pd
 
-from mtpi.core.errors import exit_with_error
+from mtpi.core.commands import bad_input_exits, command_parser
 
 METRICS = ("val/robot/track_px", "val/robot/action_pos_mm")  # tracks (px), actions (mm)
 TAIL, TOL = 0.25, 0.10  # the stretch at the end of training, the relative fall that counts
@@ -69,15 +68,13 @@ def convergence_table(root: str | Path, tail: float = TAIL, tol: float = TOL) ->
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p = command_parser(__doc__)
     p.add_argument("root", help="a sweep folder, a record or a training run")
     p.add_argument("--tail", type=float, default=TAIL, help="share of training at its end")
     p.add_argument("--tol", type=float, default=TOL, help="relative fall that counts")
     a = p.parse_args(argv)
-    try:
+    with bad_input_exits():
         table = convergence_table(a.root, a.tail, a.tol)
-    except FileNotFoundError as e:
-        exit_with_error(str(e))
     print(table.round({"at_tail_start": 3, "final": 3, "tail_change": 3}).to_string(index=False))
 
 

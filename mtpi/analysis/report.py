@@ -13,7 +13,6 @@ its figure beside it (``NAME.png``), which a test regenerates and compares.
 
 from __future__ import annotations
 
-import argparse
 import functools
 import shutil
 import sys
@@ -33,7 +32,7 @@ from mtpi.analysis.sweep import (
     load_sweep,
     paired_change,
 )
-from mtpi.core.errors import UserError, exit_with_error
+from mtpi.core.commands import bad_input_exits, command_parser
 from mtpi.core.paths import CONF
 
 # seeds (and the checkpoints an evaluation job names: trained models) pool into a cell; the
@@ -499,18 +498,16 @@ def write_page(root: str | Path, page: str | Path) -> Path:
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p = command_parser(__doc__)
     p.add_argument("sweep", help="a sweep folder (multirun/NAME)")
     p.add_argument("--out", default=None, help="where to write (default SWEEP/report)")
     p.add_argument("--page", default=None, help="write a results page (markdown) here instead")
     a = p.parse_args(argv)
-    try:
+    with bad_input_exits():
         if a.page:
             print(f"page: {write_page(a.sweep, a.page)}")
             return
         out = write_report(a.sweep, a.out)
-    except (FileNotFoundError, UserError) as e:
-        exit_with_error(str(e))
     print((out / "summary.md").read_text())
     print(f"report: {out}")
 

@@ -27,7 +27,6 @@ drawer's ``direction``); ``load_runs`` one row per training run with its metrics
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
@@ -42,7 +41,8 @@ from mtpi.analysis.stats import (
     seed_test,
     wilson_interval,
 )
-from mtpi.core.errors import UserError, exit_with_error
+from mtpi.core.commands import bad_input_exits, command_parser
+from mtpi.core.errors import UserError
 from mtpi.core.overrides import override_dict
 from mtpi.core.records import find_records, read_record
 from mtpi.core.schema import PREHENSILE_TASKS
@@ -483,7 +483,7 @@ def metrics_table(df: pd.DataFrame, rows: list[str], cols: list[str], metrics: l
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p = command_parser(__doc__)
     p.add_argument("root", help="a folder of runs (results.json records below it)")
     p.add_argument("--rows", default="task", help="columns for the rows, comma-separated")
     p.add_argument("--cols", default="policy.noise_px", help="columns for the columns")
@@ -491,13 +491,11 @@ def main(argv=None) -> None:
         "--metrics", default="", help="training metrics to tabulate too, comma-separated"
     )
     a = p.parse_args(argv)
-    try:
+    with bad_input_exits(KeyError):
         df = load_episodes(a.root)
         missing = [c for c in a.cols.split(",") if c not in df.columns]
         if missing:
-            raise KeyError(f"no column {missing} in these runs; known: {', '.join(df.columns)}")
-    except (FileNotFoundError, KeyError, UserError) as e:
-        exit_with_error(str(e).strip("'\""))
+            raise UserError(f"no column {missing} in these runs; known: {', '.join(df.columns)}")
     rows = [r for r in a.rows.split(",") if r in df.columns]
     df = df.fillna({r: "-" for r in rows})
     print("closed-loop success [95% Wilson interval] (successes/episodes)")

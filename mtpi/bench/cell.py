@@ -25,7 +25,6 @@ Nothing else should run meanwhile: on 2 cores a second process makes every figur
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import subprocess
@@ -35,6 +34,7 @@ import time
 from pathlib import Path
 
 from mtpi.core import paths
+from mtpi.core.commands import command_parser
 from mtpi.core.errors import exit_with_error
 from mtpi.core.overrides import split_override
 from mtpi.core.parallel import CORES_ENV, available_cores, core_seconds
@@ -257,7 +257,7 @@ def format_summary(s: dict) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap = command_parser(__doc__)
     ap.add_argument("--task", default="serve")
     ap.add_argument("--experiment", default="quickstart", help="quickstart | quickstart_dp | ...")
     ap.add_argument("--robot", type=int, default=10, help="robot demos (data.robot_demos)")

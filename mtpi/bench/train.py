@@ -15,7 +15,6 @@ Both run after 10 untimed warm-up steps of the bare model.
 
 from __future__ import annotations
 
-import argparse
 import copy
 import dataclasses
 import statistics
@@ -25,6 +24,7 @@ import time
 import torch
 
 from mtpi.core import paths
+from mtpi.core.commands import command_parser
 
 CONF = str(paths.CONF)
 
@@ -53,7 +53,7 @@ def main(argv: list[str] | None = None) -> None:
     from mtpi.data.augment import augment
     from mtpi.training import pipeline
 
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap = command_parser(__doc__)
     ap.add_argument("--steps", type=int, default=60)
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("overrides", nargs="*")

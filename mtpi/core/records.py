@@ -16,7 +16,7 @@ kind requires once ``status`` is ``ok``:
 - ``eval`` (``mtpi.eval``, ``eval/`` of a run): ``metrics`` (episodes, rates, timings, split),
   ``policy``, ``trained`` (the checkpoint's seed and demo counts), ``machine``, ``code``;
 - ``collect`` (``mtpi.collect``): ``metrics`` (the collection summary);
-- ``open_loop`` (``mtpi.analysis.open_loop``): ``metrics`` (the table's rows), ``runs`` and
+- ``open_loop`` (``mtpi.studies.open_loop``): ``metrics`` (the table's rows), ``runs`` and
   ``stores`` (what was measured on what).
 
 Every kind also carries ``overrides`` and ``choices`` (the Hydra config-group choices, so

@@ -39,7 +39,7 @@ class EvalConfig:
     # end a failing episode once the arm, after it first moved, has stood still (< 1 cm) for this
     # many seconds, instead of at max_steps (0 = never). Every episode records when it would have
     # stopped for the windows of sim/outcomes.py (``first_still_step``); its cost in successes is
-    # counted from runs without it: ``python -m mtpi.analysis.still_stop RESULTS...``
+    # counted from runs without it: ``python -m mtpi.studies.still_stop RESULTS...``
     stop_still_s: float = 5.0
     # each episode records its plans (``trace``): the step, the grip site, where the plan's
     # executed part ends and where its last target is, the gripper, the task object (metres),

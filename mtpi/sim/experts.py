@@ -58,7 +58,7 @@ def style_preset(name: str) -> DemoStyleConfig:
 @dataclass(frozen=True)
 class DrawerContact:
     """How an embodiment's end-effector meets the drawer's door: what its geometry forces
-    (``docs/demonstrators.md`` measures why, ``mtpi.sim.differences``)."""
+    (``docs/demonstrators.md`` measures why, ``mtpi.studies.demonstrators``)."""
 
     yaw: float  # rad about world z, relative to the embodiment's rest orientation
     grip: float  # 0 open, 0.5 half curled (non-prehensile either way: grasp label 0)

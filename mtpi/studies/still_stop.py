@@ -1,7 +1,7 @@
 """What an early stop for a still arm (``evaluate.stop_still_s``) would cost and save, counted
 from evaluations that ran without it.
 
-    python -m mtpi.analysis.still_stop analysis/results multirun/heatmap_mini/DATE
+    python -m mtpi.studies.still_stop analysis/results multirun/heatmap_mini/DATE
 
 Every episode records, per window of ``mtpi.sim.outcomes.STILL_WINDOWS_S``, the first step at
 which the arm, once it had moved, had stood still that long (``first_still_step``). A stop of
@@ -12,11 +12,12 @@ lost; a failure ends at that step instead of at its last. Episodes evaluated wit
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import pandas as pd
 
+from mtpi.core.commands import command_parser
+from mtpi.core.errors import exit_with_error
 from mtpi.core.records import find_records
 from mtpi.sim.outcomes import STILL_WINDOWS_S
 
@@ -62,13 +63,13 @@ def stop_table(episodes: pd.DataFrame) -> pd.DataFrame:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap = command_parser(__doc__)
     ap.add_argument("roots", nargs="+", help="folders searched for results.json")
     args = ap.parse_args(argv)
     episodes = still_episodes(args.roots)
     if episodes.empty:
-        raise SystemExit(
-            "error: no unstopped episode below these folders records first_still_step; "
+        exit_with_error(
+            "no unstopped episode below these folders records first_still_step; "
             "evaluate with evaluate.stop_still_s=0 (mtpi >= 0.3) first"
         )
     print(f"{len(episodes)} episodes of {episodes['run'].nunique()} evaluations")

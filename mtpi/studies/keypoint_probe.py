@@ -2,18 +2,16 @@
 the retargeter was on, how well a linear probe tells robot from human conditioning keypoints
 (balanced accuracy, 0.5 = chance) and the keypoint-spacing gap before / after retargeting.
 
-    python -m mtpi.analysis.keypoint_probe analysis/results/keypoint_probe_drawer
+    python -m mtpi.studies.keypoint_probe analysis/results/keypoint_probe_drawer
 """
 
 from __future__ import annotations
-
-import argparse
 
 import pandas as pd
 
 from mtpi.analysis.report import markdown_table
 from mtpi.analysis.sweep import job_folders
-from mtpi.core.errors import exit_with_error
+from mtpi.core.commands import bad_input_exits, command_parser
 from mtpi.core.records import read_record
 from mtpi.core.schema import HAND_JOINT_NAMES, NUM_HAND_JOINTS
 
@@ -53,13 +51,11 @@ def probe_table(root) -> pd.DataFrame:
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p = command_parser(__doc__)
     p.add_argument("sweep", help="a folder of training jobs (multirun/NAME or its record)")
     a = p.parse_args(argv)
-    try:
+    with bad_input_exits():
         table = probe_table(a.sweep)
-    except FileNotFoundError as e:
-        exit_with_error(str(e))
     print(markdown_table(table.round(3)))
 
 

@@ -4,7 +4,7 @@ the door moved, and how far the door came.
 
     python -m mtpi.eval checkpoint=PATH task=drawer num_episodes=100 split=test \\
         'episodes=[4,7,14]' trace=true hydra.run.dir=OUT
-    python -m mtpi.analysis.push_trace analysis/results/drawer_push_trace [--write]
+    python -m mtpi.studies.push_trace analysis/results/drawer_push_trace [--write]
 
 Reads every evaluation ``results.json`` with traced drawer episodes below the folder. Per
 episode that moved the door: ``door_start_cm`` / ``door_end_cm`` (how far open, cm, at the
@@ -18,13 +18,13 @@ finger meeting the door's upper part). ``--write`` keeps the table and its media
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from mtpi.core.errors import UserError, exit_with_error
+from mtpi.core.commands import bad_input_exits, command_parser
+from mtpi.core.errors import UserError
 
 STILL_M = 0.001  # door motion between two plans below this is no motion
 MOVED_M = 0.005  # a door that moved less than this was never pushed
@@ -86,23 +86,21 @@ def push_summary(table: pd.DataFrame) -> pd.DataFrame:
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p = command_parser(__doc__)
     p.add_argument("folder", help="a folder with traced drawer evaluations (results.json)")
     p.add_argument("--write", action="store_true", help="keep the table as FOLDER/table.md")
     a = p.parse_args(argv)
     from mtpi.analysis.report import markdown_table, write_generated
 
-    try:
+    with bad_input_exits():
         rows = push_table(a.folder)
-    except UserError as e:
-        exit_with_error(str(e))
     table = (
         f"Medians per run, direction and outcome:\n\n{markdown_table(push_summary(rows))}\n\n"
         f"Per episode:\n\n{markdown_table(rows)}"
     )
     print(table)
     if a.write:
-        write_generated(Path(a.folder) / "table.md", "mtpi.analysis.push_trace", argv, table)
+        write_generated(Path(a.folder) / "table.md", "mtpi.studies.push_trace", argv, table)
 
 
 if __name__ == "__main__":

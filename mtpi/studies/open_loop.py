@@ -5,7 +5,7 @@ predicted tracks follow the human-only motion, and where along the episode do th
 
     python -m mtpi.collect task=drawer task.direction=left embodiment=robot num_episodes=20 \\
         seed=1000 out=data/probe/drawer_robot_left
-    python -m mtpi.analysis.open_loop multirun/demo_style_mini \\
+    python -m mtpi.studies.open_loop multirun/demo_style_mini \\
         --store data/probe/drawer_robot_left --store data/probe/drawer_robot_right \\
         --out analysis/results/open_loop_drawer
 
@@ -20,13 +20,13 @@ provenance as a record (``results.json``, kind ``open_loop``) and the table as `
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from mtpi.core.errors import UserError, exit_with_error
+from mtpi.core.commands import bad_input_exits, command_parser
+from mtpi.core.errors import UserError
 
 PHASES = 5  # fifths of an episode
 MIN_MOTION_PX = 2.0  # a window moving less has no heading to agree with
@@ -192,7 +192,7 @@ def open_loop_table(roots: list[str], stores: list[str], seed: int = 0) -> pd.Da
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p = command_parser(__doc__)
     p.add_argument("runs", nargs="+", help="job folders or sweeps holding train/checkpoints")
     p.add_argument("--store", action="append", required=True, help="an episode store (repeat)")
     p.add_argument("--seed", type=int, default=0, help="the policies' sampling seed")
@@ -200,10 +200,8 @@ def main(argv=None) -> None:
     a = p.parse_args(argv)
     from mtpi.analysis.report import markdown_table, write_generated
 
-    try:
+    with bad_input_exits():
         table = open_loop_table(a.runs, a.store, a.seed)
-    except (UserError, FileNotFoundError) as e:
-        exit_with_error(str(e))
     print(markdown_table(table.round(3)))
     if a.out:
         from mtpi.core.provenance import code_version
@@ -221,7 +219,7 @@ def main(argv=None) -> None:
         }
         path = write_record(a.out, "open_loop", record)
         body = markdown_table(table.round(3))
-        write_generated(path.parent / "table.md", "mtpi.analysis.open_loop", argv, body)
+        write_generated(path.parent / "table.md", "mtpi.studies.open_loop", argv, body)
         print(f"kept in {path} and table.md beside it")
 
 

@@ -1,4 +1,4 @@
-"""Where a drawer push loses the door (mtpi.analysis.push_trace): its figures against a
+"""Where a drawer push loses the door (mtpi.studies.push_trace): its figures against a
 hand-made trace, and the committed table against the record it was generated from."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from mtpi.analysis.push_trace import push_rows, push_table
+from mtpi.studies.push_trace import push_rows, push_table
 
 TOP = 0.924  # m, the door's top edge
 
@@ -45,6 +45,6 @@ def test_a_push_that_slides_beside_the_door_and_rises_off_it_reads_so():
 def test_the_committed_push_table_is_what_its_record_generates():
     from mtpi.analysis.report import markdown_table
 
-    record = Path(__file__).resolve().parents[1] / "analysis" / "results" / "drawer_push_trace"
+    record = Path(__file__).resolve().parents[2] / "analysis" / "results" / "drawer_push_trace"
     committed = (record / "table.md").read_text().split("Per episode:\n\n", 1)[1].strip()
     assert committed == markdown_table(push_table(record)).strip()
