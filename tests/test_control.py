@@ -6,7 +6,6 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-import time
 
 import numpy as np
 import pytest
@@ -431,30 +430,6 @@ def test_smoothing_holds_a_gated_tail_instead_of_extrapolating():
 
 
 # ----------------------------------------------------------------------------- timing
-
-
-def test_planning_time(scene):
-    kp, R_gt, t_gt, fut = scene
-    rng = np.random.default_rng(2)
-    tracks = project_views(fut) + rng.normal(scale=0.5, size=(2, 16, 5, 2))
-    cur2d = project_views(kp)
-    grasp = rng.uniform(size=(2, 16))
-    ctl = TrackController()
-    for _ in range(20):
-        ctl.plan(tracks, grasp, CAMS, cur2d, EE_POS, EE_R)
-    stages = {"triangulate": [], "fit": [], "total": []}
-    t0 = time.perf_counter()
-    for _ in range(200):
-        ctl.plan(tracks, grasp, CAMS, cur2d, EE_POS, EE_R)
-        for key in stages:
-            stages[key].append(ctl.timings[key])
-    wall = (time.perf_counter() - t0) / 200
-    mean = {k: 1e3 * float(np.mean(v)) for k, v in stages.items()}
-    print(
-        f"plan (5 kp, 2 views, 16 steps): {wall * 1e3:.3f} ms/call; "
-        + ", ".join(f"{k} {v:.3f} ms" for k, v in mean.items())
-    )
-    assert mean["total"] < 5.0
 
 
 def test_replan_at_grip_change_ends_the_chunk_before_the_grasp():

@@ -336,6 +336,25 @@ def test_eval_listed_episodes_are_those_test_scenes_again(tmp_path):
     assert m["episodes"][0]["index"] == 1 and m["episodes"][0]["outcome"] == "success"
 
 
+def test_two_workers_run_the_very_episodes_one_worker_runs(tmp_path):
+    """evaluate.workers=2 (run.yaml's default) splits the scenes over two processes: each
+    episode, its outcome and every plan of its trace (``trace=true``) are the ones a single
+    process runs, in the same order; only the timings differ."""
+    common = ["policy=oracle", "task=lift", "num_episodes=2", "max_steps=40", "trace=true"]
+    episodes = {}
+    for workers in (1, 2):
+        (tmp_path / str(workers)).mkdir()
+        r = _eval(tmp_path / str(workers), *common, f"workers={workers}")
+        assert r.returncode == 0, r.stderr[-2000:]
+        res = json.loads((tmp_path / str(workers) / "run" / "results.json").read_text())
+        episodes[workers] = [
+            {k: v for k, v in e.items() if k != "seconds"} for e in res["metrics"]["episodes"]
+        ]
+    assert [e["index"] for e in episodes[2]] == [0, 1]
+    assert all(e["trace"] for e in episodes[1])  # plans were made: the comparison has content
+    assert episodes[2] == episodes[1]
+
+
 def test_eval_without_policy_is_one_line_error(tmp_path):
     r = _eval(tmp_path, "task=lift")
     assert r.returncode == 2 and r.stderr.strip().splitlines()[-1].startswith("error:")
