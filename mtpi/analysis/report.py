@@ -138,7 +138,7 @@ def revisions(df: pd.DataFrame) -> str:
 
 def _human_values(df: pd.DataFrame, column: str) -> str:
     """The values of a column of how the jobs' human video was made (``human_grasp_labels``:
-    ``tasks that grasp``, or ``every task``, the mask heuristic before 2026-12-21;
+    ``tasks that grasp``, or ``every task``, the mask heuristic of a config without the field;
     ``human_start``: ``the gripper's rest``, or ``the hand's entry``, a config without the field;
     ``human_follow_tau``: ``0.16 s``, or ``0 s`` (at once), a config without the field)."""
     ok = df[(df["status"] == "ok") & df[column].notna()]

@@ -29,18 +29,14 @@ class ControlConfig:
             robosuite's OSC (kp 150, critically damped) needs a standing offset of about 3.3
             control steps of motion to keep moving, so a pure P command lags; aiming ahead
             supplies that offset (gain_pos * (1 + lead_steps) ~ 3.3 removes the steady lag).
-            Defaults (gain 1, lead 3) from a sweep in the lift env: at 0.15 m/s the EE stays
-            within ~0.6 cm of the moving target (mean ~0.3 cm) and ends within ~0.6 cm; a pure
-            P command (lead 0) lags ~2 cm at gain 1 and ~5 cm at gain 0.5; higher gains with
-            less lead overshoot more (a 4 cm jump: 7 % at gain 1 / lead 3, 12 % at 1.3 / 2).
+            How the defaults (gain 1, lead 3) were chosen: docs/evaluation.md, "Control
+            defaults".
         grasp_threshold: a view says "close" when its grasp prediction is above this.
         smooth_degree: if set, after the outlier gates each keypoint's triangulated 3D track
             is replaced by a least-squares polynomial of this degree in time and the steps are
             refitted: per-step prediction noise averages out, smooth motion is kept, a motion
-            that stops inside the horizon is rounded a little. Chosen with the oracle under
-            pixel noise (``sweeps/oracle_noise.yaml``, dev scenes) and the closed-loop sim test
-            of a motion that stops inside the horizon (``tests/test_control.py``), where degree
-            4 rounds the stop less than 3. None: off (the raw per-step fit).
+            that stops inside the horizon is rounded a little (how the degree was chosen:
+            docs/evaluation.md, "Control defaults"). None: off (the raw per-step fit).
         rotation: which part of each fitted rotation (of an action chunk: each predicted step's
             rotation) the targets keep. ``full``: all of it (the
             paper's 6-DoF recovery). ``yaw``: only the turn about the world vertical, nearest

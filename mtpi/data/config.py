@@ -28,8 +28,8 @@ class GraspLabelConfig:
     consecutive: int = 3
     other_tips: list[int] = field(default_factory=lambda: list(OTHER_TIPS))
     # label only in the tasks that grasp their object (``core.schema.PREHENSILE_TASKS``; the
-    # paper: "for prehensile tasks"), 0 elsewhere; false: the mask heuristic in every task (what
-    # mtpi's drawer stores held before 2026-12-21: it fires where the thumb leads a push)
+    # paper: "for prehensile tasks"), 0 elsewhere; false: the mask heuristic in every task (it
+    # fires where the thumb leads a push; the drawer stores of mtpi 0.1 were labelled so)
     prehensile_only: bool = True
 
 

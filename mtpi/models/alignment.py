@@ -14,15 +14,13 @@ features). With ``noise_floor=True`` (default) the loss is ``relu(KL(human, robo
 where A, B split the batch in two halves holding half of each domain (every other sample of
 each): the KL two samples of one distribution reach by chance at this batch size (detached).
 A sample KL of 16 vs 16 samples cannot be driven below that floor without making the features
-blind to what varies between samples; without the floor a heavily weighted KL did exactly that
-(lift, quickstart, weight 1: domain probe at chance but held-out track error 6.7 px vs 1.7 px).
+blind to what varies between samples (docs/policies.md gives the measurement).
 
 Both also make the *size* of their gradient on the features independent of the feature scale
-(``scale_gradient``): a scale-free loss has gradients ~ 1/scale, and with the small feature
-scale of an initialised encoder (std ~0.003 on the quickstart) the KL's gradient on the encoder
-was orders of magnitude above the diffusion gradient, which fills AdamW's second moments and
-starves the task's updates (the policy then stays near predicting no motion). The loss
-values are unchanged; the gradient reaching the features is multiplied by their (detached) scale.
+(``scale_gradient``): a scale-free loss has gradients ~ 1/scale, so on the small features of an initialised encoder
+its gradient would dwarf the diffusion gradient, fill AdamW's second moments and starve the
+task's updates. The loss values are unchanged; the gradient reaching the features is
+multiplied by their (detached) scale.
 
 ``DomainAdversarial``: a human/robot classifier behind a gradient-reversal layer (Ganin &
 Lempitsky) on LayerNorm'ed features, so the encoder cannot win the adversarial game by inflating

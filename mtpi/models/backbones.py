@@ -1,12 +1,14 @@
-"""Noise-prediction backbones for the track diffusion policy.
+"""Denoising backbones for the track diffusion policy.
 
 Both backbones share one interface::
 
-    eps = model(sample, timestep, cond)
+    out = model(sample, timestep, cond)
     # sample   (B, T, D)  noisy action / track sequence (T = horizon, D = per-step dim)
     # timestep (B,) int or float tensor, or a scalar tensor / Python number broadcast to B
     # cond     (B, C)     global condition (e.g. encoded observations)
-    # eps      (B, T, D)  predicted noise
+    # out      (B, T, D)  the denoising target: the noise (``prediction_type: epsilon``, the
+    #                     paper's) or the clean sample (``sample``, the CPU presets'), as the
+    #                     scheduler says (``models/diffusion.py``)
 
 ``ConditionalUnet1D``: a 1D temporal U-Net with FiLM conditioning, following the architecture of
 Diffusion Policy (Chi et al. 2023), re-implemented here.
@@ -143,7 +145,7 @@ class Upsample1d(nn.Module):
 
 
 class ConditionalUnet1D(nn.Module):
-    """1D temporal U-Net noise predictor with FiLM global conditioning (Diffusion Policy style).
+    """1D temporal U-Net denoiser with FiLM global conditioning (Diffusion Policy style).
 
     Args:
         input_dim: D, per-step dimension of the sample.
@@ -226,7 +228,7 @@ class ConditionalUnet1D(nn.Module):
         timestep: torch.Tensor | int | float,
         cond: torch.Tensor,
     ) -> torch.Tensor:
-        """sample (B, T, D), timestep (B,) or scalar, cond (B, C) -> predicted noise (B, T, D)."""
+        """sample (B, T, D), timestep (B,) or scalar, cond (B, C) -> denoising target (B, T, D)."""
         if sample.ndim != 3 or sample.shape[-1] != self.input_dim:
             raise ValueError(f"sample must be (B, T, {self.input_dim}), got {tuple(sample.shape)}")
         B, T, _ = sample.shape
@@ -259,7 +261,7 @@ class ConditionalUnet1D(nn.Module):
 
 
 class TransformerDenoiser(nn.Module):
-    """Time-series diffusion transformer noise predictor (simplified TransformerForDiffusion).
+    """Time-series diffusion transformer denoiser (simplified TransformerForDiffusion).
 
     Input tokens: ``Linear(input_dim -> d_model)`` of each of the T steps plus a learned
     positional embedding (max length ``horizon``). Memory: two condition tokens,
@@ -315,7 +317,7 @@ class TransformerDenoiser(nn.Module):
         timestep: torch.Tensor | int | float,
         cond: torch.Tensor,
     ) -> torch.Tensor:
-        """sample (B, T, D), timestep (B,) or scalar, cond (B, C) -> predicted noise (B, T, D)."""
+        """sample (B, T, D), timestep (B,) or scalar, cond (B, C) -> denoising target (B, T, D)."""
         if sample.ndim != 3 or sample.shape[-1] != self.input_dim:
             raise ValueError(f"sample must be (B, T, {self.input_dim}), got {tuple(sample.shape)}")
         B, T, _ = sample.shape

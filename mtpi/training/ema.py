@@ -3,9 +3,8 @@
 decay(n) = min(max_decay, 1 - (1 + n) ** -power) at the n-th update (0 at the first: a copy),
 so the average follows the online weights closely early in training and slowly later.
 Floating-point buffers (e.g. a policy's normaliser) are averaged too, so a buffer that never
-changes stays exactly the model's. One fused ``_foreach_lerp_`` per update over cached tensor
-lists (torch's ``AveragedModel`` rebuilds and regroups those lists every step: ~1.5 ms of a
-~50 ms CPU step).
+changes stays exactly the model's. One fused ``_foreach_lerp_`` per update over tensor lists
+cached once (torch's ``AveragedModel`` rebuilds and regroups them at every step).
 """
 
 from __future__ import annotations
