@@ -14,17 +14,16 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from mtpi.core import schema
 from mtpi.data.actions import eef_delta_actions, episode_proprio
 from mtpi.data.embodiment_mask import masked_frames
 from mtpi.data.images import resize_frames
 from mtpi.data.store import EpisodeStore
-from mtpi.data.windows import BatchedDataset
+from mtpi.data.windows import EpisodeWindows
 
 DEFAULT_CAMERAS = ("cam_left", "cam_right", "cam_wrist")
 
 
-class ActionWindowDataset(BatchedDataset):
+class ActionWindowDataset(EpisodeWindows):
     """All ``(episode, t)`` samples of some robot episodes of one store, held in memory."""
 
     def __init__(
@@ -37,14 +36,12 @@ class ActionWindowDataset(BatchedDataset):
         obs_horizon: int = 2,
         mask_embodiment: bool = False,
     ):
-        store = path if isinstance(path, EpisodeStore) else EpisodeStore.open(path)
+        store, episodes = self._open(path, episodes, horizon, image_size)
         if store.embodiment != "robot":
             raise ValueError(
                 f"{path} holds {store.embodiment} episodes: they have no robot actions"
             )
-        self.embodiment, self.horizon, self.obs_horizon = "robot", horizon, obs_horizon
-        self.cameras, self.image_size = tuple(cameras), image_size
-        episodes = store.episode_indices() if episodes is None else episodes
+        self.cameras, self.obs_horizon = tuple(cameras), obs_horizon
         frames, proprio, actions, lengths = [], [], [], []
         for ep in episodes:
             views, stored = [], store.read_attrs(ep).views if mask_embodiment else ()
@@ -63,29 +60,19 @@ class ActionWindowDataset(BatchedDataset):
             proprio.append(episode_proprio(pos, quat, robot["gripper_qpos"]))
             actions.append(eef_delta_actions(pos, quat, robot["actions"][:, 6]))
             lengths.append(len(views[0]))
-        self.seq_len = np.asarray(lengths, dtype=np.int64)
-        self.seq_start = np.concatenate([[0], np.cumsum(self.seq_len)[:-1]]).astype(np.int64)
-        self.seq_episode = np.asarray(episodes, dtype=np.int64)
-        self.index = np.asarray(
-            [(i, t) for i, n in enumerate(lengths) for t in range(n)], dtype=np.int64
-        ).reshape(-1, 2)
+        self._index(lengths, episodes, [range(n) for n in lengths])
         s, n = image_size, len(self.cameras)
         self._frames = np.concatenate(frames) if frames else np.zeros((0, n, 3, s, s), np.uint8)
         self._proprio = np.concatenate(proprio) if proprio else np.zeros((0, 11), np.float32)
         self._actions = np.concatenate(actions) if actions else np.zeros((0, 7), np.float32)
-        self.embodiment_id = schema.EMBODIMENT_ID["robot"]
-
-    def __len__(self) -> int:
-        return len(self.index)
 
     def __getitems__(self, indices: list[int]) -> dict[str, torch.Tensor]:
         """A whole batch at once, shapes as in the module doc + B."""
-        seq, t = self.index[np.asarray(indices, dtype=np.int64)].T
-        start, last = self.seq_start[seq], self.seq_len[seq] - 1
-        obs = start[:, None] + np.maximum(t[:, None] - np.arange(self.obs_horizon)[::-1], 0)
+        seq, t = self._anchors(indices)
+        obs = self._clipped(seq, t[:, None] - np.arange(self.obs_horizon)[::-1])
         steps = t[:, None] + np.arange(self.horizon)
-        pad = steps > last[:, None]
-        act = self._actions[start[:, None] + np.minimum(steps, last[:, None])].copy()
+        pad = steps > self.seq_len[seq, None] - 1
+        act = self._actions[self._clipped(seq, steps)].copy()
         act[..., :6][pad] = 0.0  # past the end: hold still (the last grip command stays)
         return {
             "images": torch.from_numpy(self._frames[obs]),

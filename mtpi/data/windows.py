@@ -59,12 +59,49 @@ class BatchedDataset(Dataset):
         return {k: v[0] for k, v in self.__getitems__([i]).items()}
 
 
-class WindowDataset(BatchedDataset):
+class EpisodeWindows(BatchedDataset):
+    """Samples of some episodes of one store, held in memory (``WindowDataset``,
+    ``action_windows.ActionWindowDataset``): the frames of all sequences (an episode, or one view
+    of it) back to back, ``seq_start`` / ``seq_len`` (n_seq,) where each lies, ``seq_episode``
+    (n_seq,) its store episode, ``index`` (n, 2) the ``(sequence, t)`` anchors."""
+
+    def _open(
+        self, path: str | EpisodeStore, episodes: list[int] | None, horizon: int, image_size: int
+    ) -> tuple[EpisodeStore, list[int]]:
+        """The store (opened unless given) and the episodes to read (None: all of them)."""
+        store = path if isinstance(path, EpisodeStore) else EpisodeStore.open(path)
+        self.embodiment = store.embodiment
+        self.embodiment_id = schema.EMBODIMENT_ID[self.embodiment]
+        self.horizon, self.image_size = horizon, image_size
+        return store, store.episode_indices() if episodes is None else episodes
+
+    def _index(self, lengths: list[int], seq_episode: list[int], anchors: list) -> None:
+        """The sequences in the order read: their lengths (frames), store episodes and anchor
+        frames t."""
+        self.seq_len = np.asarray(lengths, dtype=np.int64)
+        self.seq_start = np.concatenate([[0], np.cumsum(self.seq_len)[:-1]]).astype(np.int64)
+        self.seq_episode = np.asarray(seq_episode, dtype=np.int64)
+        pairs = [(i, int(t)) for i, ts in enumerate(anchors) for t in ts]
+        self.index = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def _anchors(self, indices) -> tuple[np.ndarray, np.ndarray]:
+        """The sequences (B,) and anchor frames t (B,) of samples ``indices``."""
+        return self.index[np.asarray(indices, dtype=np.int64)].T
+
+    def _clipped(self, seq: np.ndarray, steps: np.ndarray) -> np.ndarray:
+        """Frames ``steps`` (B, n) of sequences ``seq`` (B,) as (B, n) rows of the back-to-back
+        arrays, clipped into each sequence (its first or last frame repeated)."""
+        return self.seq_start[seq, None] + np.clip(steps, 0, self.seq_len[seq, None] - 1)
+
+
+class WindowDataset(EpisodeWindows):
     """All ``(episode, view, t)`` windows of some episodes of one store, held in memory.
 
-    Frames of all sequences (one per episode and view) are stored back to back, so a batch is
-    gathered with a few fancy-indexing operations. ``images`` / ``keypoints`` / ``grasp`` are
-    per-sequence views into those arrays; ``index`` holds the ``(sequence, t)`` anchors.
+    A sequence per episode and view, so a batch is gathered with a few fancy-indexing
+    operations; ``keypoints`` / ``grasp`` are per-sequence views into the back-to-back arrays.
     """
 
     def __init__(
@@ -76,11 +113,8 @@ class WindowDataset(BatchedDataset):
         mask_embodiment: bool = False,
         fill_gaps: int = 0,
     ):
-        store = path if isinstance(path, EpisodeStore) else EpisodeStore.open(path)
-        self.embodiment = store.embodiment
-        self.horizon, self.image_size = horizon, image_size
-        episodes = store.episode_indices() if episodes is None else episodes
-        rgbs, kps, grasps, index, seq_episode = [], [], [], [], []
+        store, episodes = self._open(path, episodes, horizon, image_size)
+        rgbs, kps, grasps, anchors, seq_episode = [], [], [], [], []
         self.filled_keypoints = 0  # keypoint-frames filled in by fill_short_gaps
         for ep in episodes:
             for v in store.read_attrs(ep).views:
@@ -92,17 +126,12 @@ class WindowDataset(BatchedDataset):
                 self.filled_keypoints += int(filled.sum())
                 kp = kp * keypoint_scale(*rgb.shape[1:3], image_size)
                 rgb = resize_frames(rgb, image_size)
-                anchors = np.flatnonzero(np.isfinite(kp).all(axis=(1, 2)))
-                index.extend((len(rgbs), int(t)) for t in anchors)
+                anchors.append(np.flatnonzero(np.isfinite(kp).all(axis=(1, 2))))
                 seq_episode.append(ep)
                 rgbs.append(rgb.transpose(0, 3, 1, 2))  # channels first, as the models take it
                 kps.append(kp)
                 grasps.append(np.asarray(store.read_array(ep, f"views/{v}/grasp"), np.float32))
-        self.index = np.asarray(index, dtype=np.int64).reshape(-1, 2)
-        lengths = np.array([len(k) for k in kps], dtype=np.int64)
-        self.seq_start = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
-        self.seq_len = lengths
-        self.seq_episode = np.asarray(seq_episode, dtype=np.int64)  # store episode of each sequence
+        self._index([len(k) for k in kps], seq_episode, anchors)
         s = image_size
         self._rgb = np.concatenate(rgbs) if rgbs else np.zeros((0, 3, s, s), np.uint8)
         self._kp = np.concatenate(kps) if kps else np.zeros((0, 5, 2), np.float32)
@@ -110,17 +139,12 @@ class WindowDataset(BatchedDataset):
         cuts = self.seq_start[1:]
         self.keypoints = np.split(self._kp, cuts) if kps else []
         self.grasp = np.split(self._grasp, cuts) if kps else []
-        self.embodiment_id = schema.EMBODIMENT_ID[self.embodiment]
-
-    def __len__(self) -> int:
-        return len(self.index)
 
     def _frames(self, indices) -> tuple[np.ndarray, np.ndarray]:
         """Global frame numbers of the anchors (B,) and of their futures (B, H), end-padded."""
-        seq, t = self.index[np.asarray(indices, dtype=np.int64)].T
-        steps = np.minimum(t[:, None] + np.arange(1, self.horizon + 1), self.seq_len[seq, None] - 1)
-        start = self.seq_start[seq]
-        return start + t, start[:, None] + steps
+        seq, t = self._anchors(indices)
+        future = self._clipped(seq, t[:, None] + np.arange(1, self.horizon + 1))
+        return self.seq_start[seq] + t, future
 
     def __getitems__(self, indices: list[int]) -> dict[str, torch.Tensor]:
         """A whole batch at once (``DataLoader`` calls this), shapes as in the module doc + B."""
