@@ -95,7 +95,7 @@ def test_checkpoint_holds_ema_weights_and_reloads_identically(stores, tmp_path):
     )
     again = validate_tracks(policy, robot_val, ckpt["config"]["data"]["val_samples"], seed=0)
     assert again["track_px"] == pytest.approx(ckpt["metrics"]["val/robot/track_px"], abs=1e-5)
-    assert torch.equal(policy.offset_half_range, ema["offset_half_range"])
+    assert torch.equal(policy.offset_norm.scale, ema["offset_half_range"])  # the stored name
     assert policy.retargeter is not None and "retargeter.mlp.0.weight" in ema
     # the views it was trained with: the robot store's calibration, which evaluation checks
     first = result["data"]["robot"]["train_episodes"][0]

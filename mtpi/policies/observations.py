@@ -1,5 +1,6 @@
-"""What action policies share: observations stacked the way their training samples are, and a
-min-max normaliser kept in the state dict."""
+"""Observations stacked the way the action policies' training samples are, and the affine
+normaliser every learned policy keeps in its state dict (actions, proprioception, MT-π's
+offsets)."""
 
 from __future__ import annotations
 
@@ -35,26 +36,32 @@ def stack_observations(
 class Normaliser(nn.Module):
     """Per-dimension affine normalisation kept in the state dict; ``fit`` on training data.
 
-    ``minmax`` (Diffusion Policy): x -> 2 (x - low) / (high - low) - 1, into [-1, 1];
-    ``meanstd`` (ACT): x -> (x - mean) / std. A dimension that never changes is only shifted."""
+    ``minmax`` (Diffusion Policy, MT-π's offsets): x -> 2 (x - low) / (high - low) - 1, into
+    [-1, 1], NaN ignored; ``meanstd`` (ACT): x -> (x - mean) / std. A scale below ``min_scale``
+    is raised to it; without one, a dimension that never changes is only shifted (scale 1)."""
 
-    def __init__(self, dim: int, mode: str = "minmax"):
+    def __init__(self, dim: int, mode: str = "minmax", min_scale: float | None = None):
         super().__init__()
         if mode not in ("minmax", "meanstd"):
             raise ValueError(f"normaliser mode must be minmax or meanstd, got {mode!r}")
-        self.mode = mode
+        self.mode, self.min_scale = mode, min_scale
         self.register_buffer("shift", torch.zeros(dim))
         self.register_buffer("scale", torch.ones(dim))
 
     def fit(self, x: np.ndarray) -> None:
+        """Statistics of x (..., dim), every leading index a sample."""
         x = np.asarray(x, np.float64).reshape(-1, self.shift.numel())
         if self.mode == "minmax":
-            lo, hi = x.min(0), x.max(0)
+            lo, hi = np.nanmin(x, 0), np.nanmax(x, 0)
             shift, scale = (lo + hi) / 2, (hi - lo) / 2
         else:
             shift, scale = x.mean(0), x.std(0)
+        if self.min_scale is None:
+            scale = np.where(scale < 1e-6, 1.0, scale)
+        else:
+            scale = np.maximum(scale, self.min_scale)
         self.shift.copy_(torch.as_tensor(shift))
-        self.scale.copy_(torch.as_tensor(np.where(scale < 1e-6, 1.0, scale)))
+        self.scale.copy_(torch.as_tensor(scale))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return (x - self.shift) / self.scale

@@ -33,6 +33,23 @@ from mtpi.models.retargeter import KeypointRetargeter
 from mtpi.policies.base import Observation, Prediction
 from mtpi.policies.learned import LearnedPolicy
 from mtpi.policies.mtpi.config import SPEC
+from mtpi.policies.observations import Normaliser
+
+# the offset normaliser's buffers in a state dict: their names from before it was a Normaliser
+OFFSET_KEYS = {"offset_norm.shift": "offset_centre", "offset_norm.scale": "offset_half_range"}
+
+
+def _offset_keys_saved(module, state: dict, prefix: str, local_metadata) -> None:
+    """``state_dict`` post-hook: the offset normaliser's entries under their stored names."""
+    for now, stored in OFFSET_KEYS.items():
+        state[prefix + stored] = state.pop(prefix + now)
+
+
+def _offset_keys_loaded(module, state: dict, prefix: str, *_) -> None:
+    """``load_state_dict`` pre-hook: stored names back to the offset normaliser's."""
+    for now, stored in OFFSET_KEYS.items():
+        if prefix + stored in state:
+            state[prefix + now] = state.pop(prefix + stored)
 
 
 class MTPiPolicy(LearnedPolicy):
@@ -112,17 +129,16 @@ class MTPiPolicy(LearnedPolicy):
         )
         self.num_inference_steps = num_inference_steps
         self._generator: torch.Generator | None = None  # seeded per episode by reset()
-        # offset normaliser: x_norm = (x - centre) / half_range, per offset coordinate (2K,)
-        self.register_buffer("offset_centre", torch.zeros(2 * num_keypoints))
-        self.register_buffer("offset_half_range", torch.ones(2 * num_keypoints))
+        # offsets (2K,) px min-max into [-1, 1], a half range of at least 1e-3 px; kept in the
+        # state dict under the names checkpoints have always had (OFFSET_KEYS)
+        self.offset_norm = Normaliser(2 * num_keypoints, "minmax", min_scale=1e-3)
+        self.register_state_dict_post_hook(_offset_keys_saved)
+        self.register_load_state_dict_pre_hook(_offset_keys_loaded)
 
     # ---- normalisation ---------------------------------------------------------------------
     def fit_normaliser(self, offsets: np.ndarray) -> None:
         """Fit on training offsets (N, H, K, 2) pixels (NaN ignored), both embodiments together."""
-        flat = np.asarray(offsets, dtype=np.float64).reshape(-1, 2 * self.K)
-        lo, hi = np.nanmin(flat, axis=0), np.nanmax(flat, axis=0)
-        self.offset_centre.copy_(torch.as_tensor((lo + hi) / 2))
-        self.offset_half_range.copy_(torch.as_tensor(np.maximum((hi - lo) / 2, 1e-3)))
+        self.offset_norm.fit(offsets)
 
     def embed(self, images: torch.Tensor) -> torch.Tensor:
         """(B, 3, S, S) uint8 or [0, 1] float -> image features f (B, F), what alignment acts on."""
@@ -136,11 +152,11 @@ class MTPiPolicy(LearnedPolicy):
 
     def _encode_actions(self, future, keypoints, grasp):
         off = (future - keypoints[:, None]).flatten(2)  # (B, H, 2K)
-        off = (off - self.offset_centre) / self.offset_half_range
+        off = self.offset_norm(off)
         return torch.cat([off, grasp[..., None] * 2 - 1], dim=-1)
 
     def _decode_actions(self, x, keypoints):
-        off = x[..., : 2 * self.K] * self.offset_half_range + self.offset_centre
+        off = self.offset_norm.inverse(x[..., : 2 * self.K])
         tracks = keypoints[:, None] + off.unflatten(-1, (self.K, 2))
         return tracks, ((x[..., -1] + 1) / 2).clamp(0, 1)
 
@@ -200,12 +216,13 @@ class MTPiPolicy(LearnedPolicy):
 
     def reset(self, context) -> None:
         """Start of an episode: the sampling noise is seeded by the scene seed (reproducible)."""
-        self._generator = torch.Generator(self.offset_centre.device).manual_seed(int(context.seed))
+        device = self.offset_norm.shift.device
+        self._generator = torch.Generator(device).manual_seed(int(context.seed))
 
     def predict(self, obs: Observation) -> Prediction:
         """Each view is predicted independently (one batch of V samples). Frames are resized to
         S x S uint8 exactly as the training windows are, keypoints scaled with them."""
-        device = self.offset_centre.device
+        device = self.offset_norm.shift.device
         scale = keypoint_scale(*obs.images.shape[1:3], self.image_size)
         frames = resize_frames(obs.images, self.image_size)
         images = torch.as_tensor(np.ascontiguousarray(frames.transpose(0, 3, 1, 2)), device=device)
