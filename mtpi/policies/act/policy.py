@@ -15,18 +15,14 @@ controller's look-ahead. Actions and proprioception are mean / std normalised.
 
 from __future__ import annotations
 
-from dataclasses import replace
-
-import numpy as np
 import torch
 from torch import nn
 from torch.nn import functional
 
 from mtpi.data.actions import ACTION_DIM, PROPRIO_DIM
 from mtpi.policies.act.config import SPEC
-from mtpi.policies.base import Observation, Prediction
-from mtpi.policies.learned import LearnedPolicy
-from mtpi.policies.observations import Normaliser, stack_observations
+from mtpi.policies.action_policy import ActionPolicy
+from mtpi.policies.base import Prediction
 
 
 def sinusoid_2d(h: int, w: int, dim: int) -> torch.Tensor:
@@ -42,7 +38,7 @@ def sinusoid_2d(h: int, w: int, dim: int) -> torch.Tensor:
     return functional.pad(pe, (0, dim - pe.shape[-1]))
 
 
-class ACTPolicy(LearnedPolicy):
+class ACTPolicy(ActionPolicy):
     """Args:
     encoder: zero-argument factory of an image encoder with ``feature_map`` / ``map_channels``
         (a ``_partial_`` config), called once per camera.
@@ -76,27 +72,15 @@ class ACTPolicy(LearnedPolicy):
         attention_dropout: float | None = None,
         temporal_ensemble_coeff: float | None = None,
     ):
-        super().__init__()
         if temporal_ensemble_coeff is not None:
             n_action_steps = 1  # query every frame
-        if not 1 <= n_action_steps <= chunk_size:
-            raise ValueError(f"n_action_steps must be in 1..chunk_size={chunk_size}")
+        super().__init__(
+            encoder, cameras, 1, n_action_steps, chunk_size, "chunk_size", image_size, "meanstd"
+        )
         if d_model % n_heads or d_model % 4:
             raise ValueError(f"d_model={d_model} must be divisible by n_heads={n_heads} and by 4")
-        self.cameras, self.chunk_size, self.n_action_steps = (
-            tuple(cameras),
-            chunk_size,
-            n_action_steps,
-        )
-        self.image_size, self.latent_dim, self.kl_weight = image_size, latent_dim, kl_weight
+        self.chunk_size, self.latent_dim, self.kl_weight = chunk_size, latent_dim, kl_weight
         self.ensemble_coeff = temporal_ensemble_coeff
-        wrist = "cam_wrist" in self.cameras
-        self.spec = replace(
-            type(self).spec,
-            observes=("views", "proprio", *(("wrist",) if wrist else ())),
-            obs_horizon=1,
-        )
-        self.encoders = nn.ModuleList(encoder() for _ in self.cameras)
         self.input_proj = nn.ModuleList(
             nn.Conv2d(e.map_channels, d_model, 1) for e in self.encoders
         )
@@ -124,15 +108,8 @@ class ACTPolicy(LearnedPolicy):
         self.token_pos = nn.Parameter(torch.randn(1, 2, d_model) * 0.02)  # latent, proprio
         self.queries = nn.Parameter(torch.randn(1, chunk_size, d_model) * 0.02)
         self.action_head = nn.Linear(d_model, ACTION_DIM)
-        self.action_norm = Normaliser(ACTION_DIM, "meanstd")
-        self.proprio_norm = Normaliser(PROPRIO_DIM, "meanstd")
         self._ensemble: list[tuple[int, torch.Tensor]] = []
         self._frame = 0
-
-    def fit_normaliser(self, actions: np.ndarray, proprio: np.ndarray) -> None:
-        """Mean / std of the training actions (N, 7) and proprioception (N, 11)."""
-        self.action_norm.fit(actions)
-        self.proprio_norm.fit(proprio)
 
     def _image_tokens(self, images: torch.Tensor) -> torch.Tensor:
         """(B, N, 3, S, S) -> (B, N * h * w, d_model) tokens with 2D positions."""
@@ -185,14 +162,14 @@ class ACTPolicy(LearnedPolicy):
         return self.action_norm.inverse(self._decode(images[:, -1], proprio_n, latent))
 
     def reset(self, context) -> None:
+        super().reset(context)
         self._ensemble, self._frame = [], 0
 
-    def predict(self, obs: Observation) -> Prediction:
-        images, proprio = stack_observations(obs, self.cameras, self.image_size)
-        device = self.action_norm.shift.device
-        chunk = self.sample_actions(images[None].to(device), proprio[None].to(device))[0]
+    def execute(self, chunk: torch.Tensor) -> Prediction:
+        """A predicted chunk (chunk, 7) -> its first ``n_action_steps``, or with ensembling the
+        weighted average of every chunk's action for this frame, then this chunk's look-ahead."""
         if self.ensemble_coeff is None:
-            return Prediction(actions=chunk[: self.n_action_steps].cpu().numpy())
+            return super().execute(chunk)
         self._ensemble = [(s, c) for s, c in self._ensemble if s + len(c) > self._frame]
         self._ensemble.append((self._frame, chunk))
         now = torch.stack([c[self._frame - s] for s, c in self._ensemble])  # oldest first

@@ -14,21 +14,15 @@ current frame; the policy returns the first ``n_action_steps``, all executed.
 
 from __future__ import annotations
 
-from dataclasses import replace
-
-import numpy as np
 import torch
-from torch import nn
 
 from mtpi.data.actions import ACTION_DIM, PROPRIO_DIM
 from mtpi.models.diffusion import diffusion_loss, diffusion_sample, make_schedulers
-from mtpi.policies.base import Observation, Prediction
+from mtpi.policies.action_policy import ActionPolicy
 from mtpi.policies.diffusion_policy.config import SPEC
-from mtpi.policies.learned import LearnedPolicy
-from mtpi.policies.observations import Normaliser, stack_observations
 
 
-class DiffusionPolicy(LearnedPolicy):
+class DiffusionPolicy(ActionPolicy):
     """Args:
     encoder: a zero-argument factory of an image encoder with ``out_dim`` (a ``_partial_``
         config), called once per camera.
@@ -54,34 +48,16 @@ class DiffusionPolicy(LearnedPolicy):
         num_inference_steps: int = 16,
         prediction_type: str = "epsilon",
     ):
-        super().__init__()
-        if not 1 <= n_action_steps <= horizon:
-            raise ValueError(
-                f"n_action_steps must be in 1..horizon={horizon}, got {n_action_steps}"
-            )
-        self.cameras, self.obs_horizon, self.horizon = tuple(cameras), obs_horizon, horizon
-        self.n_action_steps, self.image_size = n_action_steps, image_size
-        wrist = "cam_wrist" in self.cameras
-        self.spec = replace(
-            type(self).spec,
-            observes=("views", "proprio", *(("wrist",) if wrist else ())),
-            obs_horizon=obs_horizon,
+        super().__init__(
+            encoder, cameras, obs_horizon, n_action_steps, horizon, "horizon", image_size, "minmax"
         )
-        self.encoders = nn.ModuleList(encoder() for _ in self.cameras)
+        self.obs_horizon, self.horizon = obs_horizon, horizon
         feat_dim = sum(e.out_dim for e in self.encoders) + PROPRIO_DIM
         self.backbone = backbone(input_dim=ACTION_DIM, cond_dim=obs_horizon * feat_dim)
         self.train_scheduler, self.infer_scheduler = make_schedulers(
             num_train_timesteps, prediction_type
         )
         self.num_inference_steps = num_inference_steps
-        self.action_norm = Normaliser(ACTION_DIM, "minmax")
-        self.proprio_norm = Normaliser(PROPRIO_DIM, "minmax")
-        self._generator: torch.Generator | None = None
-
-    def fit_normaliser(self, actions: np.ndarray, proprio: np.ndarray) -> None:
-        """Min-max statistics of the training actions (N, 7) and proprioception (N, 11)."""
-        self.action_norm.fit(actions)
-        self.proprio_norm.fit(proprio)
 
     def _condition(self, images: torch.Tensor, proprio: torch.Tensor) -> torch.Tensor:
         """images (B, T, N, 3, S, S) uint8 or [0, 1] float, proprio (B, T, 11) -> (B, C)."""
@@ -112,18 +88,3 @@ class DiffusionPolicy(LearnedPolicy):
             generator,
         )
         return self.action_norm.inverse(x)
-
-    def reset(self, context) -> None:
-        """Start of an episode: the sampling noise is seeded by the scene seed (reproducible)."""
-        device = self.action_norm.shift.device
-        self._generator = torch.Generator(device).manual_seed(int(context.seed))
-
-    def predict(self, obs: Observation) -> Prediction:
-        images, proprio = stack_observations(obs, self.cameras, self.image_size)
-        device = self.action_norm.shift.device
-        chunk = self.sample_actions(
-            images[None].to(device), proprio[None].to(device), self._generator
-        )
-        # only the executed frames: the rest as the controller's look-ahead (as MT-π's tracks are)
-        # made DP's serve success fall by more than half on the dev scenes
-        return Prediction(actions=chunk[0, : self.n_action_steps].cpu().numpy())
