@@ -51,11 +51,8 @@ class ActionPolicy(LearnedPolicy):
             raise ValueError(
                 f"n_action_steps must be in 1..{chunk_name}={chunk}, got {n_action_steps}"
             )
-        self.cameras, self.n_action_steps, self.image_size = (
-            tuple(cameras),
-            n_action_steps,
-            image_size,
-        )
+        self.cameras, self.image_size = tuple(cameras), image_size
+        self.n_action_steps = n_action_steps
         wrist = "cam_wrist" in self.cameras
         self.spec = replace(
             type(self).spec,

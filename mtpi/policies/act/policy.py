@@ -75,7 +75,14 @@ class ACTPolicy(ActionPolicy):
         if temporal_ensemble_coeff is not None:
             n_action_steps = 1  # query every frame
         super().__init__(
-            encoder, cameras, 1, n_action_steps, chunk_size, "chunk_size", image_size, "meanstd"
+            encoder,
+            cameras,
+            obs_horizon=1,
+            n_action_steps=n_action_steps,
+            chunk=chunk_size,
+            chunk_name="chunk_size",
+            image_size=image_size,
+            norm="meanstd",
         )
         if d_model % n_heads or d_model % 4:
             raise ValueError(f"d_model={d_model} must be divisible by n_heads={n_heads} and by 4")

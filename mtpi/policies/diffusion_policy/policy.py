@@ -49,7 +49,14 @@ class DiffusionPolicy(ActionPolicy):
         prediction_type: str = "epsilon",
     ):
         super().__init__(
-            encoder, cameras, obs_horizon, n_action_steps, horizon, "horizon", image_size, "minmax"
+            encoder,
+            cameras,
+            obs_horizon=obs_horizon,
+            n_action_steps=n_action_steps,
+            chunk=horizon,
+            chunk_name="horizon",
+            image_size=image_size,
+            norm="minmax",
         )
         self.obs_horizon, self.horizon = obs_horizon, horizon
         feat_dim = sum(e.out_dim for e in self.encoders) + PROPRIO_DIM
