@@ -85,6 +85,6 @@ class ActionPolicy(LearnedPolicy):
 
     def execute(self, chunk: torch.Tensor) -> Prediction:
         """A predicted chunk (H, 7) -> its first ``n_action_steps``, all executed."""
-        # only the executed frames: the rest as the controller's look-ahead (as MT-π's tracks are)
-        # made DP's serve success fall by more than half on the dev scenes
+        # only the executed frames: handing the rest to the controller as look-ahead (as MT-π's
+        # tracks are) lowers DP's success (docs/policies.md, "Baselines")
         return Prediction(actions=chunk[: self.n_action_steps].cpu().numpy())
