@@ -37,6 +37,26 @@ def _probe(cwd: Path, script: str = PROBE) -> dict:
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
+def test_package_versions_are_those_the_imported_modules_report():
+    """The versions a record names are the ones the running modules report (metadata and
+    import agree), for each package that decides a result."""
+    import platform
+
+    import mujoco
+    import numpy
+    import scipy
+    import torch
+
+    from mtpi.core.provenance import package_versions
+
+    v = package_versions()
+    assert v["python"] == platform.python_version()
+    assert v["numpy"] == numpy.__version__ and v["scipy"] == scipy.__version__
+    assert v["mujoco"] == mujoco.__version__
+    assert v["torch"].split("+")[0] == torch.__version__.split("+")[0]
+    assert v["robosuite"] is not None and v["diffusers"] is not None
+
+
 def test_code_version_is_the_imported_package_and_its_head():
     v = code_version()
     assert v["path"] == str(PACKAGE)

@@ -38,6 +38,27 @@ def code_version() -> dict:
     }
 
 
+# the packages whose versions decide a result: the networks' kernels, the arrays, the simulator
+# and its scenes, the schedulers
+RESULT_PACKAGES = ("torch", "numpy", "mujoco", "robosuite", "diffusers", "scipy")
+
+
+@functools.cache
+def package_versions() -> dict:
+    """``{package: installed version (None if absent)}`` of ``RESULT_PACKAGES`` and Python,
+    read from the installed metadata (nothing is imported)."""
+    import platform
+    from importlib.metadata import PackageNotFoundError, version
+
+    def installed(name: str) -> str | None:
+        try:
+            return version(name)
+        except PackageNotFoundError:
+            return None
+
+    return {"python": platform.python_version(), **{n: installed(n) for n in RESULT_PACKAGES}}
+
+
 @functools.cache
 def cpu_info() -> dict:
     """``{"model": the CPU's model name, "avx512": whether it has AVX-512}`` (Linux; None where

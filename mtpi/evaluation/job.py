@@ -9,7 +9,7 @@ import traceback
 from pathlib import Path
 
 from mtpi.core.errors import UserError
-from mtpi.core.provenance import code_version, cpu_info
+from mtpi.core.provenance import code_version, cpu_info, package_versions
 from mtpi.core.records import write_record
 from mtpi.evaluation.config import EvalConfig
 from mtpi.evaluation.evaluator import evaluate
@@ -99,11 +99,13 @@ def check_frame_rate(fps: float | None, steps_per_track_step: int, checkpoint: s
 
 
 def machine() -> dict:
-    """What evaluated: torch's version, the CPU instruction set its kernels used, the CPU."""
+    """What evaluated: the versions of the packages that decide a result, the CPU instruction
+    set torch's kernels used, the CPU."""
     import torch
 
     return {
         "torch_version": torch.__version__,
+        "versions": package_versions(),
         "cpu_capability": torch.backends.cpu.get_cpu_capability(),
         "cpu": cpu_info(),
     }
