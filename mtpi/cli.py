@@ -22,7 +22,9 @@ def one_line_errors(fn):
         from hydra.types import RunMode
 
         from mtpi.core.errors import UserError
+        from mtpi.core.log import show_messages
 
+        show_messages()  # here: in a launcher's worker process too
         try:
             return fn(*args, **kwargs)
         except UserError as e:

@@ -9,6 +9,7 @@ In ``cfg.out``: ``train/`` (checkpoint, metrics), ``eval/results.json`` and ``ev
 from __future__ import annotations
 
 import dataclasses
+import logging
 import time
 from pathlib import Path
 
@@ -24,6 +25,8 @@ from mtpi.policies.registry import declared_spec
 from mtpi.run_report import write_report
 from mtpi.training.pipeline import train
 
+log = logging.getLogger(__name__)
+
 
 def collect_missing(cfg: RunConfig) -> dict:
     """Fill the robot / human stores (``collect.robot.out`` = ``data.robot_path`` etc.) up to
@@ -33,7 +36,7 @@ def collect_missing(cfg: RunConfig) -> dict:
         if ccfg.out is None or ccfg.num_episodes == 0 or getattr(cfg.data, f"{emb}_demos") == 0:
             continue
         summaries[emb] = collect(ccfg)
-        print(format_summary(summaries[emb]))
+        log.info(format_summary(summaries[emb]))
         if summaries[emb]["failed_episodes"]:
             raise UserError(f"{emb} demonstrations {summaries[emb]['failed_episodes']} failed")
     return summaries
@@ -47,14 +50,14 @@ def run_experiment(
     error propagates, so a sweep's tables show it."""
     out, choices = Path(cfg.out), choices or {}
     if cfg.resume and finished(out):
-        print(f"{out}: this run already finished (see {out / 'report.md'}); nothing to do")
+        log.info(f"{out}: this run already finished (see {out / 'report.md'}); nothing to do")
         return None
     if "human" not in declared_spec(cfg.policy["_target_"]).learns_from and cfg.data.human_demos:
         # a sweep's robot-only method (DP, ACT) in a human > 0 column: its human = 0 job is the
         # cell, so nothing to train here
         why = f"{cfg.policy['_target_']} learns from robot demos only"
         _record_status(cfg, overrides, choices, status="skipped", reason=why)
-        print(f"{out}: skipped (data.human_demos={cfg.data.human_demos}): {why}")
+        log.info(f"{out}: skipped (data.human_demos={cfg.data.human_demos}): {why}")
         return None
     try:
         # a protocol's job runs from committed code: refused here, before any training
@@ -119,6 +122,6 @@ def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) 
     }
     write_record(out, "run", result)
     control = choices.get("control@evaluate.control", "custom")
-    print(write_report(out, cfg, trained, evaluation, wall, control))
-    print(f"report: {out / 'report.md'}")
+    log.info(write_report(out, cfg, trained, evaluation, wall, control))
+    log.info(f"report: {out / 'report.md'}")
     return result

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import datetime
 import json
+import logging
 import os
 import shutil
 import subprocess
@@ -37,6 +38,8 @@ from mtpi.core.records import read_record
 
 STATE = "campaign.json"  # in the record: the pinned commit and each launch
 POLL_S = 60
+
+log = logging.getLogger(__name__)
 
 
 def git(repo: Path, *args: str, check: bool = True) -> str:
@@ -130,7 +133,7 @@ def commit_record(repo: Path, record: Path, jobs: list[Path], name: str) -> None
         if done.returncode == 0 or "nothing to commit" in done.stdout + done.stderr:
             return
         time.sleep(3)
-    print(f"warning: could not commit {rel}: {done.stderr.strip()}", file=sys.stderr)
+    log.warning(f"could not commit {rel}: {done.stderr.strip()}")
 
 
 def log_launch(record: Path, commit: str, worktree: Path, jobs: int, isa: str) -> None:
@@ -149,12 +152,11 @@ def log_launch(record: Path, commit: str, worktree: Path, jobs: int, isa: str) -
     state.write_text(json.dumps(data, indent=2) + "\n")
     first = data["launches"][0]["cpu"]
     if cpu_info() != first:
-        print(
-            f"warning: this chip ({cpu_info()}) is not the first launch's ({first}): the jobs of"
+        log.warning(
+            f"this chip ({cpu_info()}) is not the first launch's ({first}): the jobs of"
             " one comparison run on one machine class; before more jobs count, train one finished"
             " job again here (a sweep folder of its own: hydra.sweep.dir=multirun/NAME_on_CHIP"
-            " with that job's overrides) and compare its scene outcomes with the record's",
-            file=sys.stderr,
+            " with that job's overrides) and compare its scene outcomes with the record's"
         )
 
 
@@ -171,8 +173,8 @@ def run_campaign(
     if not (tree / "sweeps" / sweep_file.name).is_file():
         raise UserError(f"commit {commit[:10]} has no sweeps/{sweep_file.name}")
     sweep_dir = tree / "multirun" / name
-    print(f"{name}: commit {commit[:10]}, worktree {tree}")
-    print(f"restored {restore_finished(record, sweep_dir)} finished jobs from {record}")
+    log.info(f"{name}: commit {commit[:10]}, worktree {tree}")
+    log.info(f"restored {restore_finished(record, sweep_dir)} finished jobs from {record}")
     log_launch(record, commit, tree, jobs, isa)
     if commit_each:
         commit_record(repo, record, [], name)
@@ -180,18 +182,18 @@ def run_campaign(
     cmd += [f"hydra.launcher.n_jobs={jobs}", "hydra/launcher=joblib"] if jobs > 1 else []
     env = {**os.environ, "ATEN_CPU_CAPABILITY": isa, "PYTHONPATH": str(tree)}
     (tree / "multirun").mkdir(exist_ok=True)
-    log = (tree / "multirun" / f"{name}.log").open("a")
-    proc = subprocess.Popen([*cmd, *extra], cwd=tree, env=env, stdout=log, stderr=log)
-    print(f"sweep running (pid {proc.pid}); its log: {log.name}")
+    sweep_log = (tree / "multirun" / f"{name}.log").open("a")
+    proc = subprocess.Popen([*cmd, *extra], cwd=tree, env=env, stdout=sweep_log, stderr=sweep_log)
+    log.info(f"sweep running (pid {proc.pid}); its log: {sweep_log.name}")
     while True:
         ended = proc.poll() is not None
         changed = archive_changed(sweep_dir, record)
         if changed:
-            print("\n".join(job_line(j) for j in changed), flush=True)
+            log.info("\n".join(job_line(j) for j in changed))
             if commit_each:
                 commit_record(repo, record, changed, name)
         if ended:
-            print(f"sweep ended with exit code {proc.returncode}")
+            log.info(f"sweep ended with exit code {proc.returncode}")
             return proc.returncode
         time.sleep(POLL_S)
 

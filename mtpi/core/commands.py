@@ -1,5 +1,6 @@
 """The frame of the argparse entry points (analysis, studies, benchmarks): a parser whose help is
-the module's docstring, and bad input as one line on stderr with exit code 2.
+the module's docstring, the library's messages shown, and bad input as one line on stderr with
+exit code 2.
 
     def main(argv=None):
         p = command_parser(__doc__)
@@ -16,10 +17,13 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 from mtpi.core.errors import UserError, exit_with_error
+from mtpi.core.log import show_messages
 
 
 def command_parser(doc: str | None) -> argparse.ArgumentParser:
-    """An argument parser whose ``--help`` prints ``doc`` (a module docstring) as written."""
+    """An argument parser whose ``--help`` prints ``doc`` (a module docstring) as written; the
+    library's messages are shown from here on (``mtpi.core.log``)."""
+    show_messages()
     return argparse.ArgumentParser(description=doc, formatter_class=argparse.RawTextHelpFormatter)
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import logging
 import traceback
 from pathlib import Path
 
@@ -15,6 +16,8 @@ from mtpi.evaluation.config import EvalConfig
 from mtpi.evaluation.evaluator import evaluate
 from mtpi.evaluation.protocol import check_protocol
 from mtpi.evaluation.summary import summary
+
+log = logging.getLogger(__name__)
 
 
 def prepare(cfg: EvalConfig):
@@ -137,7 +140,7 @@ def run_eval(
         "protocol": check_protocol(cfg.split, cfg.protocol, code_version()),
     }
     if result["protocol"] is None and cfg.split != "dev":
-        print(f"warning: exploratory evaluation on split={cfg.split} (no evaluate.protocol)")
+        log.warning(f"exploratory evaluation on split={cfg.split} (no evaluate.protocol)")
     try:
         metrics = evaluate(cfg, factory, video_dir, picture_path)
         result.update(status="ok", metrics=metrics)
@@ -146,5 +149,5 @@ def run_eval(
         raise
     finally:
         write_record(run_dir, "eval", result)
-    print(summary(cfg.task.name, metrics) + f"; results in {run_dir / 'results.json'}")
+    log.info(summary(cfg.task.name, metrics) + f"; results in {run_dir / 'results.json'}")
     return metrics

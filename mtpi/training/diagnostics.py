@@ -13,10 +13,12 @@ early reference fired on healthy runs.
 
 from __future__ import annotations
 
-import sys
+import logging
 
 import numpy as np
 import torch
+
+log = logging.getLogger(__name__)
 
 
 def term_grad_norms(policy, losses: dict, progress: float) -> dict[str, float]:
@@ -68,11 +70,11 @@ class FeatureAlarm:
         if any(kind in m for m in self.messages):
             return
         msg = (
-            f"warning: image features {kind} at step {step}: feature std {std:.3g} is "
+            f"image features {kind} at step {step}: feature std {std:.3g} is "
             f"{ratio:.3g}x the median {self.median:.3g} of the values logged so far"
         )
-        self.messages.append(msg)
-        print(msg, file=sys.stderr)
+        self.messages.append(f"warning: {msg}")  # as the records have always kept it
+        log.warning(msg)
 
     def state_dict(self) -> dict:
         return {"history": list(self.history), "messages": list(self.messages)}
