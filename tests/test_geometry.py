@@ -1,11 +1,11 @@
-"""Property tests for mtpi.geometry (numpy + torch), seeded and fast."""
+"""Property tests for mtpi.geometry, seeded and fast; rotations against MuJoCo's own functions."""
 
 from __future__ import annotations
 
 import cv2
+import mujoco
 import numpy as np
 import pytest
-import torch
 
 from mtpi.geometry import (
     DegenerateViewsError,
@@ -24,6 +24,17 @@ from mtpi.geometry import (
     reprojection_errors,
     transform_points,
     triangulate,
+)
+from mtpi.geometry.rotations import (
+    euler_to_quat_wxyz,
+    matrix_to_quat_wxyz,
+    matrix_to_quat_xyzw,
+    quat_wxyz_about_y,
+    quat_wxyz_to_matrix,
+    quat_xyzw_to_matrix,
+    rotate_wxyz,
+    rotation_angle,
+    slerp_wxyz,
 )
 
 W = H = 256
@@ -91,15 +102,10 @@ def test_project_matches_cv2():
         np.testing.assert_allclose(q[:, :2] / q[:, 2:], uv, atol=1e-8)
 
 
-def test_project_torch_matches_numpy_and_batches():
+def test_project_batches():
     rng = np.random.default_rng(1)
     cams = ring_cameras(3)
     X = scene_points(rng, 20)
-    uv_np, d_np = project(X, K, cams[0])
-    uv_t, d_t = project(torch.tensor(X), K, cams[0])  # K / extrinsics stay numpy
-    assert isinstance(uv_t, torch.Tensor) and uv_t.dtype == torch.float64
-    np.testing.assert_allclose(uv_t.numpy(), uv_np, atol=1e-10)
-    np.testing.assert_allclose(d_t.numpy(), d_np, atol=1e-12)
     # batched cameras (V, 1, 4, 4) against points (V, N, 3)
     uv_b, _ = project(np.broadcast_to(X, (3, 20, 3)), K, cams[:, None])
     for v in range(3):
@@ -121,8 +127,6 @@ def test_look_at_sees_target_at_image_centre():
         # world "up" appears towards the top of the image (smaller v)
         uv_up, _ = project(target + [0, 0, 0.05], K, cam)
         assert uv_up[1] < H / 2
-    cam_t = look_at(torch.tensor([1.0, 0.5, 0.8], dtype=torch.float64), TARGET)
-    np.testing.assert_allclose(cam_t.numpy(), look_at([1.0, 0.5, 0.8], TARGET), atol=1e-12)
     with pytest.raises(ValueError):
         look_at([0.0, 0.0, 1.0], [0.0, 0.0, 0.0])  # looking straight down the up axis
 
@@ -211,20 +215,17 @@ def test_triangulate_nan_and_mask():
     assert err_used.max() < 1e-6
 
 
-def test_triangulate_torch_matches_numpy():
+def test_triangulate_batched_float32_with_a_missing_view():
     rng = np.random.default_rng(7)
     X = scene_points(rng, 100).reshape(4, 25, 3)
     uv, P = observe(X, ring_cameras(3))
-    uv = uv + rng.normal(size=uv.shape)
-    uv[1, 0, :3] = np.nan
-    X_np, e_np = triangulate(uv, P)
-    X_t, e_t = triangulate(torch.tensor(uv), torch.tensor(P))
-    assert isinstance(X_t, torch.Tensor) and X_t.shape == (4, 25, 3)
-    np.testing.assert_allclose(X_t.numpy(), X_np, atol=1e-10, equal_nan=True)
-    np.testing.assert_allclose(e_t.numpy(), e_np, atol=1e-8, equal_nan=True)
-    X_32, _ = triangulate(torch.tensor(uv, dtype=torch.float32), P)  # P numpy, uv float32
-    assert X_32.dtype == torch.float32
-    np.testing.assert_allclose(X_32.numpy(), X_np, atol=1e-4, equal_nan=True)
+    uv[1, 0, :3] = np.nan  # three points seen by two of the three views
+    X_hat, err = triangulate(uv, P)
+    assert X_hat.shape == (4, 25, 3) and err.shape == (4, 25)
+    assert np.abs(X_hat - X).max() < 1e-9 and err.max() < 1e-6
+    X_32, _ = triangulate(uv.astype(np.float32), P.astype(np.float32))  # computed in float64
+    assert X_32.dtype == np.float64
+    assert np.abs(X_32 - X).max() < 1e-5  # float32 pixels: ~1e-5 px at 256 px
 
 
 def test_triangulate_degenerate_views_raise():
@@ -307,7 +308,7 @@ def test_fit_rigid_exact_recovery():
         assert np.linalg.det(R_hat) == pytest.approx(1.0)
 
 
-def test_fit_rigid_batched_and_torch():
+def test_fit_rigid_batched():
     rng = np.random.default_rng(21)
     R, t, src, dst = random_rigid_problem(rng, batch=(4, 5), n=6)
     R_hat, t_hat = fit_rigid(src, dst)
@@ -316,16 +317,12 @@ def test_fit_rigid_batched_and_torch():
     np.testing.assert_allclose(t_hat, t, atol=1e-10)
     noisy = dst + rng.normal(size=dst.shape) * 0.01
     R_np, t_np = fit_rigid(src, noisy)
-    R_t, t_t = fit_rigid(torch.tensor(src), torch.tensor(noisy))
-    assert isinstance(R_t, torch.Tensor)
-    np.testing.assert_allclose(R_t.numpy(), R_np, atol=1e-10)
-    np.testing.assert_allclose(t_t.numpy(), t_np, atol=1e-10)
     # each batch element equals its own unbatched fit
     R_00, t_00 = fit_rigid(src[2, 3], noisy[2, 3])
     np.testing.assert_allclose(R_np[2, 3], R_00, atol=1e-12)
     np.testing.assert_allclose(t_np[2, 3], t_00, atol=1e-12)
-    out = apply_rigid(R_t, t_t, torch.tensor(src))
-    np.testing.assert_allclose(out.numpy(), apply_rigid(R_np, t_np, src), atol=1e-10)
+    out = apply_rigid(R_np, t_np, src)
+    np.testing.assert_allclose(out[2, 3], src[2, 3] @ R_00.T + t_00, atol=1e-12)
 
 
 def test_fit_rigid_reflection_gives_proper_rotation():
@@ -337,8 +334,6 @@ def test_fit_rigid_reflection_gives_proper_rotation():
     R_hat, _ = fit_rigid(src, dst)
     assert np.linalg.det(R_hat) == pytest.approx(1.0)
     np.testing.assert_allclose(R_hat @ R_hat.T, np.eye(3), atol=1e-12)
-    R_t, _ = fit_rigid(torch.tensor(src), torch.tensor(dst))
-    np.testing.assert_allclose(R_t.numpy(), R_hat, atol=1e-10)
 
 
 def test_fit_rigid_weights_and_nan():
@@ -392,8 +387,6 @@ def test_fit_rigid_order_invariance_and_coplanar():
     R_b, t_b = fit_rigid(src[perm], noisy[perm])
     np.testing.assert_allclose(R_a, R_b, atol=1e-12)
     np.testing.assert_allclose(t_a, t_b, atol=1e-12)
-    R_t, t_t = fit_rigid(torch.tensor(src), torch.tensor(dst))  # coplanar in torch too
-    np.testing.assert_allclose(R_t.numpy(), R, atol=1e-10)
 
 
 def test_fit_rigid_with_scale():
@@ -404,14 +397,12 @@ def test_fit_rigid_with_scale():
     np.testing.assert_allclose(R_hat, R, atol=1e-10)
     np.testing.assert_allclose(t_hat, t, atol=1e-10)
     np.testing.assert_allclose(apply_rigid(R_hat, t_hat, src, scale=s_hat), dst, atol=1e-10)
-    _, _, s_t = fit_rigid(torch.tensor(src), torch.tensor(dst), with_scale=True)
-    np.testing.assert_allclose(s_t.numpy(), s_hat, atol=1e-10)
 
 
 # ----------------------------------------------------------------------------- SE(3)
 
 
-def test_axis_angle_round_trip_numpy_and_torch():
+def test_axis_angle_round_trip():
     rng = np.random.default_rng(30)
     dirs = rng.normal(size=(400, 3))
     dirs /= np.linalg.norm(dirs, axis=-1, keepdims=True)
@@ -425,34 +416,25 @@ def test_axis_angle_round_trip_numpy_and_torch():
     r = dirs * angles[:, None]
     r = np.concatenate([r, np.zeros((1, 3))])
     R_np = axis_angle_to_matrix(r)
-    R_t = axis_angle_to_matrix(torch.tensor(r))
-    np.testing.assert_allclose(R_t.numpy(), R_np, atol=1e-12)
+    np.testing.assert_allclose(R_np[:-1], cv2_rodrigues(r[:-1]), atol=1e-12)
     np.testing.assert_allclose(
         R_np @ np.swapaxes(R_np, -1, -2), np.broadcast_to(np.eye(3), R_np.shape), atol=1e-12
     )
     np.testing.assert_allclose(np.linalg.det(R_np), 1.0, atol=1e-12)
     r_np = matrix_to_axis_angle(R_np)
-    r_t = matrix_to_axis_angle(torch.tensor(R_np)).numpy()
     np.testing.assert_allclose(r_np, r, atol=1e-8, rtol=1e-8)  # angles < pi: unique
-    np.testing.assert_allclose(r_t, r, atol=1e-8, rtol=1e-8)
-    np.testing.assert_allclose(r_t[200:301], r[200:301], rtol=1e-9, atol=1e-20)  # tiny angles
+    np.testing.assert_allclose(r_np[200:301], r[200:301], rtol=1e-9, atol=1e-20)  # tiny angles
     # exactly pi: either sign of the axis is fine, the matrix must round-trip
     r_pi = dirs[:5] * np.pi
     R_pi = axis_angle_to_matrix(r_pi)
-    for back in (matrix_to_axis_angle(R_pi), matrix_to_axis_angle(torch.tensor(R_pi)).numpy()):
-        np.testing.assert_allclose(axis_angle_to_matrix(back), R_pi, atol=1e-9)
+    np.testing.assert_allclose(axis_angle_to_matrix(matrix_to_axis_angle(R_pi)), R_pi, atol=1e-9)
     # batch shapes are kept
     assert axis_angle_to_matrix(np.zeros((2, 3, 3))).shape == (2, 3, 3, 3)
-    assert matrix_to_axis_angle(torch.eye(3).expand(2, 4, 3, 3)).shape == (2, 4, 3)
+    assert matrix_to_axis_angle(np.broadcast_to(np.eye(3), (2, 4, 3, 3))).shape == (2, 4, 3)
 
 
-def test_axis_angle_torch_gradients_finite():
-    r = torch.tensor([[0.0, 0.0, 0.0], [1e-8, 0.0, 0.0], [0.3, -0.2, 1.0]], dtype=torch.float64)
-    r.requires_grad_(True)
-    R = axis_angle_to_matrix(r)
-    back = matrix_to_axis_angle(R)
-    (R.sum() + back.sum()).backward()
-    assert torch.isfinite(r.grad).all()
+def cv2_rodrigues(r: np.ndarray) -> np.ndarray:
+    return np.stack([cv2.Rodrigues(v)[0] for v in r])
 
 
 def test_transforms_invert_compose_identity():
@@ -480,11 +462,102 @@ def test_transforms_invert_compose_identity():
         atol=1e-12,
     )
     np.testing.assert_allclose(transform_points(T, pts), apply_rigid(R, t, pts), atol=1e-12)
-    # torch agrees
-    Tt = torch.tensor(T)
-    np.testing.assert_allclose(invert_transform(Tt).numpy(), invert_transform(T), atol=1e-12)
-    np.testing.assert_allclose(compose(Tt, T2).numpy(), compose(T, T2), atol=1e-12)
-    np.testing.assert_allclose(
-        transform_points(Tt, torch.tensor(pts)).numpy(), transform_points(T, pts), atol=1e-12
-    )
-    np.testing.assert_allclose(make_transform(torch.tensor(R), torch.tensor(t)).numpy(), T)
+    # one rotation broadcasts against many translations
+    T_b = make_transform(R[0, 0], t.reshape(6, 3))
+    assert T_b.shape == (6, 4, 4) and (T_b[:, :3, :3] == R[0, 0]).all()
+    np.testing.assert_array_equal(T_b[:, :3, 3], t.reshape(6, 3))
+
+
+# ----------------------------------------------------------------------------- rotations vs MuJoCo
+
+
+def random_quats_wxyz(rng, n: int) -> np.ndarray:
+    q = rng.normal(size=(n, 4))
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def mj_quat2mat(q: np.ndarray) -> np.ndarray:
+    out = np.zeros(9)
+    mujoco.mju_quat2Mat(out, q)
+    return out.reshape(3, 3)
+
+
+def mj_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    out = np.zeros(4)
+    mujoco.mju_mulQuat(out, a, b)
+    return out
+
+
+def mj_axis_angle(axis, angle: float) -> np.ndarray:
+    out = np.zeros(4)
+    mujoco.mju_axisAngle2Quat(out, np.asarray(axis, dtype=np.float64), angle)
+    return out
+
+
+def mj_rotvec(q: np.ndarray) -> np.ndarray:
+    """Rotation vector of a wxyz quaternion (its angular velocity over 1 s)."""
+    out = np.zeros(3)
+    mujoco.mju_quat2Vel(out, q, 1.0)
+    return out
+
+
+def same_rotation(q: np.ndarray, p: np.ndarray, atol: float = 1e-12) -> None:
+    """q and p (4,) are the same rotation (q = +-p)."""
+    assert min(np.abs(q - p).max(), np.abs(q + p).max()) < atol, (q, p)
+
+
+def test_wxyz_quaternions_match_mujoco():
+    rng = np.random.default_rng(40)
+    for q in random_quats_wxyz(rng, 50):
+        R = mj_quat2mat(q)
+        np.testing.assert_allclose(quat_wxyz_to_matrix(q), R, atol=1e-12)
+        same_rotation(matrix_to_quat_wxyz(R), q)
+        mj_q = np.zeros(4)
+        mujoco.mju_mat2Quat(mj_q, R.ravel())
+        same_rotation(matrix_to_quat_wxyz(R), mj_q)
+        v, turned = rng.normal(size=3), np.zeros(3)
+        mujoco.mju_rotVecQuat(turned, v, q)
+        np.testing.assert_allclose(rotate_wxyz(q, v), turned, atol=1e-12)
+        np.testing.assert_allclose(matrix_to_axis_angle(R), mj_rotvec(q), atol=1e-9)
+        assert rotation_angle(R) == pytest.approx(np.linalg.norm(mj_rotvec(q)), abs=1e-9)
+        # the store's xyzw is the same quaternion, scalar last
+        xyzw = matrix_to_quat_xyzw(R)
+        np.testing.assert_array_equal(xyzw, np.roll(matrix_to_quat_wxyz(R), -1))
+        np.testing.assert_allclose(quat_xyzw_to_matrix(xyzw), R, atol=1e-12)
+    # products: rotating by a then b is the matrix product (MuJoCo's q_b * q_a)
+    a, b = random_quats_wxyz(rng, 2)
+    same_rotation(matrix_to_quat_wxyz(mj_quat2mat(b) @ mj_quat2mat(a)), mj_mul(b, a))
+
+
+def test_euler_and_rotation_about_y_match_mujoco():
+    rng = np.random.default_rng(41)
+    for _ in range(20):
+        angles = rng.uniform(-180.0, 180.0, size=3)
+        mj_q = np.zeros(4)
+        mujoco.mju_euler2Quat(mj_q, np.radians(angles), "XYZ")  # upper case: extrinsic
+        same_rotation(euler_to_quat_wxyz("xyz", angles, degrees=True), mj_q)  # scipy: lower
+        yaw = rng.uniform(-np.pi, np.pi)
+        same_rotation(euler_to_quat_wxyz("z", yaw), mj_axis_angle([0, 0, 1], yaw))
+        a = rng.uniform(-np.pi, np.pi)
+        np.testing.assert_allclose(quat_wxyz_about_y(a), mj_axis_angle([0, 1, 0], a), atol=1e-15)
+
+
+def test_slerp_follows_the_geodesic_mujoco_computes():
+    """slerp(q0, q1, a) = q0 * exp(a * log(q0^-1 q1)) on the shorter arc, with MuJoCo's
+    quaternion product, inverse, log (quat2Vel) and exp (axisAngle2Quat)."""
+    rng = np.random.default_rng(42)
+    q0s, q1s = random_quats_wxyz(rng, 30), random_quats_wxyz(rng, 30)
+    close = q0s[:5] + 1e-3 * rng.normal(size=(5, 4))  # the normalised-lerp branch
+    q1s[:5] = close / np.linalg.norm(close, axis=-1, keepdims=True)
+    for q0, q1 in zip(q0s, q1s, strict=True):
+        inv = np.zeros(4)
+        mujoco.mju_negQuat(inv, q0)
+        rv = mj_rotvec(mj_mul(inv, q1))  # the shorter arc: angle <= pi
+        angle = np.linalg.norm(rv)
+        same_rotation(slerp_wxyz(q0, q1, 0.0), q0)
+        same_rotation(slerp_wxyz(q0, q1, 1.0), q1)
+        for a in (0.25, 0.5, 0.9):
+            want = mj_mul(q0, mj_axis_angle(rv / max(angle, 1e-300), a * angle))
+            tol = 1e-12 if angle > 0.1 else 1e-6  # the lerp branch is exact only to ~angle^3
+            same_rotation(slerp_wxyz(q0, q1, a), want, atol=tol)
+            same_rotation(slerp_wxyz(q0, -q1, a), want, atol=tol)  # -q1 is the same rotation

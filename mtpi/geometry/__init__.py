@@ -1,19 +1,13 @@
-"""mtpi.geometry: cameras, projection, triangulation, rigid fitting and SE(3) (numpy + torch).
+"""mtpi.geometry: cameras, projection, triangulation, rigid fitting, SE(3) and rotations.
 
-Every function takes numpy arrays or torch tensors (batched over leading dimensions) and returns
-the same kind; see the module docstrings for shapes, units and the pixel/camera conventions.
+numpy float64 throughout, batched over leading dimensions; see the module docstrings for
+shapes, units, the pixel/camera conventions and the two quaternion conventions (``rotations``).
 """
 
 from mtpi.geometry.camera import intrinsics_from_fovy, look_at, project, projection_matrix
 from mtpi.geometry.rigid import apply_rigid, fit_rigid
-from mtpi.geometry.se3 import (
-    axis_angle_to_matrix,
-    compose,
-    invert_transform,
-    make_transform,
-    matrix_to_axis_angle,
-    transform_points,
-)
+from mtpi.geometry.rotations import axis_angle_to_matrix, matrix_to_axis_angle
+from mtpi.geometry.se3 import compose, invert_transform, make_transform, transform_points
 from mtpi.geometry.triangulation import (
     DegenerateViewsError,
     camera_center,

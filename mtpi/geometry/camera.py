@@ -1,4 +1,4 @@
-"""Pinhole camera model: intrinsics, extrinsics, projection (numpy and torch).
+"""Pinhole camera model: intrinsics, extrinsics, projection (numpy float64).
 
 Conventions
 -----------
@@ -11,9 +11,6 @@ Conventions
   MuJoCo cameras use OpenGL axes (x right, y up, z backward): convert with
   ``cam_to_world_cv = cam_to_world_gl @ diag(1, -1, -1, 1)``.
 * World coordinates are in metres.
-
-Functions dispatch on their first array argument: torch in -> torch out (other arguments are
-converted to its dtype/device), otherwise numpy float64.
 """
 
 from __future__ import annotations
@@ -21,9 +18,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import torch
 
-from mtpi.geometry.se3 import _is_torch, _to_backend, invert_transform
+from mtpi.geometry.se3 import invert_transform
 
 __all__ = ["intrinsics_from_fovy", "look_at", "project", "projection_matrix"]
 
@@ -45,8 +41,8 @@ def projection_matrix(K, cam_to_world):
 
     K (..., 3, 3), cam_to_world (..., 4, 4) rigid (leading dimensions broadcast).
     """
-    K = _to_backend(K, K)
-    world_to_cam = invert_transform(_to_backend(cam_to_world, K))
+    K = np.asarray(K, dtype=np.float64)
+    world_to_cam = invert_transform(cam_to_world)
     return K @ world_to_cam[..., :3, :]
 
 
@@ -57,16 +53,14 @@ def project(points, K, cam_to_world):
     and their uv is meaningless (inf/NaN at depth 0). K (3, 3) and cam_to_world (4, 4) are
     usually a single camera; batched cameras (..., 3, 3) / (..., 4, 4) broadcast against the
     leading dimensions of ``points`` (e.g. points (V, N, 3) with cameras (V, 1, 4, 4)).
-    Dispatches on the type of ``points``.
     """
-    points = _to_backend(points, points)
-    K = _to_backend(K, points)
-    T = _to_backend(cam_to_world, points)
-    xp = torch if _is_torch(points) else np
+    points = np.asarray(points, dtype=np.float64)
+    K = np.asarray(K, dtype=np.float64)
+    T = np.asarray(cam_to_world, dtype=np.float64)
     R, t = T[..., :3, :3], T[..., :3, 3]
     # camera frame: p_cam = R^T (p - t)
-    p_cam = xp.einsum("...i,...ij->...j", points - t, R)
-    q = xp.einsum("...ij,...j->...i", K, p_cam)
+    p_cam = np.einsum("...i,...ij->...j", points - t, R)
+    q = np.einsum("...ij,...j->...i", K, p_cam)
     return q[..., :2] / q[..., 2:3], p_cam[..., 2]
 
 
@@ -81,26 +75,21 @@ def look_at(eye, target, up=(0.0, 0.0, 1.0)):
 
     z points from eye to target, x = z cross up (image right), y = z cross x (image down), so
     ``up`` appears towards the top of the image. Raises ValueError if eye == target or the
-    viewing direction is parallel to ``up``. Dispatches on the type of ``eye``.
+    viewing direction is parallel to ``up``.
     """
-    eye = _to_backend(eye, eye)
-    target = _to_backend(target, eye)
-    up = _to_backend(up, eye)
-    xp = torch if _is_torch(eye) else np
-    cross = torch.linalg.cross if _is_torch(eye) else np.cross
+    eye = np.asarray(eye, dtype=np.float64)
+    target = np.asarray(target, dtype=np.float64)
+    up = np.asarray(up, dtype=np.float64)
 
     def unit(v, what):
-        n = float(xp.linalg.norm(v))
+        n = float(np.linalg.norm(v))
         if n < 1e-12:
             raise ValueError(f"look_at: {what}; choose a different eye/target/up")
         return v / n
 
     z = unit(target - eye, "eye and target coincide")
-    x = unit(cross(z, up), "viewing direction is parallel to `up`")
-    y = cross(z, x)
-    if _is_torch(eye):
-        T = torch.eye(4, dtype=eye.dtype, device=eye.device)
-    else:
-        T = np.eye(4)
+    x = unit(np.cross(z, up), "viewing direction is parallel to `up`")
+    y = np.cross(z, x)
+    T = np.eye(4)
     T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = x, y, z, eye
     return T

@@ -1,8 +1,7 @@
-"""Multi-view linear (DLT) triangulation of many points at once (numpy and torch).
+"""Multi-view linear (DLT) triangulation of many points at once (numpy float64).
 
 Pixel and camera conventions are those of :mod:`mtpi.geometry.camera`; ``P`` (V, 3, 4) are the
-projection matrices ``K @ inv(cam_to_world)[:3]`` of the V views. Functions dispatch on the
-type of ``uv`` (or ``X``): torch in -> torch out, otherwise numpy float64.
+projection matrices ``K @ inv(cam_to_world)[:3]`` of the V views.
 """
 
 from __future__ import annotations
@@ -10,9 +9,6 @@ from __future__ import annotations
 import functools
 
 import numpy as np
-import torch
-
-from mtpi.geometry.se3 import _is_torch, _to_backend, _to_numpy
 
 __all__ = ["DegenerateViewsError", "camera_center", "reprojection_errors", "triangulate"]
 
@@ -31,9 +27,8 @@ def camera_center(P):
     The centre C is the null vector of P: P @ [C, 1] = 0, i.e. C = -inv(P[:, :3]) @ P[:, 3].
     Requires finite perspective cameras (invertible left 3x3 block).
     """
-    P = _to_backend(P, P)
-    xp = torch if _is_torch(P) else np
-    return -xp.linalg.solve(P[..., :3], P[..., 3:])[..., 0]
+    P = np.asarray(P, dtype=np.float64)
+    return -np.linalg.solve(P[..., :3], P[..., 3:])[..., 0]
 
 
 def _check_views(P: np.ndarray) -> None:
@@ -81,15 +76,14 @@ def reprojection_errors(X, uv, P):
 
     P (V, 3, 4). Returns (V, ...) [px]; NaN where X or uv is NaN.
     """
-    X = _to_backend(X, X)
-    uv = _to_backend(uv, X)
-    P = _to_backend(P, X)
-    xp = torch if _is_torch(X) else np
-    Xh = xp.concatenate([X, xp.ones_like(X[..., :1])], axis=-1)
+    X = np.asarray(X, dtype=np.float64)
+    uv = np.asarray(uv, dtype=np.float64)
+    P = np.asarray(P, dtype=np.float64)
+    Xh = np.concatenate([X, np.ones_like(X[..., :1])], axis=-1)
     V = P.shape[0]
     proj = (P.reshape(V, 1, 3, 4) @ Xh.reshape(1, -1, 4, 1))[..., 0]  # (V, N, 3)
     uv_hat = proj[..., :2] / proj[..., 2:]
-    err = xp.linalg.norm(uv_hat - uv.reshape(V, -1, 2), axis=-1)
+    err = np.linalg.norm(uv_hat - uv.reshape(V, -1, 2), axis=-1)
     return err.reshape((V,) + tuple(X.shape[:-1]))
 
 
@@ -115,60 +109,53 @@ def triangulate(uv, P, valid=None):
         DegenerateViewsError: fewer than 2 views, non-finite or singular P, or all camera
             centres (near-)identical (no baseline).
     """
-    uv = _to_backend(uv, uv)
-    torch_mode = _is_torch(uv)
-    xp = torch if torch_mode else np
-    P_np = _to_numpy(P)
-    _check_views_once(np.ascontiguousarray(P_np, dtype=np.float64).tobytes(), P_np.shape)
-    V = P_np.shape[0]
+    uv = np.asarray(uv, dtype=np.float64)
+    P = np.asarray(P, dtype=np.float64)
+    _check_views_once(np.ascontiguousarray(P, dtype=np.float64).tobytes(), P.shape)
+    V = P.shape[0]
     if uv.shape[0] != V or uv.shape[-1] != 2:
         raise ValueError(f"uv must have shape (V={V}, ..., 2), got {tuple(uv.shape)}")
     batch = tuple(uv.shape[1:-1])
     uvf = uv.reshape(V, -1, 2)
     N = uvf.shape[1]
 
-    ok = xp.isfinite(uvf).all(axis=-1)  # (V, N)
+    ok = np.isfinite(uvf).all(axis=-1)  # (V, N)
     if valid is not None:
-        if torch_mode:
-            valid = torch.as_tensor(valid, device=uv.device).to(torch.bool)
-            valid = torch.broadcast_to(valid, (V,) + batch)
-        else:
-            valid = np.broadcast_to(np.asarray(valid, dtype=bool), (V,) + batch)
+        valid = np.broadcast_to(np.asarray(valid, dtype=bool), (V,) + batch)
         ok = ok & valid.reshape(V, N)
-    uv0 = xp.where(ok[..., None], uvf, xp.zeros_like(uvf))
+    uv0 = np.where(ok[..., None], uvf, np.zeros_like(uvf))
 
     # Condition the world frame: X = c + s * X', so P X = (P @ N) X' with N = [[s I, c], [0, 1]].
-    C = camera_center(P_np)
+    C = camera_center(P)
     c = C.mean(axis=0)
     s = max(float(np.linalg.norm(C - c, axis=-1).mean()), 1e-12)
     Nrm = np.eye(4)
     Nrm[:3, :3] *= s
     Nrm[:3, 3] = c
-    Pn = _to_backend(P_np @ Nrm, uv)  # (V, 3, 4)
+    Pn = P @ Nrm  # (V, 3, 4)
 
     # Rows u P3 - P1 and v P3 - P2: (V, N, 2, 4)
     A = uv0[..., :, None] * Pn[:, None, 2:3, :] - Pn[:, None, :2, :]
-    norm = xp.linalg.norm(A, axis=-1, keepdims=True)
-    A = A / xp.where(norm > 0, norm, xp.ones_like(norm))
+    norm = np.linalg.norm(A, axis=-1, keepdims=True)
+    A = A / np.where(norm > 0, norm, np.ones_like(norm))
     A = A * ok[..., None, None]
-    A = A.transpose(1, 0, 2, 3) if not torch_mode else A.transpose(0, 1)
+    A = A.transpose(1, 0, 2, 3)
     A = A.reshape(N, 2 * V, 4)
 
-    _, sv, Vh = xp.linalg.svd(A, full_matrices=False)
+    _, sv, Vh = np.linalg.svd(A, full_matrices=False)
     h = Vh[:, -1, :]  # (N, 4), unit norm
-    eps = float(torch.finfo(uv.dtype).eps) if torch_mode else float(np.finfo(np.float64).eps)
+    eps = float(np.finfo(np.float64).eps)
     tol = 1e3 * eps
     n_ok = ok.sum(axis=0)
-    bad = (n_ok < 2) | (sv[:, -2] <= tol * sv[:, 0]) | (xp.abs(h[:, 3]) <= tol)
-    h3 = xp.where(bad, xp.ones_like(h[:, 3]), h[:, 3])
+    bad = (n_ok < 2) | (sv[:, -2] <= tol * sv[:, 0]) | (np.abs(h[:, 3]) <= tol)
+    h3 = np.where(bad, np.ones_like(h[:, 3]), h[:, 3])
     Xn = h[:, :3] / h3[:, None]
-    Nt = _to_backend(Nrm, uv)
-    X = Xn * Nt[0, 0] + Nt[:3, 3]
-    X = xp.where(bad[:, None], xp.full_like(X, float("nan")), X)
+    X = Xn * Nrm[0, 0] + Nrm[:3, 3]
+    X = np.where(bad[:, None], np.full_like(X, float("nan")), X)
 
-    err = reprojection_errors(X, uvf, P_np)  # (V, N)
-    err = xp.where(ok, err, xp.zeros_like(err)).sum(axis=0)
-    n_used = xp.where(n_ok > 0, n_ok, xp.ones_like(n_ok))
+    err = reprojection_errors(X, uvf, P)  # (V, N)
+    err = np.where(ok, err, np.zeros_like(err)).sum(axis=0)
+    n_used = np.where(n_ok > 0, n_ok, np.ones_like(n_ok))
     mean_err = err / n_used
-    mean_err = xp.where(bad, xp.full_like(mean_err, float("nan")), mean_err)
+    mean_err = np.where(bad, np.full_like(mean_err, float("nan")), mean_err)
     return X.reshape(batch + (3,)), mean_err.reshape(batch)
