@@ -84,8 +84,8 @@ def test_matched_hand_starts_where_the_gripper_rests_and_natural_where_the_hand_
         return human.mj_data.xpos[body] + R @ hand_model.GRASP_POINT
 
     np.testing.assert_allclose(tool_point_at_start("matched"), ROBOT_REST_GRIP, atol=1e-6)
-    wrist, (w, x, y, z) = HAND_ENTRY
-    entry = wrist + Rotation.from_quat([x, y, z, w]).apply(hand_model.GRASP_POINT)
+    wrist, quat_wxyz = HAND_ENTRY
+    entry = wrist + Rotation.from_quat(quat_wxyz, scalar_first=True).apply(hand_model.GRASP_POINT)
     np.testing.assert_allclose(tool_point_at_start("natural"), entry, atol=1e-6)
     assert np.linalg.norm(entry - ROBOT_REST_GRIP) > 0.05
 

@@ -16,6 +16,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from mtpi.geometry.rotations import quat_xyzw_to_matrix
+
 ACTION_DIM = 7
 PROPRIO_DIM = 11
 
@@ -23,7 +25,7 @@ PROPRIO_DIM = 11
 def eef_delta_actions(eef_pos: np.ndarray, eef_quat: np.ndarray, grip: np.ndarray) -> np.ndarray:
     """(T, 3) m, (T, 4) xyzw, (T,) +-1 -> (T, 7) actions as in the module doc."""
     pos = np.asarray(eef_pos, np.float64)
-    rot = Rotation.from_quat(np.asarray(eef_quat, np.float64))
+    rot = Rotation.from_quat(np.asarray(eef_quat, np.float64), scalar_first=False)  # xyzw
     out = np.zeros((len(pos), ACTION_DIM))
     out[:-1, :3] = pos[1:] - pos[:-1]
     out[:-1, 3:6] = (rot[1:] * rot[:-1].inv()).as_rotvec()
@@ -40,4 +42,4 @@ def proprio_vector(eef_pos: np.ndarray, eef_R: np.ndarray, gripper_qpos: np.ndar
 
 def episode_proprio(eef_pos: np.ndarray, eef_quat: np.ndarray, gripper_qpos: np.ndarray):
     """(T, 11) proprioception of a stored episode."""
-    return proprio_vector(eef_pos, Rotation.from_quat(eef_quat).as_matrix(), gripper_qpos)
+    return proprio_vector(eef_pos, quat_xyzw_to_matrix(eef_quat), gripper_qpos)

@@ -10,12 +10,12 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from mtpi.core import schema
 from mtpi.data.config import EmbodimentConfig, RecordConfig
 from mtpi.data.grasp_label import grasp_labels, labels_grasps, mask_distance
 from mtpi.geometry.camera import in_image, project
+from mtpi.geometry.rotations import matrix_to_quat_xyzw
 from mtpi.sim.config import TaskConfig
 from mtpi.sim.tracker import TrackerConfig, track
 
@@ -121,7 +121,7 @@ class Recorder:
         sid = robot.eef_site_id["right"]
         return {
             "eef_pos": env.mj_data.site_xpos[sid].copy(),
-            "eef_quat": Rotation.from_matrix(env.mj_data.site_xmat[sid].reshape(3, 3)).as_quat(),
+            "eef_quat": matrix_to_quat_xyzw(env.mj_data.site_xmat[sid].reshape(3, 3)),
             "joint_pos": env.joint_pos(),
             "gripper_qpos": env.gripper_qpos(),
             "action": np.zeros(env.action_dim),

@@ -11,10 +11,10 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from mtpi.core.schema import CameraParams
 from mtpi.geometry.camera import intrinsics_from_fovy, look_at
+from mtpi.geometry.rotations import matrix_to_quat_wxyz, rotation_angle
 
 # OpenCV camera axes expressed in MuJoCo camera axes (flip y and z).
 _CV_FROM_MJ = np.diag([1.0, -1.0, -1.0])
@@ -62,7 +62,7 @@ def views_differ(stored: dict[str, dict], task: str) -> str | None:
         T = np.asarray(cam["cam_to_world"])
         want = look_at(np.array(spec.eye), np.array(spec.target))
         moved = float(np.linalg.norm(T[:3, 3] - want[:3, 3]))
-        turned = float(Rotation.from_matrix(T[:3, :3].T @ want[:3, :3]).magnitude())
+        turned = float(rotation_angle(T[:3, :3].T @ want[:3, :3]))
         focal = intrinsics_from_fovy(spec.fovy, cam["width"], cam["height"])[1, 1]
         zoomed = abs(float(np.asarray(cam["K"])[1][1]) - focal)
         if moved > 1e-3 or turned > 1e-2 or zoomed > 0.5:
@@ -76,8 +76,7 @@ def views_differ(stored: dict[str, dict], task: str) -> str | None:
 def mujoco_camera_pose(cam_to_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """OpenCV camera-to-world (4, 4) -> MuJoCo camera (pos (3,), quat wxyz (4,))."""
     R_mj = cam_to_world[:3, :3] @ _CV_FROM_MJ
-    x, y, z, w = Rotation.from_matrix(R_mj).as_quat()
-    return cam_to_world[:3, 3].copy(), np.array([w, x, y, z])
+    return cam_to_world[:3, 3].copy(), matrix_to_quat_wxyz(R_mj)
 
 
 def camera_xml(spec: CameraSpec) -> str:

@@ -20,6 +20,7 @@ from omegaconf import OmegaConf
 from scipy.spatial.transform import Rotation
 
 from mtpi.core.paths import CONF
+from mtpi.geometry.rotations import euler_to_quat_wxyz, rotate_wxyz
 from mtpi.sim import hand as hand_model
 from mtpi.sim.config import DemoStyleConfig
 from mtpi.sim.tasks import (
@@ -263,8 +264,8 @@ class ScriptedExpert:
         return a
 
     def _hand_quat(self, yaw: float) -> np.ndarray:
-        x, y, z, w = Rotation.from_euler("z", yaw + self._hand_yaw).as_quat()
-        return np.array([w, x, y, z])
+        """(4,) wxyz: the hand turned by ``yaw`` [rad] (and this episode's noise) about z."""
+        return euler_to_quat_wxyz("z", yaw + self._hand_yaw)
 
     def _followed(self, target: np.ndarray, substeps: int = 20) -> np.ndarray:
         """Where the hand's tool point is commanded this step: ``target`` itself, or (style
@@ -282,9 +283,8 @@ class ScriptedExpert:
 
     def _act_human(self, env: MtpiEnv, wp: Waypoint) -> None:
         quat = self._hand_quat(wp.yaw)
-        w, x, y, z = quat
         tool = self._followed(wp.pos)
-        wrist = tool - Rotation.from_quat([x, y, z, w]).apply(hand_model.GRASP_POINT)
+        wrist = tool - rotate_wxyz(quat, hand_model.GRASP_POINT)
         # curl follows the grip command with a short human-like closing time
         curl_target = hand_model.REST_CURL + wp.grip * (1.0 - hand_model.REST_CURL)
         curl = env.hand.curl + np.clip(curl_target - env.hand.curl, -0.25, 0.25)

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-from scipy.spatial.transform import Rotation
+
+from mtpi.geometry.rotations import euler_to_quat_wxyz, quat_wxyz_about_y, rotate_wxyz
 
 SKIN = (0.87, 0.67, 0.52, 1.0)
 HAND_CONTACT_BIT = 2
@@ -44,8 +45,8 @@ PALM_ANCHOR = GRASP_POINT + np.array([0.0, 0.0, 0.044])
 
 
 def _q(euler_xyz_deg) -> str:
-    x, y, z, w = Rotation.from_euler("xyz", euler_xyz_deg, degrees=True).as_quat()
-    return f"{w:.6f} {x:.6f} {y:.6f} {z:.6f}"
+    """MJCF ``quat`` (wxyz) of extrinsic xyz Euler angles [deg]."""
+    return " ".join(f"{v:.6f}" for v in euler_to_quat_wxyz("xyz", euler_xyz_deg, degrees=True))
 
 
 def _geom(L, r, name) -> str:
@@ -141,9 +142,9 @@ class HandController:
         m = self.model
         for name, (_, _, _, angles) in _FINGERS.items():
             for b, a in zip(self.ids.segment_bodies[name], angles, strict=True):
-                m.body_quat[b] = _quat_y(np.deg2rad(a * self.curl))
+                m.body_quat[b] = quat_wxyz_about_y(np.deg2rad(a * self.curl))
         for b, a in zip(self.ids.segment_bodies["thumb"], _THUMB_CURL, strict=True):
-            m.body_quat[b] = _quat_y(np.deg2rad(a * self.curl))
+            m.body_quat[b] = quat_wxyz_about_y(np.deg2rad(a * self.curl))
 
     def set_pose(self, data: mujoco.MjData, pos: np.ndarray, quat_wxyz: np.ndarray) -> None:
         data.mocap_pos[self.ids.root_mocap] = pos
@@ -193,17 +194,12 @@ class HandController:
 def tool_from_wrist(pos: np.ndarray, quat_wxyz: np.ndarray) -> np.ndarray:
     """(3,) world tool point (``GRASP_POINT``) of a hand whose wrist is at ``pos`` (m), turned
     by ``quat_wxyz``."""
-    w, x, y, z = quat_wxyz
-    return pos + Rotation.from_quat([x, y, z, w]).apply(GRASP_POINT)
+    return pos + rotate_wxyz(quat_wxyz, GRASP_POINT)
 
 
 def _is_hand_body(model: mujoco.MjModel, body: int) -> bool:
     name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body) or ""
     return name.startswith("hand_")
-
-
-def _quat_y(a: float) -> np.ndarray:
-    return np.array([np.cos(a / 2), 0.0, np.sin(a / 2), 0.0])
 
 
 def weld_xml(obj_body: str) -> str:

@@ -22,6 +22,7 @@ from robosuite.models.arenas import TableArena
 from robosuite.models.tasks import ManipulationTask
 
 from mtpi.core.schema import DEFAULT_HAND_SUBSET, DIRECTIONS, TASKS
+from mtpi.geometry.rotations import slerp_wxyz
 from mtpi.sim import hand as hand_model
 from mtpi.sim.cameras import camera_xml, task_cameras
 from mtpi.sim.outcomes import CONTROL_HZ
@@ -247,7 +248,7 @@ class MtpiEnv(ManipulationEnv):
             a = min(self._substep / n, 1.0)
             f, t = self._hand_from, self._hand_to
             pos = (1 - a) * f.pos + a * t.pos
-            quat = _slerp(f.quat, t.quat, a)
+            quat = slerp_wxyz(f.quat, t.quat, a)
             self.hand.set_pose(self.mj_data, pos, quat)
             action = np.zeros(self.action_dim)
         super()._pre_action(action, policy_step)
@@ -307,17 +308,6 @@ class MtpiEnv(ManipulationEnv):
 
     def body_pos(self, name: str) -> np.ndarray:
         return self.mj_data.xpos[self._body_id(name)].copy()
-
-
-def _slerp(q0: np.ndarray, q1: np.ndarray, a: float) -> np.ndarray:
-    d = float(np.dot(q0, q1))
-    if d < 0:
-        q1, d = -q1, -d
-    if d > 0.9995:
-        q = q0 + a * (q1 - q0)
-        return q / np.linalg.norm(q)
-    th = np.arccos(d)
-    return (np.sin((1 - a) * th) * q0 + np.sin(a * th) * q1) / np.sin(th)
 
 
 class LiftEnv(MtpiEnv):

@@ -17,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 from omegaconf import OmegaConf
-from scipy.spatial.transform import Rotation
 
 from mtpi.core.commands import command_parser
 from mtpi.core.paths import CONF
@@ -257,8 +256,7 @@ def keypoint_anchors() -> dict[str, np.ndarray]:
             env.reset(seed=0)
             anchor = env.keypoints_3d()[0]
             if embodiment == "human":
-                pos, (w, x, y, z) = env.hand_home()
-                tool = pos + Rotation.from_quat([x, y, z, w]).apply(hand_model.GRASP_POINT)
+                tool = hand_model.tool_from_wrist(*env.hand_home())
                 out["palm"] = env.hand.palm_anchor_3d(env.mj_data) - tool
             else:
                 tool = env.eef_pose()[0]
