@@ -94,8 +94,9 @@ def test_exact_recovery_and_ee_targets(scene):
     X, err = triangulate_tracks(project_views(fut), CAMS)
     assert X.shape == fut.shape and err.shape == fut.shape[:2]
     assert np.abs(X - fut).max() < 1e-9 and np.nanmax(err) < 1e-6
-    R, t = fit_step_transforms(X0, X, err < 10.0)
+    R, t, used, held = fit_step_transforms(X0, X, err < 10.0)
     assert np.abs(R - R_gt).max() < 1e-6 and np.abs(t - t_gt).max() < 1e-6
+    assert used.all() and not held.any()
 
     pos, Re = ee_targets(R, t, EE_POS, EE_R)
     T_gt = compose(make_transform(R_gt, t_gt), make_transform(EE_R, EE_POS))  # (H, 4, 4)
@@ -200,8 +201,8 @@ def test_outlier_rejected(scene, along_epipolar):
     assert np.abs(plan.R - R_gt).max() < 1e-6 and np.abs(plan.t - t_gt).max() < 1e-6
     # without the residual gate an along-epipolar outlier corrupts the fit
     if along_epipolar:
-        R, t = fit_step_transforms(plan.current_3d, plan.points_3d, plan.reproj_err < 10.0)
-        assert np.abs(t[h] - t_gt[h]).max() > 1e-3
+        fit = fit_step_transforms(plan.current_3d, plan.points_3d, plan.reproj_err < 10.0)
+        assert np.abs(fit.t[h] - t_gt[h]).max() > 1e-3
 
 
 def test_jump_gate_and_hold(scene):

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mtpi.control.config import ControlConfig
-from mtpi.control.geometry import _np, _pose_action, interpolate_targets
+from mtpi.control.geometry import _pose_action, interpolate_targets
 from mtpi.control.gripper import grip_command
 
 
@@ -112,9 +112,8 @@ class Follower:
         last = len(p.ctrl_pos) - 1
         c = min(self._i + 1 + cfg.lead_steps, last)
         a = np.empty(7)
-        a[:6] = _pose_action(
-            p.ctrl_pos[c], p.ctrl_R[c], _np(ee_pos), _np(ee_R), cfg.gain_pos, cfg.gain_rot, cfg
-        )
+        pos, R = np.asarray(ee_pos, dtype=np.float64), np.asarray(ee_R, dtype=np.float64)
+        a[:6] = _pose_action(p.ctrl_pos[c], p.ctrl_R[c], pos, R, cfg.gain_pos, cfg.gain_rot, cfg)
         k = min(self._i // cfg.steps_per_track_step, len(p.closed) - 1)
         self.gripper_closed = bool(p.closed[k])
         a[6] = grip_command(self.gripper_closed)

@@ -6,9 +6,9 @@ steps, the outlier gates and the shapes: ``mtpi.control.tracks_to_actions``."""
 from __future__ import annotations
 
 import functools
+from typing import NamedTuple
 
 import numpy as np
-import torch
 
 from mtpi.control.config import ControlConfig
 from mtpi.core.schema import CameraParams
@@ -22,12 +22,6 @@ from mtpi.geometry import (
 )
 
 
-def _np(x) -> np.ndarray:
-    if isinstance(x, torch.Tensor):
-        x = x.detach().cpu().numpy()
-    return np.asarray(x, dtype=np.float64)
-
-
 def projection_matrices(cameras) -> np.ndarray:
     """(V, 3, 4) projection matrices of V cameras.
 
@@ -35,8 +29,8 @@ def projection_matrices(cameras) -> np.ndarray:
     ``(K, cam_to_world)`` pairs, ``CameraParams`` (``mtpi.core.schema``) or dicts with keys
     ``K`` and ``cam_to_world`` (OpenCV axes, see ``mtpi.geometry.camera``).
     """
-    if isinstance(cameras, np.ndarray | torch.Tensor):
-        P = _np(cameras)
+    if isinstance(cameras, np.ndarray):
+        P = np.asarray(cameras, dtype=np.float64)
         if P.ndim == 3 and P.shape[1:] == (3, 4):
             return P
         raise ValueError(f"a camera array must be (V, 3, 4) projection matrices, got {P.shape}")
@@ -48,8 +42,8 @@ def projection_matrices(cameras) -> np.ndarray:
             K, T = cam["K"], cam["cam_to_world"]
         else:
             K, T = cam
-        Ks.append(_np(K))
-        Ts.append(_np(T))
+        Ks.append(np.asarray(K, dtype=np.float64))
+        Ts.append(np.asarray(T, dtype=np.float64))
     return projection_matrix(np.stack(Ks), np.stack(Ts))
 
 
@@ -71,15 +65,15 @@ def triangulate_tracks(tracks, cameras, valid=None):
         X (H, K, 3) world points [m] and err (H, K) mean reprojection error [px] over the views
         used; both NaN where fewer than 2 views observe a point.
     """
-    uv = _np(tracks)
+    uv = np.asarray(tracks, dtype=np.float64)
     return triangulate(uv, projection_matrices(cameras), valid)
 
 
 @functools.lru_cache(maxsize=256)
 def _smoother(weights: tuple[float, ...], degree: int) -> np.ndarray:
     """(H, H+1) matrix taking samples at t=0..H (with these weights) to the weighted
-    least-squares polynomial of ``degree`` evaluated at t=1..H. Cached: masks repeat, and tiny
-    batched LAPACK solves were measured at ~10-20 ms here."""
+    least-squares polynomial of ``degree`` evaluated at t=1..H. Cached: masks repeat from one
+    plan to the next, and the small solves are slow (docs/architecture.md)."""
     w = np.asarray(weights)
     V = np.polynomial.legendre.legvander(np.linspace(-1.0, 1.0, len(w)), degree)  # (H+1, D)
     VtW = V.T * w
@@ -90,9 +84,8 @@ def smooth_tracks_3d(current_3d, future_3d, ok, degree: int):
     """Least-squares polynomial in time through each keypoint's 3D track (noise is per step,
     motion is smooth). ``current_3d`` (K, 3) at t=0, ``future_3d`` (H, K, 3) at t=1..H, ``ok``
     (H, K) usable points; returns the smoothed (H, K, 3): NaN where a keypoint has fewer than
-    ``degree + 1`` usable samples, and after a keypoint's last usable step (a polynomial past
-    its data runs off: with the last 5-11 of 16 steps gated, targets landed a median 0.67 m,
-    at worst 18 m, past the last kept step), so the fit holds those steps instead. The current
+    ``degree + 1`` usable samples, and after a keypoint's last usable step (a polynomial runs
+    off past its data, docs/architecture.md), so the fit holds those steps instead. The current
     point anchors the fit with a large weight."""
     H, K = future_3d.shape[:2]
     X = np.concatenate([current_3d[None], future_3d])  # (H+1, K, 3)
@@ -142,6 +135,47 @@ def _hold_last(x: np.ndarray, valid: np.ndarray, before) -> np.ndarray:
     return np.where((last >= 0).reshape(-1, *[1] * (x.ndim - 1)), held, before)
 
 
+class StepFit(NamedTuple):
+    """``fit_step_transforms``: future ~ R @ current + t for each of H steps of K keypoints."""
+
+    R: np.ndarray  # (H, 3, 3)
+    t: np.ndarray  # (H, 3) [m]
+    used: np.ndarray  # (H, K) bool: the points each step's fit used
+    held: np.ndarray  # (H,) bool: steps that hold the previous step's transform
+
+
+def _usable_points(cur: np.ndarray, fut: np.ndarray, valid) -> np.ndarray:
+    """(H, K) points finite now and in the step, and ``valid`` (H, K) where given."""
+    H, K = fut.shape[:2]
+    ok = np.isfinite(fut).all(-1) & np.isfinite(cur).all(-1)[None]
+    if valid is not None:
+        ok &= np.broadcast_to(np.asarray(valid, dtype=bool), (H, K))
+    return ok
+
+
+def _drop_worst_points(s, d, m, R, t, max_residual_m: float, n_min: int) -> None:
+    """Refit steps (G, K, 3) without their worst point while its residual exceeds
+    ``max_residual_m`` [m] and more than ``n_min`` points remain; updates R (G, 3, 3),
+    t (G, 3) and the masks m (G, K) in place (a refit that fails keeps the previous fit)."""
+    for _ in range(s.shape[1] - n_min):
+        res = np.linalg.norm(apply_rigid(R, t, s) - d, axis=-1)
+        res = np.where(m, res, -np.inf)
+        worst = res.argmax(-1)
+        redo = (res.max(-1) > max_residual_m) & (m.sum(-1) > n_min)
+        if not redo.any():
+            return
+        m2 = m.copy()
+        m2[np.flatnonzero(redo), worst[redo]] = False
+        redo &= _spans_plane(s, m2) & _spans_plane(d, m2)
+        if not redo.any():
+            return
+        ri = np.flatnonzero(redo)
+        Rr, tr = _fit_batch(s[ri], d[ri], m2[ri])
+        fine = np.isfinite(tr).all(-1)
+        ri = ri[fine]
+        R[ri], t[ri], m[ri] = Rr[fine], tr[fine], m2[ri]
+
+
 def fit_step_transforms(
     current_3d,
     future_3d,
@@ -149,9 +183,8 @@ def fit_step_transforms(
     *,
     min_points: int = 3,
     max_residual_m: float | None = None,
-    return_mask: bool = False,
     check_collinear: bool = True,
-):
+) -> StepFit:
     """Rigid transforms from the current keypoints to those of each future step.
 
     Args:
@@ -161,26 +194,23 @@ def fit_step_transforms(
         min_points: fewest usable, non-collinear points for a fit (>= 3).
         max_residual_m: if set, drop the worst point of a step and refit while its residual
             [m] exceeds this and more than ``min_points`` remain (robust to one bad point).
-        return_mask: also return ``used`` (H, K) (the points each fit used) and ``held`` (H,)
-            (steps that copied the previous transform).
         check_collinear: screen out collinear point sets before the batched fit; without it a
             degenerate step makes the batch fall back to step-by-step fits (same result, slower
             on such inputs, faster when the points are known to be well spread).
 
     Returns:
-        R (H, 3, 3), t (H, 3) with future ~ R @ current + t. Steps that cannot be fitted hold
-        the previous step's transform (identity for the first).
+        ``StepFit``: R (H, 3, 3), t (H, 3), used (H, K), held (H,). Steps that cannot be
+        fitted hold the previous step's transform (identity for the first).
     """
-    cur = _np(current_3d)
-    fut = _np(future_3d)
+    cur = np.asarray(current_3d, dtype=np.float64)
+    fut = np.asarray(future_3d, dtype=np.float64)
     if cur.ndim != 2 or cur.shape[-1] != 3 or fut.shape[1:] != cur.shape:
         raise ValueError(f"need current (K, 3) and future (H, K, 3), got {cur.shape}, {fut.shape}")
-    H, K = fut.shape[:2]
-    ok = np.isfinite(fut).all(-1) & np.isfinite(cur).all(-1)[None]
-    if valid is not None:
-        ok &= np.broadcast_to(np.asarray(valid, dtype=bool), (H, K))
+    H = fut.shape[0]
+    n_min = max(3, min_points)
+    ok = _usable_points(cur, fut, valid)
     src = np.broadcast_to(cur, fut.shape)
-    good = ok.sum(-1) >= max(3, min_points)
+    good = ok.sum(-1) >= n_min
     if check_collinear:
         good &= _spans_plane(src, ok) & _spans_plane(fut, ok)
 
@@ -191,39 +221,20 @@ def fit_step_transforms(
         s, d, m = src[gi], fut[gi], ok[gi]
         Rg, tg = _fit_batch(s, d, m)
         if max_residual_m is not None:
-            for _ in range(K - max(3, min_points)):
-                res = np.linalg.norm(apply_rigid(Rg, tg, s) - d, axis=-1)
-                res = np.where(m, res, -np.inf)
-                worst = res.argmax(-1)
-                redo = (res.max(-1) > max_residual_m) & (m.sum(-1) > max(3, min_points))
-                if not redo.any():
-                    break
-                m2 = m.copy()
-                m2[np.flatnonzero(redo), worst[redo]] = False
-                redo &= _spans_plane(s, m2) & _spans_plane(d, m2)
-                if not redo.any():
-                    break
-                ri = np.flatnonzero(redo)
-                Rr, tr = _fit_batch(s[ri], d[ri], m2[ri])
-                fine = np.isfinite(tr).all(-1)
-                ri = ri[fine]
-                Rg[ri], tg[ri], m[ri] = Rr[fine], tr[fine], m2[ri]
+            _drop_worst_points(s, d, m, Rg, tg, max_residual_m, n_min)
         R[gi], t[gi] = Rg, tg
         ok[gi] = m
     fitted = np.isfinite(t).all(-1)
     # hold the last fitted transform (identity before the first)
     R_out, t_out = _hold_last(R, fitted, np.eye(3)), _hold_last(t, fitted, 0.0)
-    if return_mask:
-        used = ok & fitted[:, None]
-        return R_out, t_out, used, ~fitted
-    return R_out, t_out
+    return StepFit(R_out, t_out, ok & fitted[:, None], ~fitted)
 
 
 def rotation_part(R, mode: str) -> np.ndarray:
     """The ``mode`` part (``ControlConfig.rotation``) of world-frame rotations R (N, 3, 3):
     ``full`` R itself, ``yaw`` the rotation about world z nearest to R (Frobenius), ``none``
     identity."""
-    R = _np(R)
+    R = np.asarray(R, dtype=np.float64)
     if mode == "full":
         return R
     if mode == "none":
@@ -260,8 +271,8 @@ def ee_targets(R, t, ee_pos, ee_R):
 
     p' = R p + t and R_ee' = R @ R_ee, with R (H, 3, 3), t (H, 3), ee_pos (3,), ee_R (3, 3).
     """
-    R, t = _np(R), _np(t)
-    p, Re = _np(ee_pos), _np(ee_R)
+    R, t = np.asarray(R, dtype=np.float64), np.asarray(t, dtype=np.float64)
+    p, Re = np.asarray(ee_pos, dtype=np.float64), np.asarray(ee_R, dtype=np.float64)
     return R @ p + t, R @ Re
 
 
@@ -271,10 +282,10 @@ def interpolate_targets(ee_pos, ee_R, target_pos, target_R, steps_per_track_step
     Index c is the pose to be reached c control steps from now: 0 is the current pose, c = k*s
     is track step k; in between, position is linear and rotation geodesic (slerp).
     """
-    tp, tR = _np(target_pos), _np(target_R)
+    tp, tR = np.asarray(target_pos, dtype=np.float64), np.asarray(target_R, dtype=np.float64)
     Hn, s = tp.shape[0], int(steps_per_track_step)
-    P = np.concatenate([_np(ee_pos)[None], tp])
-    Rk = np.concatenate([_np(ee_R)[None], tR])
+    P = np.concatenate([np.asarray(ee_pos, dtype=np.float64)[None], tp])
+    Rk = np.concatenate([np.asarray(ee_R, dtype=np.float64)[None], tR])
     rv = matrix_to_axis_angle(Rk[1:] @ np.swapaxes(Rk[:-1], -1, -2))  # (H, 3) step rotations
     c = np.arange(Hn * s + 1)
     k0 = np.minimum(c // s, Hn - 1)

@@ -32,8 +32,6 @@ def vote_gripper(grasp, currently_closed: bool, threshold: float = 0.5) -> np.nd
         (H,) bool, True = closed. The state propagates step by step: open -> closed needs
         every voting view to say close; closed -> open needs every voting view to say open.
     """
-    if hasattr(grasp, "detach"):  # torch tensor (possibly on a GPU)
-        grasp = grasp.detach().cpu().numpy()
     g = np.asarray(grasp, dtype=np.float64)
     if g.ndim == 1:  # a single view
         g = g[None]

@@ -34,7 +34,6 @@ import numpy as np
 
 from mtpi.control.follower import Follower, Plan
 from mtpi.control.geometry import (
-    _np,
     _project_P,
     constrain_rotation,
     ee_targets,
@@ -79,8 +78,8 @@ class TrackController(Follower):
         cfg = self.config
         t0 = time.perf_counter()
         P = projection_matrices(cameras)
-        uv = _np(tracks)
-        cur = _np(current_kp)
+        uv = np.asarray(tracks, dtype=np.float64)
+        cur = np.asarray(current_kp, dtype=np.float64)
         V, H, K = uv.shape[:3]
         if uv.shape != (V, H, K, 2) or V != P.shape[0]:
             raise ValueError(f"tracks must be (V={P.shape[0]}, H, K, 2), got {uv.shape}")
@@ -105,13 +104,11 @@ class TrackController(Follower):
             cur3d = np.where((cur_err <= cfg.max_reproj_px)[:, None], cur3d, np.nan)
         t1 = time.perf_counter()
         ok = err <= cfg.max_reproj_px  # NaN -> False
-        R, t, used, held = fit_step_transforms(
-            cur3d, X, ok, max_residual_m=cfg.max_residual_m, return_mask=True
-        )
+        R, t, used, held = fit_step_transforms(cur3d, X, ok, max_residual_m=cfg.max_residual_m)
         if cfg.smooth_degree is not None:  # smooth the points the gates kept, then refit
             X = smooth_tracks_3d(cur3d, X, used, cfg.smooth_degree)
             R, t, used, held = fit_step_transforms(
-                cur3d, X, np.isfinite(X).all(-1), return_mask=True, check_collinear=False
+                cur3d, X, np.isfinite(X).all(-1), check_collinear=False
             )
         R, t = constrain_rotation(R, t, cur3d, X, used, cfg.rotation)
         t2 = time.perf_counter()
