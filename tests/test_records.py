@@ -10,7 +10,15 @@ import pytest
 import yaml
 
 from mtpi.core.errors import UserError
-from mtpi.core.records import VERSION, find_records, finished, read_record, write_record
+from mtpi.core.records import (
+    KINDS,
+    MIGRATIONS,
+    VERSION,
+    find_records,
+    finished,
+    read_record,
+    write_record,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -59,3 +67,43 @@ def test_the_committed_records_read_as_the_kind_each_file_is():
     # an archive of mtpi.run keeps a training's metrics.jsonl, not its record; a sweep of
     # mtpi.train jobs (keypoint_probe_drawer) keeps theirs
     assert kinds == {"run", "eval", "train"}
+
+
+def test_a_finished_record_of_an_older_version_reads_with_the_fields_added_since(tmp_path):
+    """Each migration step fills what a record from before its field meant; a field a record
+    has is kept, and an unfinished record is read as written."""
+    old = {"status": "ok", "policy": "p", "metrics": {"episodes": [], "split": "test"}}
+    (tmp_path / "results.json").write_text(json.dumps(old))  # version 0, no header
+    record = read_record(tmp_path / "results.json")
+    assert record["kind"] == "eval" and record["version"] == 0
+    assert record["metrics"] == {"episodes": [], "split": "test", "task_revision": 1}
+    assert record["trained"] == {} and record["code"] is None and record["protocol"] is None
+    assert record["machine"] == {"torch_version": None, "cpu_capability": None, "cpu": None}
+    run = {"status": "ok", "metrics": {}, "train": {"steps": 1}, "eval_results": "e", "wall_s": {}}
+    (tmp_path / "results.json").write_text(json.dumps({"kind": "run", "version": 2, **run}))
+    record = read_record(tmp_path / "results.json")
+    assert record["core_s"] == {} and record["train"]["cpu"] is None
+    assert "code" not in record["train"]  # version 2 records have it: not filled
+    failed = {"kind": "eval", "version": 1, "status": "failed", "error": "boom"}
+    (tmp_path / "results.json").write_text(json.dumps(failed))
+    assert read_record(tmp_path / "results.json") == failed
+
+
+def test_the_migration_steps_are_one_per_version_up_to_this_one():
+    versions = [m.version for m in MIGRATIONS]
+    assert versions == list(range(2, VERSION + 1))
+    assert all(set(m.fields) <= set(KINDS) for m in MIGRATIONS)
+
+
+def test_every_committed_record_reads_with_the_fields_of_this_version():
+    """After migration a finished record has every field any step adds (so the sweep tables
+    read them without defaults of their own)."""
+    for path, record in find_records(ROOT / "analysis" / "results"):
+        if record.get("status") != "ok":
+            continue
+        for step in MIGRATIONS:
+            for field in step.fields.get(record["kind"], {}):
+                node = record
+                for key in field.split("."):
+                    assert key in node, (path, field)
+                    node = node[key]

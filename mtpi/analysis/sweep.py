@@ -102,19 +102,14 @@ def training_segments(metrics_jsonl: Path) -> list[float]:
     return segments
 
 
-def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
-    """One job folder (``mtpi.run`` or ``mtpi.eval``) as a row; with ``episodes``, a row per
-    test episode of a finished job (``successes`` 0/1, ``episodes`` 1, its ``task_info`` such
-    as the drawer's ``direction`` and its ``outcome``)."""
+def _identity(job: Path) -> tuple[dict, dict, dict | None]:
+    """A job's row as far as any job has one (its overrides, config-group choices, method and
+    status), its composed config and its record (None: not written yet)."""
     overrides = yaml.safe_load((job / ".hydra" / "overrides.yaml").read_text()) or []
     hydra_cfg = yaml.safe_load((job / ".hydra" / "hydra.yaml").read_text())
     choices = hydra_cfg["hydra"]["runtime"]["choices"]
-    row: dict = {"job": str(job)}
     job_cfg = hydra_cfg["hydra"]["job"]
-    row["entry"], row["sweep"] = (
-        job_cfg.get("name"),
-        job_cfg.get("config_name"),
-    )  # run, heatmap_mini
+    row: dict = {"job": str(job), "entry": job_cfg.get("name"), "sweep": job_cfg.get("config_name")}
     for key, value in override_dict(overrides).items():
         row[key] = _value(value)
     row["overridden"] = ",".join(row)[len("job,entry,sweep,") :]
@@ -126,66 +121,132 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
     row["status"] = res.get("status", "incomplete") if res else "incomplete"
     row["error"] = (res or {}).get("error") or (res or {}).get("reason")
     row["log"] = ((res or {}).get("scheduler") or {}).get("log")  # a cluster job's stdout file
-    if row["status"] != "ok":
-        return [row] if episodes else row
-    evaluation = read_record(job / res["eval_results"]) if "eval_results" in res else res
-    metrics = evaluation["metrics"]
-    if "episodes" not in metrics:
+    return row, composed, res
+
+
+def _evaluation(job: Path, res: dict) -> dict:
+    """The evaluation record of a finished job: mtpi.run's ``eval/``, mtpi.eval's own."""
+    evaluation = read_record(job / res["eval_results"]) if res["kind"] == "run" else res
+    if "episodes" not in evaluation["metrics"]:
         raise UserError(
             f"{job} is a training job (no closed-loop episodes in its results.json): sweep "
             "tables read the jobs of mtpi.run and mtpi.eval"
         )
-    row["split"] = metrics.get("split", "dev")  # before the split existed: the dev stream
-    row["task_revision"] = metrics.get("task_revision", 1)  # 1: before it was kept
-    trained = res.get("trained") or {}  # an mtpi.eval job: what its checkpoint was trained on
+    return evaluation
+
+
+def _model_coordinates(row: dict, res: dict) -> None:
+    """An mtpi.eval job's seed and demo counts, from its checkpoint, where no override set them
+    (the coordinates an mtpi.run job has as overrides)."""
+    trained = res["trained"] if res["kind"] == "eval" else {}
     if row.get("seed") is None and trained.get("seed") is not None:
         row["seed"] = trained["seed"]
-    for key in ("robot_demos", "human_demos"):  # coordinates of the model, as mtpi.run's are
+    for key in ("robot_demos", "human_demos"):
         if trained.get(key) is not None and row.get(f"data.{key}") is None:
             row[f"data.{key}"] = trained[key]
             row["overridden"] = ",".join(filter(None, (row["overridden"], f"data.{key}")))
+
+
+def _human_demos(row: dict, composed: dict) -> None:
+    """How the job's human demos were made (from its composed config; a field the config lacks
+    is the behaviour from before it existed); nothing for a model trained without them."""
     human = ((composed.get("collect") or {}).get("human") or {}).get("embodiment") or {}
-    if human and row.get("data.human_demos") != 0 and row.get("task") not in PREHENSILE_TASKS:
-        # a task without a grasp: did its human video have grasp labels anyway?
-        rule = (human.get("grasp_label") or {}).get("prehensile_only", False)  # absent: before
-        row["human_grasp_labels"] = "tasks that grasp" if rule else "every task"
-    if human and row.get("data.human_demos") != 0:  # where the hand's demos start
-        style = human.get("style") or {}  # an absent field: the execution before it existed
-        at_rest = style.get("start_at_robot_rest", False)
-        row["human_start"] = "the gripper's rest" if at_rest else "the hand's entry"
-        row["human_follow_tau"] = f"{style.get('follow_tau', 0.0):g} s"
     if row.get("data.human_demos") == 0:  # how human demos are made says nothing of a model
         for key in [k for k in row if "collect.human" in k]:  # trained without them (its style)
             row[key] = None
-    k = sum(bool(e["success"]) for e in metrics["episodes"])
-    n = len(metrics["episodes"])
+        return
+    if not human:
+        return
+    if row.get("task") not in PREHENSILE_TASKS:  # a task without a grasp: grasp labels anyway?
+        rule = (human.get("grasp_label") or {}).get("prehensile_only", False)
+        row["human_grasp_labels"] = "tasks that grasp" if rule else "every task"
+    style = human.get("style") or {}  # where the hand's demos start
+    at_rest = style.get("start_at_robot_rest", False)
+    row["human_start"] = "the gripper's rest" if at_rest else "the hand's entry"
+    row["human_follow_tau"] = f"{style.get('follow_tau', 0.0):g} s"
+
+
+def _success(episodes: list[dict]) -> dict:
+    """``successes``, ``episodes``, ``success_rate`` and its Wilson interval."""
+    k, n = sum(bool(e["success"]) for e in episodes), len(episodes)
     lo, hi = wilson_interval(k, n)
-    row.update(successes=k, episodes=n, success_rate=k / n, ci_low=lo, ci_high=hi)
+    return {"successes": k, "episodes": n, "success_rate": k / n, "ci_low": lo, "ci_high": hi}
+
+
+def _costs(res: dict, evaluation: dict) -> dict:
+    """Per-cycle times of the evaluation, wall and CPU seconds of an mtpi.run job's stages."""
+    timing = evaluation["metrics"].get("timing_ms_per_cycle", {})
+    run = res["kind"] == "run"
+    wall, core = (res["wall_s"], res["core_s"]) if run else ({}, {})
+    return {
+        "policy_ms": timing.get("policy"),
+        "render_ms": timing.get("render"),
+        "wall_train_s": wall.get("train"),
+        "wall_eval_s": wall.get("eval"),
+        "wall_total_s": wall.get("total"),
+        "core_total_s": sum(core.values()) if core else None,  # every stage and its workers
+        "torch_threads": res["train"].get("torch_threads") if run else None,
+    }
+
+
+def _provenance(res: dict, evaluation: dict) -> dict:
+    """Where and from what code the job ran: mtpi.run's training, or mtpi.eval's machine."""
+    where = res["train"] if res["kind"] == "run" else res["machine"]
+    codes = [res["train"]["code"], evaluation["code"]] if res["kind"] == "run" else [res["code"]]
+    dirty = [(c or {}).get("dirty") for c in codes]  # None: not recorded
+    return {
+        "cpu_capability": where["cpu_capability"],
+        "cpu_model": (where["cpu"] or {}).get("model"),
+        "torch_version": where["torch_version"],
+        "eval_commit": (evaluation["code"] or {}).get("commit"),
+        # uncommitted code in the training or the evaluation
+        "dirty": True if True in dirty else (False if False in dirty else None),
+        "protocol": (evaluation["protocol"] or {}).get("name"),  # None: exploratory
+    }
+
+
+def _training_log(job: Path) -> dict:
+    """The median training throughput, and how many processes trained the job (2+: resumed;
+    its ``wall_s`` counts the last one only) for how long, from its ``metrics.jsonl``."""
+    log = job / "train" / "metrics.jsonl"
+    segments = training_segments(log)
+    return {
+        "samples_per_s": _median_samples_per_s(log),
+        "train_starts": len(segments),
+        "train_log_s": sum(segments) if segments else None,
+    }
+
+
+def _job_row(job: Path) -> tuple[dict, dict | None]:
+    """One job folder (``mtpi.run`` or ``mtpi.eval``) as a row, and its evaluation record
+    (None: the job did not finish)."""
+    row, composed, res = _identity(job)
+    if row["status"] != "ok":
+        return row, None
+    evaluation = _evaluation(job, res)
+    metrics = evaluation["metrics"]
+    row["split"], row["task_revision"] = metrics["split"], metrics["task_revision"]
+    _model_coordinates(row, res)
+    _human_demos(row, composed)
+    row.update(_success(metrics["episodes"]))
     row.update({m: v for m, v in res["metrics"].items() if m.startswith("val/")})
-    timing = metrics.get("timing_ms_per_cycle", {})
-    row.update(policy_ms=timing.get("policy"), render_ms=timing.get("render"))
-    wall = res.get("wall_s", {})
-    row.update(wall_train_s=wall.get("train"), wall_eval_s=wall.get("eval"))
-    core = res.get("core_s") or {}  # CPU seconds of every stage and its workers
-    row.update(wall_total_s=wall.get("total"), core_total_s=sum(core.values()) if core else None)
-    row["torch_threads"] = res.get("train", {}).get("torch_threads")
-    where = res.get("train") or res.get("machine") or {}  # mtpi.run's training, or mtpi.eval's
-    row["cpu_capability"] = where.get("cpu_capability")
-    row["cpu_model"] = (where.get("cpu") or {}).get("model")  # None: before it was kept
-    row["torch_version"] = where.get("torch_version")
-    row["eval_commit"] = (evaluation.get("code") or {}).get("commit")  # None: before it was kept
-    # uncommitted code in the training or the evaluation (None: not recorded)
-    dirty = [
-        (c or {}).get("dirty") for c in (res.get("train", {}).get("code"), evaluation.get("code"))
-    ]
-    row["dirty"] = True if True in dirty else (False if False in dirty else None)
-    row["protocol"] = (evaluation.get("protocol") or {}).get("name")  # None: exploratory
-    row["samples_per_s"] = _median_samples_per_s(job / "train" / "metrics.jsonl")
-    segments = training_segments(job / "train" / "metrics.jsonl")
-    # how many processes trained it (2+: resumed; its wall_s counts the last one only)
-    row.update(train_starts=len(segments), train_log_s=sum(segments) if segments else None)
-    if not episodes:
-        return row
+    row.update(_costs(res, evaluation))
+    row.update(_provenance(res, evaluation))
+    row.update(_training_log(job))
+    return row, evaluation
+
+
+def load_job(job: Path) -> dict:
+    """One job folder (``mtpi.run`` or ``mtpi.eval``) as a row, whatever became of it."""
+    return _job_row(job)[0]
+
+
+def load_job_episodes(job: Path) -> list[dict]:
+    """A row per test episode of a finished job (``successes`` 0/1, ``episodes`` 1, its
+    ``task_info`` such as the drawer's ``direction`` and its ``outcome``); one row otherwise."""
+    row, evaluation = _job_row(job)
+    if evaluation is None:
+        return [row]
     return [
         {
             **row,
@@ -197,7 +258,7 @@ def load_job(job: Path, episodes: bool = False) -> dict | list[dict]:
             "episodes": 1,
             "success_rate": float(e["success"]),
         }
-        for e in metrics["episodes"]
+        for e in evaluation["metrics"]["episodes"]
     ]
 
 
@@ -213,12 +274,8 @@ def load_sweep(root: str | Path, episodes: bool = False) -> pd.DataFrame:
     jobs = job_folders(root)
     if not jobs:
         raise FileNotFoundError(f"no Hydra job (.hydra/overrides.yaml) below {root}")
-    rows = (
-        [load_job(j) for j in jobs]
-        if not episodes
-        else [r for j in jobs for r in load_job(j, episodes=True)]
-    )
-    frame = pd.DataFrame(rows)
+    rows = [r for j in jobs for r in load_job_episodes(j)] if episodes else map(load_job, jobs)
+    frame = pd.DataFrame(list(rows))
     _check_one_revision_per_task(frame, root)
     return frame
 

@@ -21,19 +21,22 @@ kind requires once ``status`` is ``ok``:
 
 Every kind also carries ``overrides`` and ``choices`` (the Hydra config-group choices, so
 tables group by defaults nobody overrode). Records from before the header (version 0) read as
-their kind inferred from their fields. Written through a temporary file and a rename, so a
-kill never leaves half a record.
+their kind inferred from their fields. A finished record of an older version reads as one of
+this version: ``MIGRATIONS`` has a step per field added since, each filling the field with
+what a record from before it meant (so readers need no "before X existed" defaults). Written
+through a temporary file and a rename, so a kill never leaves half a record.
 """
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import json
 import os
 from pathlib import Path
 
 from mtpi.core.errors import UserError
 
-VERSION = 1
 KINDS = ("run", "train", "eval", "collect", "open_loop")
 REQUIRED = {  # fields of a finished (status ok) record of each kind
     "run": ("metrics", "train", "eval_results", "wall_s"),
@@ -43,6 +46,54 @@ REQUIRED = {  # fields of a finished (status ok) record of each kind
     "open_loop": ("metrics", "runs", "stores"),
 }
 FILENAME = "results.json"
+
+
+def _set(record: dict, path: str, value) -> None:
+    """``record[a][b]... = value`` along the dotted ``path``, unless the field is there."""
+    *parents, name = path.split(".")
+    for key in parents:
+        record = record[key]
+    record.setdefault(name, copy.deepcopy(value))
+
+
+@dataclasses.dataclass(frozen=True)
+class Migration:
+    """Finished records have kept ``fields`` since ``version``: one of an older version (or of
+    a version before the field was counted) gets each, as what a record from before it meant.
+    ``fields``: kind -> dotted path -> value."""
+
+    version: int
+    what: str
+    fields: dict[str, dict]
+
+    def apply(self, record: dict) -> None:
+        for path, value in self.fields.get(record["kind"], {}).items():
+            _set(record, path, value)
+
+
+# version 1: the header (``kind``, ``version``); each later version, a field finished records
+# have since (``train.X``: the training part of an ``mtpi.run`` record)
+_PROVENANCE = {"code": None, "torch_version": None, "cpu_capability": None}
+MIGRATIONS = (
+    Migration(
+        2,
+        "the checkout, torch and the CPU instruction set (None: not kept)",
+        {"eval": {"code": None}, "train": _PROVENANCE,
+         "run": {f"train.{k}": v for k, v in _PROVENANCE.items()}},
+    ),
+    Migration(3, "CPU seconds per stage ({}: not measured)", {"run": {"core_s": {}}}),
+    Migration(4, "the test scenes' split (the dev stream before)",
+              {"eval": {"metrics.split": "dev"}}),
+    Migration(5, "what the checkpoint was trained on ({}: not kept)", {"eval": {"trained": {}}}),
+    Migration(6, "where it was evaluated (not kept)",
+              {"eval": {"machine": {"torch_version": None, "cpu_capability": None}}}),
+    Migration(7, "the scene's revision (1 before it was kept)",
+              {"eval": {"metrics.task_revision": 1}}),
+    Migration(8, "the protocol evaluated under (None: exploratory)", {"eval": {"protocol": None}}),
+    Migration(9, "the CPU's model (None: not kept)",
+              {"eval": {"machine.cpu": None}, "train": {"cpu": None}, "run": {"train.cpu": None}}),
+)  # fmt: skip
+VERSION = MIGRATIONS[-1].version
 
 
 def write_record(folder: str | Path, kind: str, record: dict) -> Path:
@@ -92,6 +143,16 @@ def read_record(path: str | Path) -> dict | None:
         )
     if version == 0:
         record = {"kind": infer_kind(record), "version": 0, **record}
+    return migrate(record)
+
+
+def migrate(record: dict) -> dict:
+    """``record`` (with its header) as one of this ``VERSION``: a finished record gets the
+    fields added since its version (its header keeps the version it was written at)."""
+    if record.get("status") == "ok":
+        for step in MIGRATIONS:
+            if step.version > record["version"]:
+                step.apply(record)
     return record
 
 
