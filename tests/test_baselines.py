@@ -128,7 +128,7 @@ def test_every_policy_trains_saves_and_reloads_to_identical_outputs(policy, stor
     # where it ran, for comparing runs across machines
     assert result["cpu_capability"] == torch.backends.cpu.get_cpu_capability()
     assert result["torch_version"] == torch.__version__
-    trainer = pipeline.setup(cfg, read_checkpoint(result["checkpoint"]), {})
+    trainer = pipeline.setup(cfg, read_checkpoint(result["checkpoint"])).trainer
     live, loaded = trainer.ema.module, load_policy(result["checkpoint"])  # EMA weights = saved
     val = pipeline.load_windows(cfg, "robot", loaded)[1]
     batch = val.__getitems__([0, 1])

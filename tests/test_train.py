@@ -252,7 +252,7 @@ def test_alignment_gradients_stay_comparable_to_the_task_on_a_real_batch(stores,
     term's. The former KL started at 70-1260x (quickstart, measured) and starved the task; the
     DA ratio is the weight times the DANN lambda, ~1 here."""
     c = OmegaConf.to_object(config(stores, tmp_path, "loss=kl_da", "retarget=off"))
-    trainer = pipeline.setup(c, None, {})
+    trainer = pipeline.setup(c, None).trainer
     _, _, batch = next(trainer._batches())
     ratios = []
     for seed in range(3):

@@ -77,7 +77,7 @@ def main(argv: list[str] | None = None) -> None:
             ],
         )
     c = OmegaConf.to_object(cfg)
-    first = pipeline.setup(c, None, {})
+    first = pipeline.setup(c, None).trainer
     first.logger.close()
     initial = copy.deepcopy(first.policy.state_dict())
     aug = c.data.augment
@@ -100,7 +100,7 @@ def main(argv: list[str] | None = None) -> None:
     for r in range(args.rounds):
         first.policy.load_state_dict(initial)
         bare.append(bare_rate(first.policy, batches, args.steps, c.trainer.lr))
-        run = pipeline.setup(dataclasses.replace(c, out=f"{tmp}/round{r}"), None, {})
+        run = pipeline.setup(dataclasses.replace(c, out=f"{tmp}/round{r}"), None).trainer
         run.validate = None  # validation is not part of the training throughput
         t0 = time.perf_counter()
         run.fit()

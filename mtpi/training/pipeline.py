@@ -236,17 +236,8 @@ def build_policy(cfg: TrainConfig):
     return policy_cfg, policy
 
 
-def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None = None) -> Trainer:
-    """Datasets, retargeter, policy, normaliser and the trainer of a checked config ``c``.
-
-    Fills ``result`` with the data split and retargeter metrics; loads ``ckpt`` when resuming.
-    ``built``: ``build_policy(c)`` after seeding, as ``train`` does before it reads or writes
-    anything (None: seeded and built here)."""
-    if built is None:
-        seed_everything(c.seed)
-        built = build_policy(c)
-    policy_cfg, policy = built
-    out = Path(c.out)
+def check_learns_from(c: TrainConfig, policy) -> None:
+    """Demos of an embodiment the policy cannot learn from are a config error."""
     for emb in ("robot", "human"):
         asked = getattr(c.data, f"{emb}_path") is not None and getattr(c.data, f"{emb}_demos") != 0
         if asked and emb not in policy.spec.learns_from:
@@ -254,33 +245,50 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
                 f"{type(policy).__name__} cannot learn from {emb} demos (it learns from "
                 f"{' and '.join(policy.spec.learns_from) or 'none'}); set data.{emb}_demos=0"
             )
-    robot_train, robot_val, robot_info = load_windows(c, "robot", policy)
-    human_train, human_val, human_info = load_windows(c, "human", policy)
-    if robot_train is None and human_train is None:
-        raise UserError("no data: give data.robot_path=... and/or data.human_path=...")
-    result["data"] = {"robot": robot_info, "human": human_info}
-    rates = {emb: info["fps"] for emb, info in result["data"].items() if "fps" in info}
+
+
+@dataclasses.dataclass
+class Data:
+    """The train / val windows of both embodiments (None: none kept), their ``info`` and the
+    stores' frame rate (one predicted step is one frame of both)."""
+
+    train: dict[str, WindowDataset | None]
+    val: dict[str, WindowDataset | None]
+    info: dict[str, dict]
+    fps: float | None
+
+
+def frame_rate(info: dict[str, dict]) -> float | None:
+    """The frame rate the stores share (None: no store); stores of two rates fail."""
+    rates = {emb: i["fps"] for emb, i in info.items() if "fps" in i}
     if len(set(rates.values())) > 1:
         raise UserError(
             f"the stores were recorded at different frame rates ({rates} fps): one predicted "
             "step must be one frame of both; collect them with the same record.frame_skip"
         )
-    result["retargeter"] = None  # retarget=off
-    if getattr(policy, "retargeter", None) is not None:
-        result["retargeter"] = prepare_retargeter(
-            c, policy.retargeter, human_train, robot_train, ckpt
-        )
-    if ckpt is None:
-        train_sets = [d for d in (robot_train, human_train) if d is not None]
-        data = [d.normaliser_data() for d in train_sets]
-        policy.fit_normaliser(**{k: np.concatenate([d[k] for d in data]) for k in data[0]})
-    dataset = MixedWindows(robot_train, human_train)
-    tcfg = c.trainer
-    sampler = MixedBatchSampler(
-        dataset.n_robot, dataset.n_human, tcfg.batch_size, c.data.human_fraction, c.seed
-    )
-    vals = {"robot": robot_val, "human": human_val}
-    n_val = c.data.val_samples
+    return next(iter(rates.values()), None)
+
+
+def load_data(c: TrainConfig, policy) -> Data:
+    """The windows of both stores; a config with neither, or stores of two frame rates, fails."""
+    loaded = {emb: load_windows(c, emb, policy) for emb in ("robot", "human")}
+    train, val, info = ({emb: part[i] for emb, part in loaded.items()} for i in range(3))
+    if train["robot"] is None and train["human"] is None:
+        raise UserError("no data: give data.robot_path=... and/or data.human_path=...")
+    return Data(train, val, info, frame_rate(info))
+
+
+def fit_normaliser(policy, data: Data) -> None:
+    """The policy's normaliser, on the training offsets of both embodiments."""
+    parts = [d.normaliser_data() for d in data.train.values() if d is not None]
+    policy.fit_normaliser(**{k: np.concatenate([d[k] for d in parts]) for k in parts[0]})
+
+
+def validators(c: TrainConfig, policy, data: Data):
+    """``(probe, validate)``: the domain probe of a policy's features and the validation of
+    both embodiments' held-out windows (with the probe), as the trainer calls them."""
+    n_val, robot_val, human_val = c.data.val_samples, data.val["robot"], data.val["human"]
+    _, validate_one = SAMPLES[policy.spec.predicts]
 
     def probe(p) -> dict:
         """Balanced accuracy of a linear probe telling human from robot features (0.5 = chance)."""
@@ -289,63 +297,130 @@ def setup(c: TrainConfig, ckpt: dict | None, result: dict, built: tuple | None =
         m = domain_probe(p, robot_val, human_val, n_val, seed=c.seed)
         return {"val/domain_probe_acc": m["balanced_acc"]} if "balanced_acc" in m else {}
 
-    _, validate_one = SAMPLES[policy.spec.predicts]
-
     def validate(p) -> dict:
         metrics = {}
-        for emb, ds in vals.items():
+        for emb, ds in data.val.items():
             if ds is not None and len(ds):
                 m = validate_one(p, ds, n_val, seed=c.seed)
                 metrics.update({f"val/{emb}/{k}": v for k, v in m.items()})
         return {**metrics, **probe(p)}
 
-    if ckpt is None:  # the domain gap of the initialised features, for "before vs after"
-        result["domain_probe_init"] = probe(policy).get("val/domain_probe_acc")
-    else:
-        result["domain_probe_init"] = ckpt.get("domain_probe_init")
-    if policy.embeds_images:  # does the keypoint condition give the embodiment away?
-        result["keypoint_probe"] = keypoint_probe(policy, robot_val, human_val, n_val, c.seed)
+    return probe, validate
 
-    record = config_record(c)
-    logger = RunLogger(out, c.logger, record, resume=ckpt is not None)
+
+@dataclasses.dataclass
+class Setup:
+    """What ``setup`` built: the trainer and the figures ``results.json`` keeps of it."""
+
+    trainer: Trainer
+    data: dict  # per embodiment: its split and what its store holds
+    retargeter: dict | None  # its metrics (None: retarget=off)
+    domain_probe_init: float | None  # the domain gap of the initialised features
+    keypoint_probe: dict | None  # does the keypoint condition give the embodiment away?
+
+    def record(self) -> dict:
+        """The fields of ``results.json`` (``keypoint_probe`` for a policy that embeds images)."""
+        probe = {} if self.keypoint_probe is None else {"keypoint_probe": self.keypoint_probe}
+        return {
+            "data": self.data,
+            "retargeter": self.retargeter,
+            "domain_probe_init": self.domain_probe_init,
+            **probe,
+        }
+
+
+def initial_probes(c: TrainConfig, policy, data: Data, probe, ckpt: dict | None) -> tuple:
+    """``(domain_probe_init, keypoint_probe)``: the domain gap of the initialised features (a
+    resumed run: its checkpoint's), for "before vs after", and whether the keypoint condition
+    gives the embodiment away (None: a policy that does not embed images)."""
+    if ckpt is None:
+        init = probe(policy).get("val/domain_probe_acc")
+    else:
+        init = ckpt.get("domain_probe_init")
+    if not policy.embeds_images:
+        return init, None
+    robot, human = data.val["robot"], data.val["human"]
+    return init, keypoint_probe(policy, robot, human, c.data.val_samples, c.seed)
+
+
+def mixed_batches(c: TrainConfig, data: Data) -> tuple[MixedWindows, MixedBatchSampler]:
+    """Both embodiments' training windows as one dataset, and its batches' sampler."""
+    dataset = MixedWindows(data.train["robot"], data.train["human"])
+    sampler = MixedBatchSampler(
+        dataset.n_robot, dataset.n_human, c.trainer.batch_size, c.data.human_fraction, c.seed
+    )
+    return dataset, sampler
+
+
+def make_trainer(c: TrainConfig, built: tuple, data: Data, batches, validate, ckpt, **info):
+    """The trainer of ``batches`` (``mixed_batches``), its logger and what its checkpoint keeps
+    (``info``: the retargeter's metrics and the initial domain probe); resumed from ``ckpt``."""
+    (policy_cfg, policy), (dataset, sampler) = built, batches
+    record, out = config_record(c), Path(c.out)
     trainer = Trainer(
         policy,
         dataset,
         sampler,
-        tcfg,
+        c.trainer,
         out,
-        logger,
+        RunLogger(out, c.logger, record, resume=ckpt is not None),
         checkpoint_info={
             "policy_config": policy_cfg,
             "task": c.task.name,
             "config": record,
-            "retargeter_metrics": result.get("retargeter"),
-            "domain_probe_init": result.get("domain_probe_init"),
-            "cameras": robot_info.get("views"),  # evaluation checks its views against them
-            "revision": robot_info.get("revision"),  # and the task's scene revision
-            "fps": next(iter(rates.values()), None),  # and its control rate against this
+            **info,
+            "cameras": data.info["robot"].get("views"),  # evaluation checks its views against them
+            "revision": data.info["robot"].get("revision"),  # and the task's scene revision
+            "fps": data.fps,  # and its control rate against this
         },
         transform=partial(augment, cfg=c.data.augment),
         validate=validate,
     )
     if ckpt is not None:
         trainer.load(ckpt)
-        print(f"{out}: resuming at step {trainer.step}/{tcfg.steps}")
+        print(f"{out}: resuming at step {trainer.step}/{c.trainer.steps}")
     return trainer
 
 
-def diagnostics(trainer: Trainer, result: dict) -> dict:
+def setup(c: TrainConfig, ckpt: dict | None, built: tuple | None = None) -> Setup:
+    """Datasets, retargeter, policy, normaliser and the trainer of a checked config ``c``; loads
+    ``ckpt`` when resuming. ``built``: ``build_policy(c)`` after seeding, as ``train`` does
+    before it reads or writes anything (None: seeded and built here)."""
+    if built is None:
+        seed_everything(c.seed)
+        built = build_policy(c)
+    policy = built[1]
+    check_learns_from(c, policy)
+    data = load_data(c, policy)
+    retargeter = None  # retarget=off
+    if getattr(policy, "retargeter", None) is not None:
+        human, robot = data.train["human"], data.train["robot"]
+        retargeter = prepare_retargeter(c, policy.retargeter, human, robot, ckpt)
+    if ckpt is None:
+        fit_normaliser(policy, data)
+    batches = mixed_batches(c, data)
+    probe, validate = validators(c, policy, data)
+    probe_init, keypoints = initial_probes(c, policy, data, probe, ckpt)
+    trainer = make_trainer(
+        c, built, data, batches, validate, ckpt,
+        retargeter_metrics=retargeter, domain_probe_init=probe_init,
+    )  # fmt: skip
+    return Setup(trainer, data.info, retargeter, probe_init, keypoints)
+
+
+def diagnostics(run: Setup) -> dict:
     """What a sweep reader needs to trust an alignment result: the last logged training row's
     losses, per-term encoder gradient norms and feature std, the collapse alarms, the domain
-    probe before training vs at the end, and the keypoint probe (from ``setup``'s ``result``)."""
+    probe before training vs at the end, and the keypoint probe."""
+    trainer = run.trainer
     row = {k.removeprefix("train/"): v for k, v in trainer.last_row.items()}
     return {
         "last_train_row": row,
         "feature_std_median": trainer.alarm.median,
         "alarms": trainer.alarm.messages,
-        "domain_probe_init": result.get("domain_probe_init"),
+        "domain_probe_init": run.domain_probe_init,
         "domain_probe_final": trainer.last_val.get("val/domain_probe_acc"),
-        "keypoint_probe": result.get("keypoint_probe", {}).get("balanced_acc"),
+        "keypoint_probe": (run.keypoint_probe or {}).get("balanced_acc"),
     }
 
 
@@ -378,7 +453,9 @@ def train(
     trainer = None
     t_start = time.time()
     try:
-        trainer = setup(c, ckpt, result, (policy_cfg, policy))
+        run = setup(c, ckpt, (policy_cfg, policy))
+        trainer = run.trainer
+        result.update(run.record())
         write_record(out, "train", {**result, "status": "running"})
         metrics = trainer.fit()
         result.update(
@@ -395,7 +472,7 @@ def train(
             cpu=cpu_info(),
             code=code_version(),
             wall_s=round(time.time() - t_start, 1),
-            diagnostics=diagnostics(trainer, result),
+            diagnostics=diagnostics(run),
         )
         return result
     except KeyboardInterrupt:
