@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import time
 from collections import deque
-from dataclasses import asdict
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
@@ -31,6 +32,37 @@ from mtpi.policies.base import EpisodeContext, Observation
 from mtpi.sim.outcomes import outcome_counts, outcome_tracker
 
 STAGES = ("render", "policy", "geometry", "control", "sim")
+
+
+class StageClock:
+    """Seconds spent in each of ``STAGES``: ``with clock("render"): ...`` adds the block's."""
+
+    def __init__(self):
+        self.seconds = {k: 0.0 for k in STAGES}
+
+    @contextmanager
+    def __call__(self, stage: str):
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.seconds[stage] += time.perf_counter() - t0
+
+
+@dataclass
+class _Episode:
+    """An episode under way: what it keeps, its observation history and its counts."""
+
+    outcome: object  # mtpi.sim.outcomes' tracker
+    writer: VideoWriter | None
+    history: deque  # the earlier observations a plan sees (maxlen: obs_horizon - 1)
+    clock: StageClock = field(default_factory=StageClock)
+    step: int = 0
+    cycles: int = 0
+    all_held: int = 0  # plans whose every predicted step the track gates rejected
+    success: bool = False
+    stopped: bool = False
+    trace: list = field(default_factory=list)
 
 
 # what executes each kind of prediction (``PolicySpec.predicts``); both make the same ``Plan``
@@ -124,81 +156,95 @@ class Evaluator:
 
     def run_episode(self, index: int, seed: int, on_plan=None) -> dict:
         """One seeded episode; ``on_plan(images, keypoints, prediction)`` is called at each plan."""
-        env, ctrl, clock = self.env, self.controller, {k: 0.0 for k in STAGES}
-        env.reset(seed=seed)
+        perturbed = self._start(index, seed)
+        ep = _Episode(
+            outcome=outcome_tracker(self.task, self.cfg.stop_still_s),
+            writer=VideoWriter(self.video_dir, index) if self.video_dir else None,
+            history=deque(maxlen=self.spec.obs_horizon - 1),
+        )
+        views = ep.writer is not None or on_plan is not None  # images each plan, to show
+        while ep.step < self.max_steps and not ep.success and not ep.stopped:
+            obs, pred = self._plan(ep, views)
+            self._keep_plan(ep, obs, pred, on_plan)
+            self._execute(ep, pred)
+        if ep.writer is not None:
+            ep.writer.close()
+        return {
+            "index": index,
+            "seed": int(seed),
+            "success": bool(ep.success),
+            **ep.outcome.result(self.env, ep.success),
+            "length_steps": ep.step,
+            "stopped_stuck": ep.stopped,
+            "cycles": ep.cycles,
+            "plans_all_held": ep.all_held,
+            "task_info": dict(self.env.episode_info),
+            "perturbation": perturbed,
+            "seconds": ep.clock.seconds,
+            **({"trace": ep.trace} if self.cfg.trace else {}),
+        }
+
+    def _start(self, index: int, seed: int) -> dict:
+        """Reset the scene of ``seed`` (changed, with ``perturb``), the policy and the controller;
+        returns what the change drew."""
+        self.env.reset(seed=seed)
         perturbed = {}
         if self.perturbation is not None:  # the same change for every policy: seeded by the scene
             perturbed = self.perturbation.apply(perturb_seed(self.cfg.seed, self.cfg.split, index))
             self.cameras = self.calibrate()  # the controller knows where the cameras went
         self.policy.reset(EpisodeContext(self.task, seed, dict(self.task_options)))
-        ctrl.reset()
-        outcome = outcome_tracker(self.task, self.cfg.stop_still_s)
-        writer = VideoWriter(self.video_dir, index) if self.video_dir else None
-        s, n_hist = self.cfg.control.steps_per_track_step, self.spec.obs_horizon - 1
-        history: deque[Observation] = deque(maxlen=n_hist)
-        step, cycles, success, stopped, trace = 0, 0, False, False, []
-        all_held = 0  # plans whose every predicted step the track gates rejected: no motion
-        while step < self.max_steps and not success and not stopped:
-            t0 = time.perf_counter()
-            obs = self.observe(step, views=writer is not None or on_plan is not None)
-            while len(history) < n_hist:  # an episode's start: the first observation repeated
-                history.append(obs)
-            obs.history = tuple(history)
-            t1 = time.perf_counter()
+        self.controller.reset()
+        return perturbed
+
+    def _plan(self, ep: _Episode, views: bool) -> tuple[Observation, object]:
+        """Observe (with ``views``: the images too), predict and plan the prediction."""
+        with ep.clock("render"):
+            obs = self.observe(ep.step, views=views)
+            while len(ep.history) < ep.history.maxlen:  # a start: the first observation repeated
+                ep.history.append(obs)
+            obs.history = tuple(ep.history)
+        with ep.clock("policy"):
             pred = self.policy.predict(obs)
-            t2 = time.perf_counter()
+        with ep.clock("geometry"):
             self.controller.plan_prediction(pred, self.cameras, obs.keypoints, *self.env.eef_pose())
-            t3 = time.perf_counter()
-            clock["render"] += t1 - t0
-            clock["policy"] += t2 - t1
-            clock["geometry"] += t3 - t2
-            if writer is not None:
-                writer.add(obs.images, obs.keypoints, pred.tracks)
-            if on_plan is not None:
-                on_plan(obs.images, obs.keypoints, pred)
-            if self.cfg.trace:
-                trace.append(self._trace_point(step))
-            held = ctrl.last_plan.held  # (H,); an action chunk's: all False
-            all_held += bool(held.size and held.all())
-            cycles += 1
-            while not ctrl.done and step < self.max_steps:
-                t4 = time.perf_counter()
+        return obs, pred
+
+    def _keep_plan(self, ep: _Episode, obs: Observation, pred, on_plan) -> None:
+        """What is kept of a plan: the video's frame, ``on_plan``, the trace, the counts."""
+        if ep.writer is not None:
+            ep.writer.add(obs.images, obs.keypoints, pred.tracks)
+        if on_plan is not None:
+            on_plan(obs.images, obs.keypoints, pred)
+        if self.cfg.trace:
+            ep.trace.append(self._trace_point(ep.step))
+        held = self.controller.last_plan.held  # (H,); an action chunk's: all False
+        ep.all_held += bool(held.size and held.all())  # no motion: the gates rejected every step
+        ep.cycles += 1
+
+    def _execute(self, ep: _Episode, pred) -> None:
+        """Step the plan until it is done, the episode's steps are spent, the task succeeds or
+        the arm stands still (``stop_still_s``); observe what the next plan needs before it."""
+        env, ctrl = self.env, self.controller
+        s, n_hist = self.cfg.control.steps_per_track_step, ep.history.maxlen
+        while not ctrl.done and ep.step < self.max_steps:
+            with ep.clock("control"):
                 action = ctrl.act(*env.eef_pose())
-                t5 = time.perf_counter()
+            with ep.clock("sim"):
                 env.step(action)
-                clock["control"] += t5 - t4
-                clock["sim"] += time.perf_counter() - t5
-                outcome.update(env, action)
-                step += 1
-                frame = ctrl.step % s == 0
-                if writer is not None and frame:
-                    writer.add(self.render_views(), self.current_keypoints(), pred.tracks)
-                if env._check_success():
-                    success = True
-                    break
-                if outcome.should_stop:
-                    stopped = True  # the arm, having moved, stood still (stop_still_s): ended early
-                    break
-                if frame and n_hist and ctrl.n_steps - ctrl.step <= n_hist * s:
-                    t6 = time.perf_counter()  # an earlier observation for the next plan
-                    history.append(self.observe(step))
-                    clock["render"] += time.perf_counter() - t6
-        if writer is not None:
-            writer.close()
-        return {
-            "index": index,
-            "seed": int(seed),
-            "success": bool(success),
-            **outcome.result(env, success),
-            "length_steps": step,
-            "stopped_stuck": stopped,
-            "cycles": cycles,
-            "plans_all_held": all_held,
-            "task_info": dict(env.episode_info),
-            "perturbation": perturbed,
-            "seconds": clock,
-            **({"trace": trace} if self.cfg.trace else {}),
-        }
+            ep.outcome.update(env, action)
+            ep.step += 1
+            frame = ctrl.step % s == 0
+            if ep.writer is not None and frame:
+                ep.writer.add(self.render_views(), self.current_keypoints(), pred.tracks)
+            if env._check_success():
+                ep.success = True
+                return
+            if ep.outcome.should_stop:
+                ep.stopped = True  # the arm, having moved, stood still: ended early
+                return
+            if frame and n_hist and ctrl.n_steps - ctrl.step <= n_hist * s:
+                with ep.clock("render"):  # an earlier observation for the next plan
+                    ep.history.append(self.observe(ep.step))
 
     def _trace_point(self, step: int) -> dict:
         """What the plan just made means to do (``trace=true``), world metres, 4 decimals."""
