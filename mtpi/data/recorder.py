@@ -20,6 +20,26 @@ from mtpi.sim.config import TaskConfig
 from mtpi.sim.tracker import TrackerConfig, track
 
 
+@dataclasses.dataclass
+class _Frames:
+    """What an attempt stores per frame: ``per_frame`` (keypoints, contact, grip, the hand's
+    joints or the robot's state), ``rgb`` per camera and the object-mask distances per view."""
+
+    per_frame: dict[str, list]
+    rgb: dict[str, list]
+    dist: dict[str, list]
+
+    @classmethod
+    def of(cls, views: list[str], wrist: bool) -> _Frames:
+        from mtpi.sim.cameras import WRIST_CAMERA
+
+        return cls(
+            {k: [] for k in ("kp3d", "joints3d", "contact", "grip", "robot")},
+            {v: [] for v in views + ([WRIST_CAMERA] if wrist else [])},
+            {v: [] for v in views},
+        )
+
+
 class Recorder:
     """Owns one environment and renderer; records seeded episodes of one task and embodiment."""
 
@@ -59,9 +79,19 @@ class Recorder:
 
         ``on_frame(env, renderer)``, if given, is called at every stored frame (for checks).
         """
+        expert, cams = self._start(seed)
+        frames = _Frames.of(self.views, self.store_wrist)
+        if not self._demonstrate(expert, frames, on_frame) or not self.env._check_success():
+            return None
+        P = {v: (np.asarray(c.K), np.asarray(c.cam_to_world)) for v, c in cams.items()}
+        return self._episode(seed, cams, P, frames.per_frame, frames.rgb, frames.dist)
+
+    def _start(self, seed: int) -> tuple:
+        """Place the cameras and reset the scene of ``seed``; ``(expert, cameras)``: the seeded
+        demonstrator and each view's calibration."""
         import mujoco
 
-        from mtpi.sim.cameras import WRIST_CAMERA, camera_params
+        from mtpi.sim.cameras import camera_params
         from mtpi.sim.experts import ScriptedExpert
 
         env, cam = self.env, self.rec.camera
@@ -73,47 +103,51 @@ class Recorder:
             v: camera_params(env.mj_model, env.mj_data, v, cam.width, cam.height)
             for v in self.views
         }
-        P = {v: (np.asarray(c.K), np.asarray(c.cam_to_world)) for v, c in cams.items()}
+        return expert, cams
 
-        frames: dict[str, list] = {k: [] for k in ("kp3d", "joints3d", "contact", "grip", "robot")}
-        rgb = {v: [] for v in self.views + ([WRIST_CAMERA] if self.store_wrist else [])}
-        dist = {v: [] for v in self.views}
-        step, hold = 0, 0
+    def _demonstrate(self, expert, frames: _Frames, on_frame) -> bool:
+        """Step the demonstrator, storing every ``frame_skip``-th step, until it is done and
+        ``hold_frames`` more are stored (True) or the task's steps are spent (False)."""
+        env, step, hold = self.env, 0, 0
         while True:
-            if step % self.rec.frame_skip == 0:
-                for v in rgb:
-                    rgb[v].append(self.renderer.rgb(env.mj_data, v))
-                kp3d = env.keypoints_3d()
-                if self.palm_anchor:
-                    kp3d[0] = env.hand.palm_anchor_3d(env.mj_data)
-                frames["kp3d"].append(kp3d)
-                frames["contact"].append(env.in_contact())
-                frames["grip"].append(expert.grip_closed)
-                if self.human:
-                    frames["joints3d"].append(env.hand_joints_3d())
-                    for v in self.views:
-                        if self.labels_grasps:  # the object mask serves the grasp labels only
-                            seg = self.renderer.segmentation(env.mj_data, v)
-                            dist[v].append(mask_distance(np.isin(seg, env.object_geoms)))
-                else:
-                    frames["robot"].append(self._robot_state())
+            stored = step % self.rec.frame_skip == 0
+            if stored:
+                self._store(expert, frames)
                 if on_frame is not None:
                     on_frame(env, self.renderer)
                 if expert.done:
                     hold += 1
                     if hold > self.rec.hold_frames:
-                        break
+                        return True
             if step >= self.task.max_steps:
-                return None
+                return False
             out = expert.act(env)
             action = out if out is not None else np.zeros(env.action_dim)
-            if step % self.rec.frame_skip == 0 and not self.human:
-                frames["robot"][-1]["action"] = action.copy()
+            if stored and not self.human:
+                frames.per_frame["robot"][-1]["action"] = action.copy()
             env.step(action)
             step += 1
-        if not env._check_success():
-            return None
-        return self._episode(seed, cams, P, frames, rgb, dist)
+
+    def _store(self, expert, frames: _Frames) -> None:
+        """One stored frame: the images, the keypoints, contact and grip, and the hand's joints
+        and object-mask distances (human) or the robot's state (robot)."""
+        env = self.env
+        for v in frames.rgb:
+            frames.rgb[v].append(self.renderer.rgb(env.mj_data, v))
+        kp3d = env.keypoints_3d()
+        if self.palm_anchor:
+            kp3d[0] = env.hand.palm_anchor_3d(env.mj_data)
+        frames.per_frame["kp3d"].append(kp3d)
+        frames.per_frame["contact"].append(env.in_contact())
+        frames.per_frame["grip"].append(expert.grip_closed)
+        if not self.human:
+            frames.per_frame["robot"].append(self._robot_state())
+            return
+        frames.per_frame["joints3d"].append(env.hand_joints_3d())
+        for v in self.views:
+            if self.labels_grasps:  # the object mask serves the grasp labels only
+                seg = self.renderer.segmentation(env.mj_data, v)
+                frames.dist[v].append(mask_distance(np.isin(seg, env.object_geoms)))
 
     def _robot_state(self) -> dict:
         env = self.env
