@@ -84,6 +84,8 @@ def test_a_finished_record_of_an_older_version_reads_with_the_fields_added_since
     record = read_record(tmp_path / "results.json")
     assert record["core_s"] == {} and record["train"]["cpu"] is None
     assert "code" not in record["train"]  # version 2 records have it: not filled
+    (tmp_path / "results.json").write_text(json.dumps({"status": "ok", "metrics": {}}))
+    assert "train" not in read_record(tmp_path / "results.json")  # no part to fill: left out
     failed = {"kind": "eval", "version": 1, "status": "failed", "error": "boom"}
     (tmp_path / "results.json").write_text(json.dumps(failed))
     assert read_record(tmp_path / "results.json") == failed

@@ -49,10 +49,13 @@ FILENAME = "results.json"
 
 
 def _set(record: dict, path: str, value) -> None:
-    """``record[a][b]... = value`` along the dotted ``path``, unless the field is there."""
+    """``record[a][b]... = value`` along the dotted ``path``, unless the field is there (or a
+    part it belongs to is not: nothing to fill)."""
     *parents, name = path.split(".")
     for key in parents:
-        record = record[key]
+        record = record.get(key)
+        if not isinstance(record, dict):
+            return
     record.setdefault(name, copy.deepcopy(value))
 
 
