@@ -109,6 +109,7 @@ def _run(cfg: RunConfig, out: Path, overrides: list[str] | None, choices: dict) 
                 "torch_version",
                 "cpu_capability",
                 "cpu",
+                "versions",
                 "code",
                 "data",
                 "retargeter",

@@ -12,6 +12,7 @@ The normaliser is fitted on the training offsets of both embodiments. Writes int
 from __future__ import annotations
 
 import dataclasses
+import logging
 import random
 import shutil
 import time
@@ -30,7 +31,7 @@ from mtpi.core.checkpoint import (
     upgrade_hint,
 )
 from mtpi.core.errors import UserError
-from mtpi.core.provenance import code_version, cpu_info
+from mtpi.core.provenance import code_version, cpu_info, package_versions
 from mtpi.core.records import read_record, write_record
 from mtpi.core.typed import typed
 from mtpi.data.action_windows import ActionWindowDataset
@@ -54,6 +55,8 @@ from mtpi.training.validation import validate_actions, validate_tracks
 
 # config sections that must match for resume=true to continue a run
 RESUME_KEYS = ("task", "policy", "data", "retarget", "loss", "seed")
+
+log = logging.getLogger(__name__)
 
 
 def seed_everything(seed: int) -> None:
@@ -213,7 +216,7 @@ def prepare_retargeter(c: TrainConfig, model, human, robot, ckpt: dict | None) -
             raise UserError(
                 "retarget=on needs human demos (data.human_path=...); or use retarget=off"
             )
-        print("no human demos kept (data.human_demos=0): the retargeter stays the identity")
+        log.info("no human demos kept (data.human_demos=0): the retargeter stays the identity")
         return {"skipped": "no human training data"}
     model.requires_grad_(True)
     metrics = fit_retargeter(c, human, robot, model)
@@ -378,7 +381,7 @@ def make_trainer(c: TrainConfig, built: tuple, data: Data, batches, validate, ck
     )
     if ckpt is not None:
         trainer.load(ckpt)
-        print(f"{out}: resuming at step {trainer.step}/{c.trainer.steps}")
+        log.info(f"{out}: resuming at step {trainer.step}/{c.trainer.steps}")
     return trainer
 
 
@@ -439,7 +442,7 @@ def train(
     out = Path(c.out)
     ckpt = prepare_run_dir(c)
     if ckpt is not None and ckpt["finished"]:
-        print(f"{out}: run already finished; nothing to do (overwrite=true trains again)")
+        log.info(f"{out}: run already finished; nothing to do (overwrite=true trains again)")
         return read_record(out / "results.json")
     out.mkdir(parents=True, exist_ok=True)
     result = {
@@ -470,6 +473,7 @@ def train(
             torch_version=torch.__version__,
             cpu_capability=torch.backends.cpu.get_cpu_capability(),
             cpu=cpu_info(),
+            versions=package_versions(),
             code=code_version(),
             wall_s=round(time.time() - t_start, 1),
             diagnostics=diagnostics(run),
