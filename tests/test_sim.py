@@ -604,3 +604,23 @@ def test_robosuite_start_up_chatter_is_dropped_and_real_warnings_kept():
     assert "a real problem" in out
     for noise in ("private macro", "robosuite_models", "mink", "legs", "Loading controller"):
         assert noise not in out, out[:2000]
+
+
+def test_torch_can_load_triton_after_a_scene_was_rendered():
+    """Rendering, then training in the same process (a notebook, a one-worker collection): with
+    Mesa's software EGL, triton's LLVM loaded after the first GL context crashed the process;
+    the renderer loads it first (``sim.rendering``). In a fresh interpreter: a crash ends it."""
+    import subprocess
+    import sys
+
+    script = (
+        "import mujoco\n"
+        "from mtpi.sim.rendering import FastRenderer\n"
+        'm = mujoco.MjModel.from_xml_string(\'<mujoco><worldbody><geom size="0.1"/>'
+        '<camera name="c" pos="0 0 1"/></worldbody></mujoco>\')\n'
+        "r = FastRenderer(m, 32, 32)\n"
+        "import diffusers.optimization\n"
+        "print('trained after rendering')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert done.returncode == 0 and "trained after rendering" in done.stdout, done.stderr[-1500:]

@@ -6,8 +6,21 @@ rendered only when stored, without 4x MSAA and reflections. Images come out top-
 
 from __future__ import annotations
 
+import functools
+import importlib.util
+
 import mujoco
 import numpy as np
+
+
+@functools.cache
+def _load_triton_before_gl() -> None:
+    """Load triton's library (installed beside CUDA builds of torch) before the first GL context:
+    it and Mesa's software EGL each bring their own LLVM, and triton loaded after an EGL context
+    exists crashes the process (a segfault when torch later imports it, e.g. through diffusers),
+    while the other order works. Nothing happens where triton is absent."""
+    if importlib.util.find_spec("triton") is not None:
+        importlib.import_module("triton._C.libtriton")
 
 
 class FastRenderer:
@@ -18,6 +31,7 @@ class FastRenderer:
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
         model.vis.global_.offheight = max(model.vis.global_.offheight, height)
         self.model = model
+        _load_triton_before_gl()
         self._rgb = mujoco.Renderer(model, height=height, width=width)
         self._seg = None
         for r in (self._rgb,):
