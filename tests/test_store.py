@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -477,3 +478,59 @@ def test_unknown_task_refused(tmp_path):
     with pytest.raises(StoreError, match="unknown embodiment 'dog'"):
         EpisodeStore.create_or_open(tmp_path / "s", "lift", "dog")
     assert not (tmp_path / "s").exists()
+
+
+def _declare_pickle_filter(ep_dir: Path, key: str) -> None:
+    """Give ``key``'s .zarray numcodecs' pickle filter and list the new file in the episode's
+    checksums, as someone who meant it would: every size and CRC-32 still matches."""
+    from mtpi.data.store.integrity import _crc32
+
+    zarray = ep_dir / key / ".zarray"
+    meta = json.loads(zarray.read_text())
+    meta["filters"] = [{"id": "pickle", "protocol": 5}]
+    zarray.write_text(json.dumps(meta))
+    sums = json.loads((ep_dir / ".checksums.json").read_text())
+    sums[f"{key}/.zarray"] = [zarray.stat().st_size, _crc32(zarray)]
+    (ep_dir / ".checksums.json").write_text(json.dumps(sums))
+
+
+def test_a_codec_the_writer_never_uses_is_refused(tmp_path, store, capsys):
+    """An array declaring numcodecs' pickle filter (checksums matching): verify and opening the
+    store (training, reading) refuse it with one line naming the array and the codec, exit 2,
+    and nothing is decoded or changed; the allow-list is the writer's own codecs."""
+    from mtpi.data.store.codecs import ARRAY_COMPRESSOR, COMPRESSORS, FILTERS, RGB_COMPRESSOR
+    from mtpi.data.verify import main as verify_main
+
+    assert {RGB_COMPRESSOR.codec_id, ARRAY_COMPRESSOR.codec_id} == COMPRESSORS and not FILTERS
+    store.write_episode(0, make_episode(0))
+    store.write_episode(1, make_episode(1))
+    root = tmp_path / "store"
+    _declare_pickle_filter(root / "ep_000001", "truth/contact")
+    before = tree_digest(root)
+    why = r"ep_000001 .*array truth/contact declares filter 'pickle'.*re-collect"
+    assert verify_main([str(root)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and re.search(why, err[0]), err
+    _assert_refused(root, lambda: EpisodeStore.open(root), why)
+    ro = EpisodeStore.open(root, verify=False)
+    assert_same_episode(ro.read_episode(0), make_episode(0))
+    _assert_refused(root, lambda: ro.read_episode(1), why)
+    _assert_refused(root, lambda: ro.read_array(1, "truth/contact"), why)
+    assert tree_digest(root) == before
+
+
+def test_training_refuses_a_store_with_a_foreign_codec(tmp_path, store):
+    """``python -m mtpi.train`` on that store: exit 2 and the one line, before any step."""
+    from tests.cli import run_cli
+
+    for i in range(3):
+        store.write_episode(i, make_episode(i))
+    root = tmp_path / "store"
+    _declare_pickle_filter(root / "ep_000002", "views/cam_left/rgb")
+    before = tree_digest(root)
+    args = ["experiment=smoke", f"data.robot_path={root}", "data.human_path=null"]
+    proc = run_cli("mtpi.train", *args, f"out={tmp_path / 'run'}", f"hydra.run.dir={tmp_path}/h")
+    err = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(err) == 1, proc.stderr
+    assert "views/cam_left/rgb declares filter 'pickle'" in err[0], err
+    assert tree_digest(root) == before and not (tmp_path / "run" / "checkpoints").exists()

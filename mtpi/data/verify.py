@@ -4,7 +4,8 @@
 
 Prints one line per store (and one per damaged episode); exit 0 if every store is intact, 1 if
 any episode is damaged (delete it and collect again: ``mtpi.collect`` refills the gap), 2 if a
-path is not a store. Opening a store for training already checks chunk files and sizes; this
+path is not a store or an array declares a codec mtpi's writer never uses (numcodecs' pickle:
+refused, never decoded). Opening a store for training already checks chunk files and sizes; this
 also reads every byte.
 """
 
@@ -27,10 +28,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     for path in args.paths:
         try:
             store = EpisodeStore.open(path, verify=False)
+            problems = store.verify()  # raises on an array it must not decode (ForeignCodecError)
         except StoreError as e:
             print(f"error: {e}", file=sys.stderr)
             return 2
-        problems = store.verify()
         n = len(store)
         if problems:
             damaged = True

@@ -18,6 +18,7 @@ import numpy as np
 
 from mtpi.core import schema
 from mtpi.core.errors import UserError
+from mtpi.data.store import codecs
 
 CHECKSUMS = ".checksums.json"  # per episode: {relative file path: [size in bytes, crc32]}
 
@@ -40,6 +41,10 @@ class StoreError(UserError):
 
     def __init__(self, message: str):
         super().__init__(" ".join(str(message).split()))
+
+
+class ForeignCodecError(StoreError):
+    """An array declares a codec mtpi's writer never uses: a refusal (exit 2), not damage."""
 
 
 def refuse_a_file(path: Path) -> None:
@@ -154,6 +159,16 @@ class Integrity:
             f"re-collect it)"
         )
 
+    def _refuse_foreign_codec(self, name: str, key: str, meta: dict) -> None:
+        """ForeignCodecError if the array ``key`` declares a codec off ``codecs``' allow-list."""
+        what = codecs.foreign_codec(meta)
+        if what:
+            raise ForeignCodecError(
+                f"episode {name} in {self.path}: array {key} declares {what}, which mtpi's "
+                f"writer never uses ({codecs.allowed()}); refusing to decode it (delete "
+                f"{self.path / name} and re-collect it)"
+            )
+
     def _load_attrs(self, index: int) -> schema.EpisodeAttrs:
         name = schema.episode_name(index)
         ep_dir = self._episode_dir(index)
@@ -209,6 +224,7 @@ class Integrity:
                 shape = tuple(int(s) for s in meta["shape"])
             except (OSError, ValueError, KeyError, TypeError) as e:
                 raise self._corrupt(name, f"cannot read {key}/.zarray ({e})") from e
+            self._refuse_foreign_codec(name, key, meta)
             why = _check_array_meta(key, dtype, shape, attrs)
             if why:
                 raise self._corrupt(name, why)
@@ -256,11 +272,13 @@ class Integrity:
         """Full check of every episode: metadata, chunk files and each file's CRC-32.
 
         Returns one line per damaged episode (empty if the store is intact); never raises on
-        damage. Episodes written before checksums existed get all checks but the CRC."""
+        damage, but raises ForeignCodecError for an array it must not decode. Episodes written before checksums existed get all checks but the CRC."""
         problems = []
         for index in self.episode_indices():
             try:
                 self._array_metas(index, self._load_attrs(index), crc=True)
+            except ForeignCodecError:
+                raise
             except StoreError as e:
                 problems.append(str(e))
         return problems

@@ -170,6 +170,12 @@ class EpisodeStore(Writer, Integrity):
             available = ", ".join(sorted(self._array_metas(index, attrs)))
             raise StoreError(f"episode {name} has no array {key!r} (it has: {available})")
         try:
+            meta = _read_json(ep_dir / key / ".zarray")
+        except (OSError, ValueError) as e:
+            raise self._corrupt(name, f"cannot read {key}/.zarray ({e})") from e
+        if isinstance(meta, dict):
+            self._refuse_foreign_codec(name, key, meta)
+        try:
             return self._root[f"{name}/{key}"]
         except Exception as e:  # zarr raises assorted errors on bad metadata
             raise self._corrupt(name, f"cannot open {key} ({e})") from e

@@ -14,9 +14,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import zarr
-from numcodecs import Blosc
 
 from mtpi.core import schema
+from mtpi.data.store.codecs import ARRAY_COMPRESSOR, RGB_COMPRESSOR
 from mtpi.data.store.integrity import (
     _KEY_SEGMENT_RE,
     CHECKSUMS,
@@ -31,11 +31,6 @@ if TYPE_CHECKING:
     from mtpi.data.store.reader import EpisodeStore
 
 STAGING_DIR = ".staging"
-
-# rgb: one chunk per frame, fast to decode; everything else: one chunk, a little stronger.
-RGB_COMPRESSOR = Blosc(cname="lz4", clevel=5, shuffle=Blosc.SHUFFLE)
-
-ARRAY_COMPRESSOR = Blosc(cname="zstd", clevel=3, shuffle=Blosc.SHUFFLE)
 
 
 def _jsonable(value: Any) -> Any:
