@@ -18,7 +18,7 @@ from mtpi.core.parallel import core_seconds
 from mtpi.core.provenance import code_version, scheduler
 from mtpi.core.records import finished, write_record
 from mtpi.data.collection import collect, format_summary
-from mtpi.evaluation.job import run_eval
+from mtpi.evaluation.job import refuse_ignored_policy, run_eval
 from mtpi.evaluation.protocol import check_protocol
 from mtpi.policies.registry import declared_spec
 from mtpi.run_report import write_report
@@ -56,6 +56,12 @@ def run_experiment(
         _record_status(cfg, overrides, choices, status="skipped", reason=why)
         print(f"{out}: skipped (data.human_demos={cfg.data.human_demos}): {why}")
         return None
+    refuse_ignored_policy(
+        cfg.evaluate.policy,
+        overrides or [],
+        "in mtpi.run: it evaluates the policy it trains (set policy.X=... to train it so)",
+        where="evaluate.",
+    )
     try:
         # a protocol's job runs from committed code: refused here, before any training
         check_protocol(cfg.evaluate.split, cfg.evaluate.protocol, code_version())

@@ -323,6 +323,27 @@ def test_the_commands_refuse_malicious_checkpoints_without_running_them(tmp_path
     assert not marker.exists()
 
 
+def test_eval_refuses_a_policy_override_the_checkpoint_would_ignore(tmp_path):
+    """mtpi.eval checkpoint=... with a policy override (which the checkpoint's policy would
+    silently replace): exit 2, one line naming the override, nothing evaluated or written."""
+    from mtpi.core.schema import TASK_REVISIONS
+
+    cfg, policy = smoke_policy()
+    ckpt = tmp_path / "smoke.safetensors"
+    payload = {"policy_config": cfg, "state_dict": policy.state_dict(), "task": "lift"}
+    save_checkpoint(ckpt, {**payload, "revision": TASK_REVISIONS["lift"]})
+    before = ckpt.read_bytes()
+    run = tmp_path / "eval"
+    for override in ["+policy.encoder.weights_pth=/x", "policy=oracle"]:
+        args = [f"checkpoint={ckpt}", "task=lift", "num_episodes=1", f"hydra.run.dir={run}"]
+        proc = run_cli("mtpi.eval", *args, override)
+        err = proc.stderr.strip().splitlines()
+        assert proc.returncode == 2 and len(err) == 1, proc.stderr
+        assert err[0].startswith(f"error: {override} has no effect with checkpoint={ckpt}")
+        assert "come from the checkpoint" in err[0]
+    assert ckpt.read_bytes() == before and not (run / "results.json").exists()
+
+
 def test_a_checkpoint_trained_on_other_views_is_refused_before_evaluating(tmp_path):
     """The drawer's views changed: a model trained with the old (default) ones is refused with
     one line, and so is a drawer checkpoint without views (from before they were kept, when

@@ -164,3 +164,14 @@ def test_unknown_experiment_preset_fails_and_lists_the_presets(tmp_path):
         "experiment/quikstart" in proc.stderr and "quickstart" in proc.stderr.split("options")[-1]
     )
     assert list(tmp_path.iterdir()) == []  # nothing collected, no outputs/
+
+
+def test_run_refuses_an_evaluate_policy_it_would_ignore(tmp_path):
+    """mtpi.run evaluates the policy it trains: ``+evaluate.policy.X=...`` is refused with one
+    line naming it, exit 2, before anything is collected or written."""
+    override = "+evaluate.policy.noise_px=2"
+    proc = in_process("mtpi.run", tmp_path, "experiment=smoke", f"out={tmp_path / 'out'}", override)
+    err = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(err) == 1, proc.stderr[-2000:]
+    assert err[0].startswith(f"error: {override} has no effect in mtpi.run"), err
+    assert not (tmp_path / "data").exists() and not (tmp_path / "out").exists()  # nothing ran

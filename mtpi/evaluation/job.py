@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import traceback
+from collections.abc import Sequence
 from pathlib import Path
 
 from mtpi.core.errors import UserError
@@ -17,11 +18,12 @@ from mtpi.evaluation.protocol import check_protocol
 from mtpi.evaluation.summary import summary
 
 
-def prepare(cfg: EvalConfig):
+def prepare(cfg: EvalConfig, overrides: Sequence[str] = ()):
     """``(cfg, factory, target, trained)``: the config with ``mask_embodiment`` decided (None: as
     the checkpoint was trained), a picklable zero-argument builder of the policy (each worker
     builds its own), the policy's class (``_target_``) and which model it is (the checkpoint's
-    training seed and demo counts; {} for a policy without one)."""
+    training seed and demo counts; {} for a policy without one). ``overrides``: the command
+    line's, to name one that would have no effect."""
 
     from mtpi.core.checkpoint import read_checkpoint_info
     from mtpi.policies.learned import load_policy
@@ -29,6 +31,12 @@ def prepare(cfg: EvalConfig):
     from mtpi.sim.cameras import DEFAULT_CAMERAS, task_cameras, views_differ
 
     if cfg.checkpoint is not None:
+        refuse_ignored_policy(
+            cfg.policy,
+            overrides,
+            f"with checkpoint={cfg.checkpoint}: the policy and all its settings come from the "
+            "checkpoint (drop the override; to change the policy, train it again)",
+        )
         ckpt = read_checkpoint_info(cfg.checkpoint)  # fail here, once, with a one-line error
         check_policy_config(ckpt["policy_config"], f"checkpoint {cfg.checkpoint}")
         if ckpt["task"] != cfg.task.name:
@@ -66,6 +74,25 @@ def prepare(cfg: EvalConfig):
         raise UserError("give a policy: checkpoint=PATH or policy=oracle")
     mask = trained_masked if cfg.mask_embodiment is None else cfg.mask_embodiment
     return dataclasses.replace(cfg, mask_embodiment=bool(mask)), factory, target, trained
+
+
+def refuse_ignored_policy(policy, overrides: Sequence[str], why: str, where: str = "") -> None:
+    """UserError if a policy is given where none is used (``mtpi.eval checkpoint=...``: the
+    policy and all its settings come from the checkpoint), naming the override that gave it
+    (``policy=NAME``, ``+policy.encoder.X=...``) and ``why`` it has no effect. ``where``: the
+    path to that policy's config in the overrides (``evaluate.`` in mtpi.run)."""
+    if policy is None:
+        return
+    given = [o for o in overrides if sets_policy(o, where)]
+    raise UserError(f"{given[0] if given else f'{where}policy'} has no effect {why}")
+
+
+def sets_policy(override: str, where: str = "") -> bool:
+    """Whether an override sets (part of) the policy at ``{where}policy``: ``policy=oracle``,
+    ``+policy.encoder.weights_pth=...``, ``+encoder@policy.encoder=...``."""
+    key = override.lstrip("+~").partition("=")[0]
+    want = f"{where}policy"
+    return any(part == want or part.startswith(f"{want}.") for part in key.split("@"))
 
 
 def check_revision(revision: int | None, task: str, checkpoint: str) -> None:
@@ -118,7 +145,7 @@ def run_eval(
 ) -> dict:
     """Evaluate; writes ``results.json`` (``video``: ``videos/``; ``picture``: ``plans.png``, the
     predicted tracks at successive plans of the first scene) into ``run_dir``."""
-    cfg, factory, target, trained = prepare(cfg)
+    cfg, factory, target, trained = prepare(cfg, overrides or ())
     run_dir.mkdir(parents=True, exist_ok=True)
     video_dir = str(run_dir / "videos") if cfg.video else None
     picture_path = str(run_dir / "plans.png") if picture else None
