@@ -344,6 +344,29 @@ def test_eval_refuses_a_policy_override_the_checkpoint_would_ignore(tmp_path):
     assert ckpt.read_bytes() == before and not (run / "results.json").exists()
 
 
+def test_a_checkpoint_whose_part_takes_no_such_argument_is_one_line(tmp_path):
+    """A checkpoint giving its small_cnn encoder a ``weights_path``: mtpi.eval refuses it with
+    one line naming the part, the key and the arguments it takes, exit 2, before evaluating."""
+    from mtpi.core.schema import TASK_REVISIONS
+
+    cfg, policy = smoke_policy()
+    cfg["encoder"] = {**cfg["encoder"], "weights_path": "/x"}
+    ckpt = tmp_path / "bad_part.safetensors"
+    payload = {"policy_config": cfg, "state_dict": policy.state_dict(), "task": "lift"}
+    save_checkpoint(ckpt, {**payload, "revision": TASK_REVISIONS["lift"]})
+    before, run = ckpt.read_bytes(), tmp_path / "eval"
+    why = (
+        f"checkpoint {ckpt}: policy.encoder.weights_path is not an argument of small_cnn "
+        "(its arguments: channels, out_dim, pool)"
+    )
+    with pytest.raises(UserError, match=re.escape(why)):
+        load_policy(str(ckpt))
+    args = [f"checkpoint={ckpt}", "task=lift", "num_episodes=1", f"hydra.run.dir={run}"]
+    proc = run_cli("mtpi.eval", *args)
+    assert proc.returncode == 2 and proc.stderr.strip().splitlines() == [f"error: {why}"]
+    assert ckpt.read_bytes() == before and not (run / "results.json").exists()
+
+
 def test_a_checkpoint_trained_on_other_views_is_refused_before_evaluating(tmp_path):
     """The drawer's views changed: a model trained with the old (default) ones is refused with
     one line, and so is a drawer checkpoint without views (from before they were kept, when

@@ -136,6 +136,11 @@ def test_train_cli_bad_input_is_one_line(tmp_path):
             marks=pytest.mark.skipif(torch.cuda.is_available(), reason="this machine has a GPU"),
         ),
         ("trainer.device=tpu9", "trainer.device=tpu9 is not a device"),
+        (
+            "+policy.encoder.weights_path=/x",  # a key of a part: small_cnn's own arguments
+            "policy.encoder.weights_path is not an argument of small_cnn (its arguments: "
+            "channels, out_dim, pool)",
+        ),
     ],
 )
 def test_train_bad_values_fail_before_anything_is_read_or_written(tmp_path, override, words):

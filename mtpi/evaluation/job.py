@@ -39,6 +39,7 @@ def prepare(cfg: EvalConfig, overrides: Sequence[str] = ()):
         )
         ckpt = read_checkpoint_info(cfg.checkpoint)  # fail here, once, with a one-line error
         check_policy_config(ckpt["policy_config"], f"checkpoint {cfg.checkpoint}")
+        check_arguments(ckpt["policy_config"], f"checkpoint {cfg.checkpoint}")
         if ckpt["task"] != cfg.task.name:
             raise UserError(
                 f"checkpoint {cfg.checkpoint} was trained on task {ckpt['task']!r}, "

@@ -199,29 +199,57 @@ def _accepts(hint, value) -> bool:
     return True
 
 
-def check_arguments(cfg: dict, source: str = "policy") -> None:
+def check_arguments(cfg: dict, source: str | None = None) -> None:
     """Refuse (one-line ``UserError``) a policy config with a key its class's constructor does
     not take, or a value of the wrong type for an annotated simple argument (``policy.d_model=
-    abc``): the constructor's signature is the policy's schema, and its defaults the only ones."""
-    from hydra.utils import get_class
+    abc``), in the policy and in each of its ``_target_`` parts (``policy.encoder``,
+    ``policy.backbone``, ...): a constructor's signature is its schema, and its defaults the only
+    ones. ``source``: where the config comes from (``checkpoint PATH``), named first."""
+    _check_arguments(cfg, "policy", f"{source}: " if source else "")
+
+
+def _signature(target: str, where: str) -> tuple[str, dict, dict]:
+    """``(name, parameters, type hints)`` of the class or function ``target`` builds with."""
+    from hydra.utils import get_object
+
+    try:
+        obj = get_object(target)
+    except Exception as e:  # an unimportable module or a missing attribute
+        why = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise UserError(f"{where}._target_={target!r} cannot be imported ({why})") from None
+    fn = obj.__init__ if isinstance(obj, type) else obj
+    try:
+        hints = typing.get_type_hints(fn)
+    except Exception:  # an annotation that does not resolve: its types go unchecked
+        hints = {}
+    params = dict(inspect.signature(fn).parameters)
+    params.pop("self", None)
+    return getattr(obj, "__name__", target), params, hints
+
+
+def _check_arguments(cfg, path: str, prefix: str) -> None:
+    """``check_arguments`` of the component at ``path`` (``policy.encoder``), then its parts."""
     from omegaconf import DictConfig, ListConfig, OmegaConf
 
-    cls = get_class(cfg["_target_"])
-    params = inspect.signature(cls.__init__).parameters
-    hints = typing.get_type_hints(cls.__init__)
+    name, params, hints = _signature(cfg["_target_"], f"{prefix}{path}")
     takes_any = any(p.kind is p.VAR_KEYWORD for p in params.values())
     for key, value in cfg.items():
         if key.startswith("_") and key.endswith("_"):
             continue  # _target_, _partial_, ...
         if key not in params and not takes_any:
-            known = ", ".join(k for k in params if k != "self")
+            known = ", ".join(params)
             raise UserError(
-                f"{source}.{key} is not an argument of {cls.__name__} (its arguments: {known})"
+                f"{prefix}{path}.{key} is not an argument of {name} (its arguments: {known})"
             )
         if isinstance(value, DictConfig | ListConfig):
             value = OmegaConf.to_container(value, resolve=True)
+        if isinstance(value, dict) and "_target_" in value:
+            _check_arguments(value, f"{path}.{key}", prefix)
+            continue
+        for i, item in enumerate(value if isinstance(value, list) else []):
+            if isinstance(item, dict) and "_target_" in item:
+                _check_arguments(item, f"{path}.{key}[{i}]", prefix)
         if key in hints and not _accepts(hints[key], value):
             raise UserError(
-                f"{source}.{key}={value!r} does not fit {cls.__name__}'s argument {key}: "
-                f"{hints[key]}"
+                f"{prefix}{path}.{key}={value!r} does not fit {name}'s argument {key}: {hints[key]}"
             )
