@@ -4,7 +4,10 @@ the run (its directory, the overrides given, the option picked in each group).""
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import os
+import re
 import sys
 
 from mtpi import resolvers  # noqa: F401  (registers the ${mtpi.*:...} resolvers, for workers too)
@@ -50,7 +53,8 @@ def entry_point(config_name: str, aliases: dict[str, str] | None = None):
             register()
             sys.argv[1:] = [expand_alias(a, aliases or {}) for a in sys.argv[1:]]
             refuse_unknown_partition(sys.argv[1:])
-            return composed()
+            with one_line_config_errors():
+                return composed()
 
         @functools.wraps(fn)
         def job(cfg):
@@ -71,6 +75,85 @@ def entry_point(config_name: str, aliases: dict[str, str] | None = None):
         return main
 
     return decorate
+
+
+@contextlib.contextmanager
+def one_line_config_errors():
+    """While Hydra runs: a command line it cannot compose (an unknown option ``task=nope``, key
+    ``trainer.stepz=3``, group or override syntax, in a sweep's parameters too) is one line
+    naming the valid choices, exit 2, instead of Hydra's several lines and exit 1. Hydra has
+    no hook for this: its ``run_and_report`` (hydra-core 1.3, private) is wrapped meanwhile.
+    ``HYDRA_FULL_ERROR=1`` keeps Hydra's own report."""
+    from hydra._internal import utils as hydra_utils
+    from hydra.errors import ConfigCompositionException, OverrideParseException
+
+    from mtpi.core.errors import exit_with_error
+
+    report = hydra_utils.run_and_report
+
+    def run_and_report(func):
+        def composed():
+            try:
+                return func()
+            except (ConfigCompositionException, OverrideParseException) as e:
+                exit_with_error(config_error_line(e))  # SystemExit: past report's except
+
+        return report(composed)
+
+    if os.environ.get("HYDRA_FULL_ERROR") == "1":
+        yield
+        return
+    hydra_utils.run_and_report = run_and_report
+    try:
+        yield
+    finally:
+        hydra_utils.run_and_report = report
+
+
+def config_error_line(e: Exception) -> str:
+    """Hydra's error on a command line it cannot compose, as one line naming the choices."""
+    from hydra.errors import MissingConfigException
+    from omegaconf import DictConfig
+    from omegaconf.errors import ConfigAttributeError, ConfigKeyError
+
+    text, cause = str(e), e.__cause__
+    if isinstance(e, MissingConfigException) and e.options and e.missing_cfg_file:
+        group, _, name = e.missing_cfg_file.rpartition("/")
+        return unknown_option(group, name, e.options)
+    given = re.search(r"use \+(\S+)$", text, re.M)  # the override as it was typed
+    key = re.match(r"Could not override '([^']+)'", text)
+    what = given.group(1) if given else (key.group(1) if key else None)
+    if key and "Did you mean to override " in text:  # a group mounted elsewhere (style)
+        places = text.split("Did you mean to override ", 1)[1].splitlines()[0].rstrip("?")
+        places = places.removeprefix("one of ").split(", ")
+        group = key.group(1).partition("@")[0]
+        return (
+            f"{what}: this command has no group {key.group(1)} at the top; give "
+            f"{' or '.join(f'{p}=NAME' for p in places)} (NAME: {', '.join(group_options(group))})"
+        )
+    if key and "No match in the defaults list" in text:
+        return f"{what}: this command's defaults have no {key.group(1)} (to add one: +{what})"
+    parent = getattr(cause, "parent_node", None)
+    if isinstance(cause, ConfigAttributeError | ConfigKeyError) and isinstance(parent, DictConfig):
+        node = cause.full_key.rpartition(".")[0] or "the config"
+        keys = ", ".join(map(str, parent))
+        if not keys and group_options(node):  # eval's policy.X=... without policy=NAME
+            keys = f"none; give {node}=NAME first, NAME: {', '.join(group_options(node))}"
+        return f"{what or cause.full_key}: {node} has no key {cause.key!r} (its keys: {keys})"
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip() and not ln.startswith("See ")]
+    if cause is not None and str(cause).strip():
+        lines.append(str(cause).strip().splitlines()[0])
+    return "; ".join(lines)
+
+
+def group_options(group: str) -> list[str]:
+    """The options of a config group (``conf/<group>/*.yaml``)."""
+    return sorted(p.stem for p in (CONF / group).glob("*.yaml"))
+
+
+def unknown_option(group: str, name: str, options) -> str:
+    """The one line for an option a group does not have (``task=nope``)."""
+    return f"{group}={name}: {group} has no option {name!r} (its options: {', '.join(options)})"
 
 
 def refuse_unknown_partition(argv: list[str]) -> None:

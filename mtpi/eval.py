@@ -15,16 +15,26 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
-from mtpi.cli import config_choices, entry_point, hydra_overrides, run_dir
+from mtpi.cli import (
+    config_choices,
+    entry_point,
+    group_options,
+    hydra_overrides,
+    run_dir,
+    unknown_option,
+)
 
 
 @entry_point("eval")
 def main(cfg: DictConfig) -> None:
     from mtpi.config import typed
+    from mtpi.core.errors import UserError
     from mtpi.core.records import finished
     from mtpi.evaluation.job import run_eval
 
-    ecfg, out = typed(cfg), Path(run_dir())
+    ecfg, out, policy = typed(cfg), Path(run_dir()), config_choices().get("policy")
+    if ecfg.policy is None and policy:  # conf/eval.yaml's policy is optional: Hydra skips it
+        raise UserError(unknown_option("policy", policy, group_options("policy")))
     if ecfg.resume and finished(out):
         print(f"{out}: this evaluation already finished (resume=true); nothing to do")
         return

@@ -164,11 +164,66 @@ def test_train_bad_values_fail_before_anything_is_read_or_written(tmp_path, over
 def test_unknown_experiment_preset_fails_and_lists_the_presets(tmp_path):
     """A typo in a preset name must not start the default paper-sized run."""
     proc = in_process("mtpi.run", tmp_path, "experiment=quikstart")
-    assert proc.returncode != 0
-    assert (
-        "experiment/quikstart" in proc.stderr and "quickstart" in proc.stderr.split("options")[-1]
-    )
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        "error: experiment=quikstart: experiment has no option 'quikstart' (its options: "
+        "cpu_budget, paper, paper_act, paper_dp, quickstart, quickstart_act, quickstart_dp, smoke)"
+    ]
     assert list(tmp_path.iterdir()) == []  # nothing collected, no outputs/
+
+
+STYLES = "(NAME: matched, natural, robot)"
+
+
+@pytest.mark.parametrize(
+    "module, overrides, line",
+    [
+        ("mtpi.train", ["task=nope"], "task=nope: task has no option 'nope' (its options: "
+         "drawer, lift, serve)"),
+        ("mtpi.collect", ["embodiment=nope"], "embodiment=nope: embodiment has no option 'nope' "
+         "(its options: human, robot)"),
+        ("mtpi.eval", ["policy=nope"], "policy=nope: policy has no option 'nope' (its options: "
+         "act, dp, mtpi, oracle)"),
+        ("mtpi.train", ["trainer.stepz=3"], "trainer.stepz=3: trainer has no key 'stepz' (its "
+         "keys: steps, batch_size, lr, "),
+        ("mtpi.eval", ["policy.noise_px=2"], "policy.noise_px=2: policy has no key 'noise_px' "
+         "(its keys: none; give policy=NAME first, NAME: act, dp, mtpi, oracle)"),
+        ("mtpi.train", ["-m", "trainer.stepz=1,2"], "trainer.stepz=1: trainer has no key 'stepz'"),
+        ("mtpi.run", ["-m", "experiment=smoke,quikstart"], "experiment=quikstart: experiment "
+         "has no option 'quikstart' (its options: cpu_budget, "),
+        ("mtpi.collect", ["style=nope"], "style=nope: this command has no group style at the "
+         f"top; give style@embodiment.style=NAME {STYLES}"),
+        ("mtpi.run", ["style=nope"], "style=nope: this command has no group style at the top; "
+         "give style@collect.human.embodiment.style=NAME or "
+         f"style@collect.robot.embodiment.style=NAME {STYLES}"),
+        ("mtpi.run", ["style@collect.human.embodiment.style=nope"], "style=nope: style has no "
+         "option 'nope' (its options: matched, natural, robot)"),
+    ],
+)  # fmt: skip
+def test_hydras_own_errors_are_one_line_naming_the_choices(tmp_path, module, overrides, line):
+    """An unknown option, key or group on the command line (a sweep's too): one line, exit 2,
+    and nothing run: no store, no results, only what Hydra itself records of the command."""
+    args = [*overrides, f"hydra.run.dir={tmp_path}/run", f"hydra.sweep.dir={tmp_path}/sweep"]
+    out = [] if module == "mtpi.eval" else [f"out={tmp_path}/out"]  # eval writes the run dir
+    proc = in_process(module, tmp_path, *args, *out)
+    err = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(err) == 1, proc.stderr[-2000:]
+    assert err[0].startswith(f"error: {line}"), err
+    hydras = {"multirun.yaml", "config.yaml", "hydra.yaml", "overrides.yaml", f"{module[5:]}.log"}
+    assert {p.name for p in tmp_path.rglob("*") if p.is_file()} <= hydras  # its records only
+
+
+def test_a_typo_in_a_sweep_files_parameters_is_one_line(tmp_path):
+    """``hydra.sweeper.params`` of a sweep file naming a key the config has not: one line."""
+    (tmp_path / "typo.yaml").write_text(
+        "defaults: [run, _self_]\nhydra:\n  sweeper:\n    params:\n      trainer.stepz: 1,2\n"
+    )
+    args = ["--config-dir", str(tmp_path), "--config-name", "typo", "-m"]
+    proc = in_process("mtpi.run", tmp_path, *args, f"hydra.sweep.dir={tmp_path}/sweep")
+    err = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(err) == 1, proc.stderr[-2000:]
+    assert err[0].startswith("error: trainer.stepz=1: trainer has no key 'stepz' (its keys: ")
+    assert not list((tmp_path / "sweep").glob("0"))  # no job ran
 
 
 def test_run_refuses_an_evaluate_policy_it_would_ignore(tmp_path):
