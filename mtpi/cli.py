@@ -116,6 +116,8 @@ def config_error_line(e: Exception) -> str:
     from omegaconf import DictConfig
     from omegaconf.errors import ConfigAttributeError, ConfigKeyError
 
+    from mtpi.core.errors import unknown_key, unknown_option
+
     text, cause = str(e), e.__cause__
     if isinstance(e, MissingConfigException) and e.options and e.missing_cfg_file:
         group, _, name = e.missing_cfg_file.rpartition("/")
@@ -136,10 +138,9 @@ def config_error_line(e: Exception) -> str:
     parent = getattr(cause, "parent_node", None)
     if isinstance(cause, ConfigAttributeError | ConfigKeyError) and isinstance(parent, DictConfig):
         node = cause.full_key.rpartition(".")[0] or "the config"
-        keys = ", ".join(map(str, parent))
-        if not keys and group_options(node):  # eval's policy.X=... without policy=NAME
-            keys = f"none; give {node}=NAME first, NAME: {', '.join(group_options(node))}"
-        return f"{what or cause.full_key}: {node} has no key {cause.key!r} (its keys: {keys})"
+        options = [] if len(parent) else group_options(node)  # eval's policy.X=... alone
+        hint = f"give {node}=NAME first, NAME: {', '.join(options)}" if options else ""
+        return unknown_key(what or cause.full_key, node, cause.key, parent, hint)
     lines = [ln.strip() for ln in text.splitlines() if ln.strip() and not ln.startswith("See ")]
     if cause is not None and str(cause).strip():
         lines.append(str(cause).strip().splitlines()[0])
@@ -149,11 +150,6 @@ def config_error_line(e: Exception) -> str:
 def group_options(group: str) -> list[str]:
     """The options of a config group (``conf/<group>/*.yaml``)."""
     return sorted(p.stem for p in (CONF / group).glob("*.yaml"))
-
-
-def unknown_option(group: str, name: str, options) -> str:
-    """The one line for an option a group does not have (``task=nope``)."""
-    return f"{group}={name}: {group} has no option {name!r} (its options: {', '.join(options)})"
 
 
 def refuse_unknown_partition(argv: list[str]) -> None:

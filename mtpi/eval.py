@@ -15,20 +15,13 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
-from mtpi.cli import (
-    config_choices,
-    entry_point,
-    group_options,
-    hydra_overrides,
-    run_dir,
-    unknown_option,
-)
+from mtpi.cli import config_choices, entry_point, group_options, hydra_overrides, run_dir
 
 
 @entry_point("eval")
 def main(cfg: DictConfig) -> None:
     from mtpi.config import typed
-    from mtpi.core.errors import UserError
+    from mtpi.core.errors import UserError, unknown_option
     from mtpi.core.records import finished
     from mtpi.evaluation.job import run_eval
 

@@ -136,6 +136,7 @@ def test_train_cli_bad_input_is_one_line(tmp_path):
             marks=pytest.mark.skipif(torch.cuda.is_available(), reason="this machine has a GPU"),
         ),
         ("trainer.device=tpu9", "trainer.device=tpu9 is not a device"),
+        ("+trainer.stepz=3", "trainer.stepz: trainer has no key 'stepz' (its keys: steps, "),
         (
             "+policy.encoder.weights_path=/x",  # a key of a part: small_cnn's own arguments
             "policy.encoder.weights_path is not an argument of small_cnn (its arguments: "
