@@ -9,6 +9,7 @@ import functools
 import os
 import re
 import sys
+from pathlib import Path
 
 from mtpi import resolvers  # noqa: F401  (registers the ${mtpi.*:...} resolvers, for workers too)
 from mtpi.core.paths import CONF
@@ -122,6 +123,12 @@ def config_error_line(e: Exception) -> str:
     if isinstance(e, MissingConfigException) and e.options and e.missing_cfg_file:
         group, _, name = e.missing_cfg_file.rpartition("/")
         return unknown_option(group, name, e.options)
+    if isinstance(e, MissingConfigException) and text.startswith("Cannot find primary config"):
+        dirs = [Path(d) for d in re.findall(r"path=file://(\S+)", text)]  # conf/, --config-dir
+        names = sorted({p.stem for d in dirs for p in d.glob("*.yaml")})
+        return (
+            f"--config-name {e.missing_cfg_file}: no such config (the configs: {', '.join(names)})"
+        )
     given = re.search(r"use \+(\S+)$", text, re.M)  # the override as it was typed
     key = re.match(r"Could not override '([^']+)'", text)
     what = given.group(1) if given else (key.group(1) if key else None)

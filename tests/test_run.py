@@ -192,6 +192,10 @@ STYLES = "(NAME: matched, natural, robot)"
         ("mtpi.train", ["-m", "trainer.stepz=1,2"], "trainer.stepz=1: trainer has no key 'stepz'"),
         ("mtpi.run", ["-m", "experiment=smoke,quikstart"], "experiment=quikstart: experiment "
          "has no option 'quikstart' (its options: cpu_budget, "),
+        ("mtpi.run", ["--config-dir", str(ROOT / "sweeps"), "--config-name", "heatmap_mni", "-m"],
+         "--config-name heatmap_mni: no such config (the configs: ablations, "),
+        ("mtpi.train", ["-m", "hydra/launcher=nope"], "hydra/launcher=nope: hydra/launcher has "
+         "no option 'nope' (its options: basic, joblib, slurm, "),
         ("mtpi.collect", ["style=nope"], "style=nope: this command has no group style at the "
          f"top; give style@embodiment.style=NAME {STYLES}"),
         ("mtpi.run", ["style=nope"], "style=nope: this command has no group style at the top; "
