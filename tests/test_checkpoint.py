@@ -334,7 +334,7 @@ def test_eval_refuses_a_policy_override_the_checkpoint_would_ignore(tmp_path):
     save_checkpoint(ckpt, {**payload, "revision": TASK_REVISIONS["lift"]})
     before = ckpt.read_bytes()
     run = tmp_path / "eval"
-    for override in ["+policy.encoder.weights_pth=/x", "policy=oracle"]:
+    for override in ["+policy.encoder.weights_pth=/x", "policy=oracle", "+encoder=small_cnn"]:
         args = [f"checkpoint={ckpt}", "task=lift", "num_episodes=1", f"hydra.run.dir={run}"]
         proc = run_cli("mtpi.eval", *args, override)
         err = proc.stderr.strip().splitlines()

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import re
 import traceback
 from collections.abc import Sequence
 from pathlib import Path
@@ -90,10 +91,23 @@ def refuse_ignored_policy(policy, overrides: Sequence[str], why: str, where: str
 
 def sets_policy(override: str, where: str = "") -> bool:
     """Whether an override sets (part of) the policy at ``{where}policy``: ``policy=oracle``,
-    ``+policy.encoder.weights_pth=...``, ``+encoder@policy.encoder=...``."""
-    key = override.lstrip("+~").partition("=")[0]
+    ``+policy.encoder.weights_pth=...``, ``+encoder@policy.encoder=...``, ``+encoder=small_cnn``
+    (whose files say ``# @package policy.encoder``)."""
+    key, _, option = override.lstrip("+~").partition("=")
+    parts = key.split("@") + [declared_package(key, option)]
     want = f"{where}policy"
-    return any(part == want or part.startswith(f"{want}.") for part in key.split("@"))
+    return any(part == want or part.startswith(f"{want}.") for part in parts if part)
+
+
+def declared_package(group: str, option: str) -> str | None:
+    """The ``# @package`` a config group's option file declares (None: none, or no such file)."""
+    from mtpi.core.paths import CONF
+
+    path = CONF / group / f"{option}.yaml"
+    if "@" in group or not option or not path.is_file():
+        return None
+    found = re.search(r"^# @package (\S+)", path.read_text(), re.M)
+    return found.group(1) if found else None
 
 
 def check_revision(revision: int | None, task: str, checkpoint: str) -> None:
