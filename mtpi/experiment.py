@@ -62,6 +62,12 @@ def run_experiment(
         "in mtpi.run: it evaluates the policy it trains (set policy.X=... to train it so)",
         where="evaluate.",
     )
+    if cfg.evaluate.checkpoint is not None:
+        raise UserError(
+            f"evaluate.checkpoint={cfg.evaluate.checkpoint} has no effect in mtpi.run: it "
+            "evaluates the checkpoint it trains (python -m mtpi.eval checkpoint=... evaluates "
+            "another)"
+        )
     try:
         # a protocol's job runs from committed code: refused here, before any training
         check_protocol(cfg.evaluate.split, cfg.evaluate.protocol, code_version())

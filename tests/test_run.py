@@ -231,10 +231,10 @@ def test_a_typo_in_a_sweep_files_parameters_is_one_line(tmp_path):
     assert not list((tmp_path / "sweep").glob("0"))  # no job ran
 
 
-def test_run_refuses_an_evaluate_policy_it_would_ignore(tmp_path):
-    """mtpi.run evaluates the policy it trains: ``+evaluate.policy.X=...`` is refused with one
-    line naming it, exit 2, before anything is collected or written."""
-    override = "+evaluate.policy.noise_px=2"
+@pytest.mark.parametrize("override", ["+evaluate.policy.noise_px=2", "evaluate.checkpoint=x"])
+def test_run_refuses_an_evaluate_policy_it_would_ignore(tmp_path, override):
+    """mtpi.run evaluates the policy it trains: ``+evaluate.policy.X=...`` or another
+    checkpoint is refused with one line naming it, exit 2, before anything is collected."""
     proc = in_process("mtpi.run", tmp_path, "experiment=smoke", f"out={tmp_path / 'out'}", override)
     err = proc.stderr.strip().splitlines()
     assert proc.returncode == 2 and len(err) == 1, proc.stderr[-2000:]

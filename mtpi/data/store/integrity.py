@@ -272,7 +272,8 @@ class Integrity:
         """Full check of every episode: metadata, chunk files and each file's CRC-32.
 
         Returns one line per damaged episode (empty if the store is intact); never raises on
-        damage, but raises ForeignCodecError for an array it must not decode. Episodes written before checksums existed get all checks but the CRC."""
+        damage, but raises ForeignCodecError for an array it must not decode. Episodes written
+        before checksums existed get all checks but the CRC."""
         problems = []
         for index in self.episode_indices():
             try:
