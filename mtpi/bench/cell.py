@@ -134,6 +134,8 @@ def run_cells(
 def cell_figures(checkout: Path, out: Path, batch: int, wall: float) -> dict:
     """One finished cell's figures (run in ``checkout``, written to ``out``), from its results."""
     result = read_record(out / "results.json")
+    if result.get("status") == "skipped":  # e.g. DP with human demos: nothing was trained
+        exit_with_error(f"the cell was skipped: {result.get('reason')}; change its overrides")
     evaluation = read_record(out / result["eval_results"])
     em, steps = evaluation["metrics"], result["train"]["steps"]
     eval_steps = sum(e["length_steps"] for e in em["episodes"])
