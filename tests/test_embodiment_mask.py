@@ -16,7 +16,7 @@ from mtpi.data.windows import WindowDataset
 from mtpi.evaluation.evaluator import Evaluator
 from mtpi.policies.oracle import OraclePolicy
 from mtpi.sim.config import TaskConfig
-from tests.test_sim import VIEWS, make_recorder, record_with_masks
+from tests.factories import VIEWS, make_recorder, record_with_masks
 
 STORE_EPISODES = (2, 2)  # the `stores` fixture (conftest.py): lift at 64 px
 

@@ -10,9 +10,6 @@ set in conftest.py before mujoco is imported.
 
 from __future__ import annotations
 
-import itertools
-from dataclasses import dataclass
-
 import cv2
 import mujoco
 import numpy as np
@@ -25,68 +22,16 @@ from mtpi.geometry import project, projection_matrix, triangulate
 from mtpi.sim.cameras import camera_params
 from mtpi.sim.config import CameraConfig, TaskConfig
 from mtpi.sim.tracker import TrackerConfig
+from tests.factories import (
+    EXACT,
+    SEED,
+    VIEWS,
+    Recorded,
+    make_recorder,
+    record_with_masks,
+)
 
-VIEWS = ("cam_left", "cam_right")
-SEED = 0  # root seed; episode i uses episode_seed(SEED, embodiment, i)
-EXACT = TrackerConfig(noise_px=0.0, jitter_px=0.0, drop_prob=0.0)
-TASK_OBJECT_BODY = {"lift": "cube", "serve": "item", "drawer": "door"}
 DILATE = np.ones((3, 3), np.uint8)
-
-
-def make_recorder(
-    task: str,
-    embodiment: str,
-    tracker: TrackerConfig | None = None,
-    direction: str = "both",
-    camera: CameraConfig | None = None,
-) -> Recorder:
-    if embodiment == "human" and tracker is None:
-        tracker = EXACT
-    emb = EmbodimentConfig(name=embodiment, tracker=tracker)
-    return Recorder(
-        TaskConfig(name=task, direction=direction),
-        emb,
-        RecordConfig(camera=camera or CameraConfig()),
-    )
-
-
-@dataclass
-class Recorded:
-    """An episode with what the ``on_frame`` callback saw at each stored frame."""
-
-    ep: schema.Episode | None
-    seg: dict[str, np.ndarray]  # view -> (T, H, W) geom ids, -1 background
-    manipulator: np.ndarray  # geom ids of the gripper / hand
-    obj: np.ndarray  # geom ids of the task object
-    obj_pos: np.ndarray  # (T, 3) task-object body position, world metres
-    model: mujoco.MjModel
-    order: int  # position in the sequence of recordings of this module (for ordering checks)
-
-
-_ORDER = itertools.count()
-
-
-def record_with_masks(rec: Recorder, seed: int) -> Recorded:
-    seg: dict[str, list] = {v: [] for v in VIEWS}
-    obj_pos: list[np.ndarray] = []
-    body = TASK_OBJECT_BODY[rec.task.name]
-
-    def on_frame(env, renderer):
-        for v in VIEWS:
-            seg[v].append(renderer.segmentation(env.mj_data, v))
-        obj_pos.append(env.body_pos(body))
-
-    ep = rec.record(seed, on_frame=on_frame)
-    env = rec.env
-    return Recorded(
-        ep=ep,
-        seg={v: np.asarray(s) for v, s in seg.items()},
-        manipulator=np.asarray(env.manipulator_geoms()),
-        obj=np.asarray(env.object_geoms),
-        obj_pos=np.asarray(obj_pos),
-        model=env.mj_model,
-        order=next(_ORDER),
-    )
 
 
 @pytest.fixture(scope="module")

@@ -20,8 +20,8 @@ import pytest
 
 from mtpi.analysis.report import write_report
 from mtpi.analysis.sweep import load_sweep
+from tests.factories import GRID, env, sweep_command
 from tests.slurm.cluster import PARTITION, install, one_node_cluster, unavailable
-from tests.test_sweeps import GRID, env, sweep_command
 
 pytestmark = pytest.mark.slurm
 

@@ -13,64 +13,7 @@ import pytest
 
 from mtpi.core import schema
 from mtpi.data.store import STAGING_DIR, EpisodeStore, StoreError
-
-H, W = 24, 32
-
-
-def make_episode(
-    seed: int = 0,
-    T: int = 5,
-    task: str = "lift",
-    embodiment: str = "robot",
-    views: tuple[str, ...] = ("cam_left", "cam_right"),
-) -> schema.Episode:
-    rng = np.random.default_rng(seed)
-    K, J = len(schema.KEYPOINT_NAMES), len(schema.HAND_JOINT_NAMES)
-    cameras = {
-        v: {
-            "name": v,
-            "K": [[50.0, 0.0, W / 2], [0.0, 50.0, H / 2], [0.0, 0.0, 1.0]],
-            "cam_to_world": np.eye(4).tolist(),
-            "width": W,
-            "height": H,
-        }
-        for v in views
-    }
-    arrays: dict[str, np.ndarray] = {}
-    for v in views:
-        kp = rng.uniform(0, W, size=(T, K, 2)).astype(np.float32)
-        kp[0, 1] = np.nan  # tracker loss
-        arrays[f"views/{v}/rgb"] = rng.integers(0, 256, size=(T, H, W, 3), dtype=np.uint8)
-        arrays[f"views/{v}/keypoints"] = kp
-        arrays[f"views/{v}/grasp"] = (rng.random(T) > 0.5).astype(np.uint8)
-        arrays[f"views/{v}/visible"] = np.ones((T, K), np.uint8)
-        arrays[f"truth/views/{v}/keypoints"] = rng.normal(size=(T, K, 2)).astype(np.float32)
-    arrays["truth/keypoints_3d"] = rng.normal(size=(T, K, 3)).astype(np.float32)
-    arrays["truth/contact"] = (rng.random(T) > 0.5).astype(np.uint8)
-    if embodiment == "robot":
-        arrays["robot/eef_pos"] = rng.normal(size=(T, 3)).astype(np.float32)
-        arrays["robot/eef_quat"] = rng.normal(size=(T, 4)).astype(np.float32)
-        arrays["robot/joint_pos"] = rng.normal(size=(T, 7)).astype(np.float32)
-        arrays["robot/gripper_qpos"] = rng.normal(size=(T, 2)).astype(np.float32)
-        arrays["robot/actions"] = rng.normal(size=(T, 7)).astype(np.float32)
-        arrays["views/cam_wrist/rgb"] = rng.integers(0, 256, size=(T, 16, 16, 3), dtype=np.uint8)
-    else:
-        for v in views:
-            arrays[f"views/{v}/hand_joints"] = rng.normal(size=(T, J, 2)).astype(np.float32)
-        arrays["truth/hand_joints_3d"] = rng.normal(size=(T, J, 3)).astype(np.float32)
-    attrs = schema.EpisodeAttrs(
-        task=task,
-        embodiment=embodiment,
-        seed=seed,
-        success=True,
-        length=T,
-        fps=20.0,
-        cameras=cameras,
-        views=list(views),
-        attempts=2,
-        task_info={"direction": "left"},
-    )
-    return schema.Episode(attrs=attrs, arrays=arrays)
+from tests.factories import H, W, make_episode
 
 
 def tree_digest(root: Path) -> str:

@@ -23,41 +23,9 @@ import pytest
 from mtpi.analysis.archive import archive_sweep, sweep_folder
 from mtpi.analysis.report import write_report
 from mtpi.analysis.sweep import cell_summary, load_sweep
+from tests.factories import GRID, env, sweep_command
 
 ROOT = Path(__file__).resolve().parents[1]
-TINY = [
-    "collect.robot.num_episodes=3",
-    "collect.human.num_episodes=3",
-    "collect.robot.record.camera.width=48",
-    "collect.robot.record.camera.height=48",
-    "data.val_demos=1",
-    "data.image_size=32",
-    "trainer.steps=2",
-    "trainer.val_every=0",
-    "trainer.ckpt_every=1",
-    "retarget.epochs=2",
-    "evaluate.num_episodes=1",
-    "evaluate.max_steps=16",
-    "evaluate.workers=1",
-]
-# MT-π and DP, robot demos 1 and 5 (5 > the 2 the store holds beside its validation episode:
-# those jobs fail), human demos 0 and 2 (DP skips its human > 0 jobs)
-GRID = ["experiment=quickstart,quickstart_dp", "data.robot_demos=1,5", "data.human_demos=0,2"]
-
-
-def sweep_command(
-    sweep_dir: Path, *extra: str, name: str = "heatmap_mini", grid=GRID, cache: Path | None = None
-) -> list[str]:
-    cache = cache or sweep_dir.parent / "cache"
-    return [
-        sys.executable, "-m", "mtpi.run", "--config-dir", str(ROOT / "sweeps"),
-        "--config-name", name, *grid, *TINY, f"cache_dir={cache}",
-        f"hydra.sweep.dir={sweep_dir}", *extra,
-    ]  # fmt: skip
-
-
-def env() -> dict:
-    return dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from mtpi.config import register
@@ -24,29 +23,13 @@ from mtpi.training.diagnostics import term_grad_norms
 from mtpi.training.loggers import read_metrics
 from mtpi.training.trainer import Trainer
 from mtpi.training.validation import validate_tracks
+from tests.factories import smoke_train_config as config
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 register()
 
 
 STORE_EPISODES = (3, 4)  # robot, human lift episodes of the `stores` fixture (conftest)
-
-
-def config(stores, out, *overrides):
-    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        return compose(
-            "train",
-            overrides=[
-                "experiment=smoke",
-                f"data.robot_path={stores / 'robot'}",
-                f"data.human_path={stores / 'human'}",
-                f"out={out}",
-                "data.image_size=32",
-                "trainer.progress=false",
-                "retarget.epochs=20",
-                *overrides,
-            ],
-        )
 
 
 def digest(path: Path) -> str:

@@ -8,7 +8,7 @@ from torch.utils.data import ConcatDataset
 from mtpi.core import schema
 from mtpi.data.store import EpisodeStore
 from mtpi.data.windows import MixedBatchSampler, WindowDataset, split_demos
-from tests.test_store import make_episode
+from tests.factories import make_episode
 
 
 @pytest.fixture

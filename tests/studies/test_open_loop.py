@@ -16,7 +16,7 @@ from mtpi.data.windows import WindowDataset
 from mtpi.policies.base import Prediction
 from mtpi.studies import open_loop
 from mtpi.training import pipeline
-from tests.test_train import config
+from tests.factories import smoke_train_config as config
 
 STORE_EPISODES = (3, 4)  # robot, human lift episodes of the `stores` fixture (conftest)
 
