@@ -569,3 +569,12 @@ def test_torch_can_load_triton_after_a_scene_was_rendered():
     )
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert done.returncode == 0 and "trained after rendering" in done.stdout, done.stderr[-1500:]
+
+
+def test_every_tasks_calibrated_views_are_the_schemas_track_views():
+    """The rig (``sim.cameras``) names the views the schema declares, in its order: the stores'
+    ``views/NAME`` paths, the policies' cameras and the controller's pairs agree."""
+    from mtpi.sim.cameras import task_cameras
+
+    for task in schema.TASKS:
+        assert tuple(c.name for c in task_cameras(task)) == schema.TRACK_VIEWS, task

@@ -7,8 +7,10 @@ J = 21 hand joints): images, keypoints (pixels, NaN where the tracker lost the h
 labels and visibility per view; the simulator's ground truth; the robot's state and actions.
 The store checks every array it writes and reads against that table.
 
-Cameras that have keypoints are the calibrated third-person views (``cam_left``, ``cam_right``);
-a robot episode may also hold ``views/cam_wrist/rgb`` (no keypoints) for the image baselines.
+Cameras that have keypoints are the calibrated third-person views (``TRACK_VIEWS``); a robot
+episode may also hold ``views/cam_wrist/rgb`` (``WRIST_VIEW``, no keypoints) for the image
+baselines. The shapes every dataset, policy and config reads are declared here once: the views,
+K keypoints, and the robot's action and proprioception vectors.
 """
 
 from __future__ import annotations
@@ -21,6 +23,15 @@ SCHEMA_VERSION = 1
 EPISODE_PREFIX = "ep_"
 KEYPOINT_NAMES = ("anchor", "a1", "a2", "b1", "b2")
 NUM_KEYPOINTS = len(KEYPOINT_NAMES)  # K: the conditioning keypoints and the tracked points
+TRACK_VIEWS = ("cam_left", "cam_right")  # the calibrated views: keypoints, tracks, triangulation
+WRIST_VIEW = "cam_wrist"  # the robot's wrist camera: images only (robot episodes, baselines)
+IMAGE_VIEWS = (*TRACK_VIEWS, WRIST_VIEW)  # what the image baselines (DP, ACT) see by default
+# a robot action per frame (mtpi.data.actions): position delta (3, m) and rotation delta (3,
+# axis-angle rad) of the end effector in the world frame, gripper command (1, -1 open / +1 close)
+ACTION_DIM = 7
+# proprioception: end-effector position (3, m), the first two columns of its rotation (6), the
+# two finger joint positions (2, m)
+PROPRIO_DIM = 11
 # OpenPose / MANO 21-joint order.
 HAND_JOINT_NAMES = (
     "wrist",

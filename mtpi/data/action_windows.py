@@ -14,13 +14,14 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from mtpi.core.schema import IMAGE_VIEWS
 from mtpi.data.actions import eef_delta_actions, episode_proprio
 from mtpi.data.embodiment_mask import masked_frames
 from mtpi.data.images import resize_frames
 from mtpi.data.store import EpisodeStore
 from mtpi.data.windows import EpisodeWindows
 
-DEFAULT_CAMERAS = ("cam_left", "cam_right", "cam_wrist")
+DEFAULT_CAMERAS = IMAGE_VIEWS
 
 
 class ActionWindowDataset(EpisodeWindows):

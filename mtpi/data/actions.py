@@ -16,10 +16,10 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from mtpi.core.schema import ACTION_DIM, PROPRIO_DIM
 from mtpi.geometry.rotations import quat_xyzw_to_matrix
 
-ACTION_DIM = 7
-PROPRIO_DIM = 11
+__all__ = ["ACTION_DIM", "PROPRIO_DIM", "eef_delta_actions", "episode_proprio"]
 
 
 def eef_delta_actions(eef_pos: np.ndarray, eef_quat: np.ndarray, grip: np.ndarray) -> np.ndarray:

@@ -207,7 +207,7 @@ class Recorder:
         if self.store_wrist:
             from mtpi.sim.cameras import WRIST_CAMERA
 
-            arrays["views/cam_wrist/rgb"] = np.asarray(rgb[WRIST_CAMERA], dtype=np.uint8)
+            arrays[f"views/{schema.WRIST_VIEW}/rgb"] = np.asarray(rgb[WRIST_CAMERA], dtype=np.uint8)
         if not self.human:
             for key in ("eef_pos", "eef_quat", "joint_pos", "gripper_qpos", "action"):
                 name = "actions" if key == "action" else key

@@ -18,7 +18,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from mtpi.data.actions import ACTION_DIM, PROPRIO_DIM
+from mtpi.core.schema import ACTION_DIM, PROPRIO_DIM, WRIST_VIEW
 from mtpi.policies.base import Observation, Prediction
 from mtpi.policies.learned import LearnedPolicy
 from mtpi.policies.observations import Normaliser, stack_observations
@@ -53,7 +53,7 @@ class ActionPolicy(LearnedPolicy):
             )
         self.cameras, self.image_size = tuple(cameras), image_size
         self.n_action_steps = n_action_steps
-        wrist = "cam_wrist" in self.cameras
+        wrist = WRIST_VIEW in self.cameras
         self.spec = replace(
             type(self).spec,
             observes=("views", "proprio", *(("wrist",) if wrist else ())),

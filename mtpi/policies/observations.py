@@ -8,6 +8,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from mtpi.core.schema import WRIST_VIEW
 from mtpi.data.images import resize_frames
 from mtpi.policies.base import Observation
 
@@ -24,7 +25,7 @@ def stack_observations(
     for o in steps:
         frames = []
         for cam in cameras:
-            if cam == "cam_wrist":
+            if cam == WRIST_VIEW:
                 frames.append(o.wrist)
             else:
                 frames.append(o.images[names.index(cam)])

@@ -19,7 +19,7 @@ import torch
 from torch import nn
 from torch.nn import functional
 
-from mtpi.data.actions import ACTION_DIM, PROPRIO_DIM
+from mtpi.core.schema import ACTION_DIM, IMAGE_VIEWS, PROPRIO_DIM
 from mtpi.policies.act.config import SPEC
 from mtpi.policies.action_policy import ActionPolicy
 from mtpi.policies.base import Prediction
@@ -56,7 +56,7 @@ class ACTPolicy(ActionPolicy):
     def __init__(
         self,
         encoder,
-        cameras: tuple[str, ...] = ("cam_left", "cam_right", "cam_wrist"),
+        cameras: tuple[str, ...] = IMAGE_VIEWS,
         chunk_size: int = 16,
         n_action_steps: int = 8,
         image_size: int = 96,

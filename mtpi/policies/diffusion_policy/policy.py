@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import torch
 
-from mtpi.data.actions import ACTION_DIM, PROPRIO_DIM
+from mtpi.core.schema import ACTION_DIM, IMAGE_VIEWS, PROPRIO_DIM
 from mtpi.models.diffusion import diffusion_loss, diffusion_sample, make_schedulers
 from mtpi.policies.action_policy import ActionPolicy
 from mtpi.policies.diffusion_policy.config import SPEC
@@ -39,7 +39,7 @@ class DiffusionPolicy(ActionPolicy):
         self,
         encoder,
         backbone,
-        cameras: tuple[str, ...] = ("cam_left", "cam_right", "cam_wrist"),
+        cameras: tuple[str, ...] = IMAGE_VIEWS,
         obs_horizon: int = 2,
         horizon: int = 16,
         n_action_steps: int = 8,
