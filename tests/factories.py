@@ -149,6 +149,17 @@ def record_with_masks(rec: Recorder, seed: int) -> Recorded:
     )
 
 
+# tiny sizes of each registered policy (built on 64 px images of the stores below)
+TINY_POLICIES = {
+    "mtpi": ["experiment=smoke"],
+    "dp": ["experiment=quickstart_dp", "policy.encoder.channels=[8,16]", "policy.encoder.out_dim=16",
+           "policy.backbone.down_dims=[16,32]", "policy.backbone.diffusion_step_embed_dim=16"],
+    "act": ["experiment=quickstart_act", "policy.encoder.channels=[8,16,16]",
+            "policy.d_model=32", "policy.dim_feedforward=64", "policy.n_heads=2",
+            "policy.n_encoder_layers=1", "policy.n_vae_layers=1"],
+}  # fmt: skip
+
+
 # ---- training ---------------------------------------------------------------------------------
 def smoke_train_config(stores, out, *overrides):
     """The smoke preset's training config on ``stores`` (robot/, human/) at 32 px, into ``out``."""

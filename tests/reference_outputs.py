@@ -17,23 +17,23 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from tests.factories import TINY_POLICIES as TESTED_SIZES
+
 FILE = Path(__file__).resolve().parent / "reference" / "outputs.safetensors"
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 SEED = 0
 
-# each learned policy's CPU preset, shrunk (the images of the batches below are 32 px)
-TINY_POLICIES = {
+# each learned policy's CPU preset, shrunk (the images of the batches below are 32 px); DP and ACT
+# at the sizes their tests train (tests/factories.py)
+POLICY_SIZES = {
     "mtpi": ["experiment=smoke", "policy.encoder.channels=[8,16]", "policy.encoder.out_dim=16",
              "policy.feature_dim=16", "policy.backbone.down_dims=[16,32]",
              "policy.backbone.diffusion_step_embed_dim=16"],
     "mtpi_kl_da": ["experiment=smoke", "loss=kl_da", "policy.encoder.channels=[8,16]",
                    "policy.encoder.out_dim=16", "policy.feature_dim=16",
                    "policy.backbone.down_dims=[16,32]", "policy.backbone.diffusion_step_embed_dim=16"],
-    "dp": ["experiment=quickstart_dp", "policy.encoder.channels=[8,16]", "policy.encoder.out_dim=16",
-           "policy.backbone.down_dims=[16,32]", "policy.backbone.diffusion_step_embed_dim=16"],
-    "act": ["experiment=quickstart_act", "policy.encoder.channels=[8,16,16]",
-            "policy.d_model=32", "policy.dim_feedforward=64", "policy.n_heads=2",
-            "policy.n_encoder_layers=1", "policy.n_vae_layers=1"],
+    "dp": TESTED_SIZES["dp"],
+    "act": TESTED_SIZES["act"],
 }  # fmt: skip
 BATCH, HORIZON, SIZE = 8, 16, 32
 
@@ -83,7 +83,7 @@ def encoders() -> dict[str, torch.Tensor]:
 
 
 def policy(name: str):
-    """The policy ``name`` of the composed training config (``TINY_POLICIES``), seeded."""
+    """The policy ``name`` of the composed training config (``POLICY_SIZES``), seeded."""
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
@@ -91,7 +91,7 @@ def policy(name: str):
     from mtpi.training.pipeline import build_policy
 
     register()
-    overrides = [*TINY_POLICIES[name], f"data.image_size={SIZE}", f"data.horizon={HORIZON}"]
+    overrides = [*POLICY_SIZES[name], f"data.image_size={SIZE}", f"data.horizon={HORIZON}"]
     overrides += ["data.robot_path=unused", "out=unused"]
     overrides += ["data.human_path=unused"] if name.startswith("mtpi") else ["data.human_demos=0"]
     with initialize_config_dir(config_dir=CONF, version_base="1.3"):
@@ -130,7 +130,7 @@ def policy_losses() -> dict[str, torch.Tensor]:
     """Each learned policy's loss terms on one fixed batch, after fitting its normaliser on
     fixed data, with torch's global generator (the diffusion noise and steps) seeded."""
     out = {}
-    for name in TINY_POLICIES:
+    for name in POLICY_SIZES:
         p, g = policy(name), _generator()
         if p.spec.predicts == "tracks":
             batch = _track_batch(g)

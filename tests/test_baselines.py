@@ -27,20 +27,11 @@ from mtpi.sim.config import TaskConfig
 from mtpi.training import pipeline
 from mtpi.training.validation import validate_actions
 from tests.cli import run_cli
+from tests.factories import TINY_POLICIES
 
 ROOT = Path(__file__).resolve().parents[1]
 CONF = str(ROOT / "conf")
 register()
-
-# tiny sizes of each registered policy (built on 64 px images of the stores below)
-TINY = {
-    "mtpi": ["experiment=smoke"],
-    "dp": ["experiment=quickstart_dp", "policy.encoder.channels=[8,16]", "policy.encoder.out_dim=16",
-           "policy.backbone.down_dims=[16,32]", "policy.backbone.diffusion_step_embed_dim=16"],
-    "act": ["experiment=quickstart_act", "policy.encoder.channels=[8,16,16]",
-            "policy.d_model=32", "policy.dim_feedforward=64", "policy.n_heads=2",
-            "policy.n_encoder_layers=1", "policy.n_vae_layers=1"],
-}  # fmt: skip
 
 
 def test_every_learned_policy_of_the_registry_has_a_tiny_size_here():
@@ -50,7 +41,9 @@ def test_every_learned_policy_of_the_registry_has_a_tiny_size_here():
         target = yaml.safe_load(f.read_text())["_target_"]
         if declared_spec(target).learns_from:  # trained on demos (the oracle learns from none)
             learned.add(f.stem)
-    assert learned == set(TINY), "add the new policy's tiny sizes to TINY"
+    assert learned == set(TINY_POLICIES), (
+        "add the new policy's tiny sizes to tests/factories.py TINY_POLICIES"
+    )
 
 
 STORE_EPISODES = (4, 3)  # robot, human lift episodes of the `stores` fixture (conftest)
@@ -62,7 +55,7 @@ def train_config(policy: str, stores: Path, out: Path, *overrides: str):
         cfg = compose(
             "train",
             overrides=[
-                *TINY[policy],
+                *TINY_POLICIES[policy],
                 f"data.robot_path={stores / 'robot'}",
                 human,
                 "data.image_size=64",
@@ -119,7 +112,7 @@ def test_action_windows_match_the_store(stores):
     assert torch.all(b["actions"][2, :, :6] == 0)
 
 
-@pytest.mark.parametrize("policy", sorted(TINY))
+@pytest.mark.parametrize("policy", sorted(TINY_POLICIES))
 def test_every_policy_trains_saves_and_reloads_to_identical_outputs(policy, stores, tmp_path):
     cfg = train_config(policy, stores, tmp_path, "trainer.steps=1", "trainer.ckpt_every=1")
     result = pipeline.train(cfg)
