@@ -39,7 +39,7 @@ from mtpi.core.records import read_record
 STATE = "campaign.json"  # in the record: the pinned commit and each launch
 POLL_S = 60
 
-log = logging.getLogger(__name__)
+log = logging.getLogger("mtpi.analysis.campaign")  # not __name__: "__main__" under python -m
 
 
 def git(repo: Path, *args: str, check: bool = True) -> str:

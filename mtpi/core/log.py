@@ -1,5 +1,6 @@
 """What mtpi's library code tells the user goes through ``logging``: each module logs to
-``log = logging.getLogger(__name__)`` under the ``mtpi`` logger. The entry points show it
+``log = logging.getLogger(__name__)`` under the ``mtpi`` logger (a module that is also run as
+``python -m`` names itself: there ``__name__`` is ``"__main__"``). The entry points show it
 (``show_messages``) as plain lines, as a command's own output: information on stdout, warnings
 on stderr as ``warning: ...``. A program that imports mtpi decides for itself (nothing is shown
 below WARNING until it configures logging); ``logging.getLogger("mtpi").setLevel(logging.WARNING)``
