@@ -484,3 +484,16 @@ def test_training_segments_add_up_the_processes_of_a_resumed_run(tmp_path):
     path.write_text("\n".join(json.dumps(r) for r in lines) + '\n{"step": 5, "ti')
     assert training_segments(path) == [30.0, 20.0]
     assert training_segments(tmp_path / "none.jsonl") == []
+
+
+def test_a_protocols_paired_table_calls_nothing_established():
+    """In a protocol's record the claims are decided by its Holm-corrected tests; the paired
+    tables' uncorrected t-test keeps its p but never says established there."""
+    from mtpi.analysis.report import protocol_note, seed_level
+
+    row = {"per_seed": [6.0, 12.0, 8.0], "seeds": 3, "seed_p": 0.039, "sign_flip_p": 0.25,
+           "established": True, "verdict": "established"}  # fmt: skip
+    assert seed_level(row).endswith("**established**")
+    assert "established**" not in seed_level(row, "heatmap")
+    assert "t p 0.039" in seed_level(row, "heatmap") and "Holm" in seed_level(row, "heatmap")
+    assert protocol_note(None) == "" and "protocols/heatmap.md" in protocol_note("heatmap")

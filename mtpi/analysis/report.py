@@ -51,16 +51,39 @@ SEED_LEVEL = (
 )
 
 
-def seed_level(row) -> str:
+def seed_level(row, protocol: str | None = None) -> str:
     """A paired change's seed-level cell: ``+40, +36, +38: t p 0.004, sign-flip 0.25,
-    **established**`` (``row``: a ``paired_change`` row)."""
+    **established**`` (``row``: a ``paired_change`` row). In a record of a ``protocol`` the
+    claims are decided by its claims section (Holm within each family), so this uncorrected
+    test never says established there."""
     values = ", ".join(f"{d:+.0f}" for d in row["per_seed"])
     if row["seeds"] < 2:
         return f"{values}: 1 seed, no seed-level test"
     if not any(row["per_seed"]):
         return f"{values}: no seed differs"
-    verdict = "**established**" if row["established"] else row["verdict"]  # stats' wording
+    if row["established"] and protocol:
+        verdict = "uncorrected t p < 0.05 (the protocol decides: Holm in its claims)"
+    else:
+        verdict = "**established**" if row["established"] else row["verdict"]  # stats' wording
     return f"{values}: t p {row['seed_p']:.3f}, sign-flip {row['sign_flip_p']:.2f}, {verdict}"
+
+
+def protocol_note(protocol: str | None) -> str:
+    """What a paired table of a protocol's record does not decide (empty: exploratory)."""
+    if not protocol:
+        return ""
+    return (
+        f" These jobs belong to the protocol `{protocol}` (docs/results/protocols/{protocol}.md):"
+        " its claims are decided by its own tests, with Holm's correction within each family, so"
+        " this table's uncorrected tests call nothing established."
+    )
+
+
+def protocol_of(df: pd.DataFrame) -> str | None:
+    """The protocol a record's jobs belong to (None: exploratory)."""
+    if "protocol" not in df or df["protocol"].isna().all():
+        return None
+    return str(df["protocol"].dropna().iloc[0])
 
 
 def change_cell(row) -> str:
@@ -195,7 +218,7 @@ def _dirty(df: pd.DataFrame) -> str:
     )
 
 
-def gain_markdown(gain: pd.DataFrame, keys: list[str]) -> list[str]:
+def gain_markdown(gain: pd.DataFrame, keys: list[str], protocol: str | None = None) -> list[str]:
     """The H+R-against-the-rest table: points, interval, the seed-level test, scenes only one
     solved."""
     if gain.empty:
@@ -203,7 +226,7 @@ def gain_markdown(gain: pd.DataFrame, keys: list[str]) -> list[str]:
     table = gain[["H+R", "against", *[k for k in keys if k in gain]]].copy()
     rows = [r for _, r in gain.iterrows()]
     table["H+R minus it, points [95% CI]"] = [change_cell(r) for r in rows]
-    table["seed-level"] = [seed_level(r) for r in rows]
+    table["seed-level"] = [seed_level(r, protocol) for r in rows]
     table["paired seeds / scenes"] = [
         f"{s} / {n}" for s, n in gain[["seeds", "pairs"]].itertuples(False)
     ]
@@ -215,7 +238,7 @@ def gain_markdown(gain: pd.DataFrame, keys: list[str]) -> list[str]:
         "## Human video: MT-π (H+R) against each method without human demos",
         "",
         "Paired on the same (training seed, scene) pairs of the seeds both have; the interval "
-        "from the two-level bootstrap. " + SEED_LEVEL,
+        "from the two-level bootstrap. " + SEED_LEVEL + protocol_note(protocol),
         "",
         markdown_table(table),
     ]
@@ -281,7 +304,7 @@ def factor_changes(episodes: pd.DataFrame, keys: list[str]) -> dict[str, pd.Data
     return changes
 
 
-def factor_markdown(changes: dict[str, pd.DataFrame]) -> list[str]:
+def factor_markdown(changes: dict[str, pd.DataFrame], protocol: str | None = None) -> list[str]:
     """A table per factor: each setting minus the default, points, with its interval."""
     parts = []
     for factor, table in changes.items():
@@ -290,7 +313,7 @@ def factor_markdown(changes: dict[str, pd.DataFrame]) -> list[str]:
         shown = table[keep].copy()
         rows = [r for _, r in table.iterrows()]
         shown[f"minus {factor}={base}, points [95% CI]"] = [change_cell(r) for r in rows]
-        shown["seed-level"] = [seed_level(r) for r in rows]
+        shown["seed-level"] = [seed_level(r, protocol) for r in rows]
         shown["paired seeds / scenes"] = [f"{s} / {n}" for s, n in table[["seeds", "pairs"]]
                                           .itertuples(False)]  # fmt: skip
         shown[f"solved at {base} only / here only"] = [
@@ -304,7 +327,7 @@ def factor_markdown(changes: dict[str, pd.DataFrame]) -> list[str]:
             "Paired on the same (trained model, scene) pairs; the interval from the two-level "
             "bootstrap (seeds, then scenes). With one seed the interval counts scenes only: "
             "another training seed may move the difference more (seed variance unknown). "
-            "McNemar's exact test only within one seed. " + SEED_LEVEL,
+            "McNemar's exact test only within one seed. " + SEED_LEVEL + protocol_note(protocol),
             "",
             markdown_table(shown),
         ]
@@ -391,8 +414,8 @@ def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: li
         "the standard deviation of the per-seed rates (points).",
         "",
         markdown_table(table),
-        *gain_markdown(gain if gain is not None else pd.DataFrame(), keys),
-        *factor_markdown(changes or {}),
+        *gain_markdown(gain if gain is not None else pd.DataFrame(), keys, protocol_of(df)),
+        *factor_markdown(changes or {}, protocol_of(df)),
         *(offset_markdown(episodes, keys) if episodes is not None else []),
         *(scaling_markdown(episodes) if heatmap_keys(keys) and episodes is not None else []),
         *convergence_markdown(root),
