@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from mtpi import resolvers  # noqa: F401  (registers the ${mtpi.*:...} resolvers, for workers too)
-from mtpi.core.paths import CONF
+from mtpi.core.paths import CONF, group_options
 
 
 def one_line_errors(fn):
@@ -127,7 +127,7 @@ def config_error_line(e: Exception) -> str:
         return unknown_option(group, name, e.options)
     if isinstance(e, MissingConfigException) and text.startswith("Cannot find primary config"):
         dirs = [Path(d) for d in re.findall(r"path=file://(\S+)", text)]  # conf/, --config-dir
-        names = sorted({p.stem for d in dirs for p in d.glob("*.yaml")})
+        names = sorted({name for d in dirs for name in group_options("", d)})
         return (
             f"--config-name {e.missing_cfg_file}: no such config (the configs: {', '.join(names)})"
         )
@@ -154,11 +154,6 @@ def config_error_line(e: Exception) -> str:
     if cause is not None and str(cause).strip():
         lines.append(str(cause).strip().splitlines()[0])
     return "; ".join(lines)
-
-
-def group_options(group: str) -> list[str]:
-    """The options of a config group (``conf/<group>/*.yaml``)."""
-    return sorted(p.stem for p in (CONF / group).glob("*.yaml"))
 
 
 def refuse_unknown_partition(argv: list[str]) -> None:

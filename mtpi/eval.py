@@ -15,7 +15,8 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
-from mtpi.cli import config_choices, entry_point, group_options, hydra_overrides, run_dir
+from mtpi.cli import config_choices, entry_point, hydra_overrides, run_dir
+from mtpi.core.paths import group_options
 
 
 @entry_point("eval")

@@ -396,7 +396,7 @@ def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: li
                      gain: pd.DataFrame | None = None,
                      changes: dict[str, pd.DataFrame] | None = None,
                      episodes: pd.DataFrame | None = None) -> str:  # fmt: skip
-    status = df["status"].value_counts().to_dict()
+    status, protocol = df["status"].value_counts().to_dict(), protocol_of(df)
     table = cells[["method", *keys]].copy()
     table["success [95% CI] (k/n, seeds)"] = cells.apply(format_rate, axis=1)
     table["seed std"] = ["-" if pd.isna(s) else f"{100 * s:.0f}" for s in cells["seed_std"]]
@@ -414,8 +414,8 @@ def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: li
         "the standard deviation of the per-seed rates (points).",
         "",
         markdown_table(table),
-        *gain_markdown(gain if gain is not None else pd.DataFrame(), keys, protocol_of(df)),
-        *factor_markdown(changes or {}, protocol_of(df)),
+        *gain_markdown(gain if gain is not None else pd.DataFrame(), keys, protocol),
+        *factor_markdown(changes or {}, protocol),
         *(offset_markdown(episodes, keys) if episodes is not None else []),
         *(scaling_markdown(episodes) if heatmap_keys(keys) and episodes is not None else []),
         *convergence_markdown(root),

@@ -31,7 +31,7 @@ def prepare(cfg: EvalConfig, overrides: Sequence[str] = ()):
 
     from mtpi.core.checkpoint import read_checkpoint_info
     from mtpi.policies.learned import load_policy
-    from mtpi.policies.registry import check_arguments, check_policy_config, instantiate_policy
+    from mtpi.policies.registry import check_arguments, check_stored_policy, instantiate_policy
     from mtpi.sim.cameras import DEFAULT_CAMERAS, task_cameras, views_differ
 
     if cfg.checkpoint is not None:
@@ -42,8 +42,7 @@ def prepare(cfg: EvalConfig, overrides: Sequence[str] = ()):
             "checkpoint (drop the override; to change the policy, train it again)",
         )
         ckpt = read_checkpoint_info(cfg.checkpoint)  # fail here, once, with a one-line error
-        check_policy_config(ckpt["policy_config"], f"checkpoint {cfg.checkpoint}")
-        check_arguments(ckpt["policy_config"], f"checkpoint {cfg.checkpoint}")
+        check_stored_policy(ckpt["policy_config"], f"checkpoint {cfg.checkpoint}")
         if ckpt["task"] != cfg.task.name:
             raise UserError(
                 f"checkpoint {cfg.checkpoint} was trained on task {ckpt['task']!r}, "

@@ -7,7 +7,7 @@ Python by ``register_policy("mypkg.MyPolicy")`` / ``register_component("mypkg.My
 from the command line by a module that makes those calls: ``MTPI_PLUGINS=mypkg.register
 python -m mtpi.run policy._target_=mypkg.MyPolicy ...`` (every entry point imports it first).
 
-    check_policy_config(cfg, source)   # one-line UserError for anything else
+    check_stored_policy(cfg, source)   # one-line UserError for anything else
     policy = build_policy(cfg, source) # checked, then instantiate_policy
     spec = declared_spec(target)       # its PolicySpec (config.py beside the class), nothing built
 
@@ -133,10 +133,17 @@ def check_policy_config(cfg, source: str) -> None:
             )
 
 
-def build_policy(cfg: dict, source: str):
-    """The policy of a config read from a file (``source`` names it in errors), checked first."""
+def check_stored_policy(cfg: dict, source: str) -> None:
+    """A policy config read from a file (``source`` names it in errors): registered targets and
+    plain values only (``check_policy_config``), and arguments its classes take
+    (``check_arguments``)."""
     check_policy_config(cfg, source)
     check_arguments(cfg, source)
+
+
+def build_policy(cfg: dict, source: str):
+    """The policy of a config read from a file (``source`` names it in errors), checked first."""
+    check_stored_policy(cfg, source)
     return instantiate_policy(cfg)
 
 

@@ -19,7 +19,7 @@ import numpy as np
 from omegaconf import OmegaConf
 from scipy.spatial.transform import Rotation
 
-from mtpi.core.paths import CONF
+from mtpi.core.paths import CONF, group_options
 from mtpi.geometry.rotations import euler_to_quat_wxyz, rotate_wxyz
 from mtpi.sim import hand as hand_model
 from mtpi.sim.config import DemoStyleConfig
@@ -50,7 +50,7 @@ def style_preset(name: str) -> DemoStyleConfig:
     """A preset of ``conf/style/`` (``robot``, ``matched``, ``natural``) as its dataclass."""
     path = CONF / "style" / f"{name}.yaml"
     if not path.exists():
-        known = ", ".join(sorted(p.stem for p in path.parent.glob("*.yaml")))
+        known = ", ".join(group_options("style"))
         raise ValueError(f"unknown demonstrator style {name!r}; choose one of {known}")
     node = OmegaConf.merge(OmegaConf.structured(DemoStyleConfig), OmegaConf.load(path))
     return OmegaConf.to_object(node)
