@@ -327,7 +327,7 @@ def test_report_of_a_training_sweep_is_a_one_line_error(tmp_path, capsys):
 
 
 def test_a_record_mixing_revisions_of_a_task_is_refused(tmp_path):
-    """Jobs of the drawer's revision 1 and 2 (``core.schema.TASK_REVISIONS``) make no table: the
+    """Jobs of the drawer's revision 1 and 2 (``TaskSpec.revision``) make no table: the
     scene or its demonstrator changed between them. The page names each task's revision."""
     import shutil
 

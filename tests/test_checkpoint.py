@@ -326,12 +326,12 @@ def test_the_commands_refuse_malicious_checkpoints_without_running_them(tmp_path
 def test_eval_refuses_a_policy_override_the_checkpoint_would_ignore(tmp_path):
     """mtpi.eval checkpoint=... with a policy override (which the checkpoint's policy would
     silently replace): exit 2, one line naming the override, nothing evaluated or written."""
-    from mtpi.core.schema import TASK_REVISIONS
+    from mtpi.sim.tasks import task_spec
 
     cfg, policy = smoke_policy()
     ckpt = tmp_path / "smoke.safetensors"
     payload = {"policy_config": cfg, "state_dict": policy.state_dict(), "task": "lift"}
-    save_checkpoint(ckpt, {**payload, "revision": TASK_REVISIONS["lift"]})
+    save_checkpoint(ckpt, {**payload, "revision": task_spec("lift").revision})
     before = ckpt.read_bytes()
     run = tmp_path / "eval"
     for override in ["+policy.encoder.weights_pth=/x", "policy=oracle", "+encoder=small_cnn"]:
@@ -347,13 +347,13 @@ def test_eval_refuses_a_policy_override_the_checkpoint_would_ignore(tmp_path):
 def test_a_checkpoint_whose_part_takes_no_such_argument_is_one_line(tmp_path):
     """A checkpoint giving its small_cnn encoder a ``weights_path``: mtpi.eval refuses it with
     one line naming the part, the key and the arguments it takes, exit 2, before evaluating."""
-    from mtpi.core.schema import TASK_REVISIONS
+    from mtpi.sim.tasks import task_spec
 
     cfg, policy = smoke_policy()
     cfg["encoder"] = {**cfg["encoder"], "weights_path": "/x"}
     ckpt = tmp_path / "bad_part.safetensors"
     payload = {"policy_config": cfg, "state_dict": policy.state_dict(), "task": "lift"}
-    save_checkpoint(ckpt, {**payload, "revision": TASK_REVISIONS["lift"]})
+    save_checkpoint(ckpt, {**payload, "revision": task_spec("lift").revision})
     before, run = ckpt.read_bytes(), tmp_path / "eval"
     why = (
         f"checkpoint {ckpt}: policy.encoder.weights_path is not an argument of small_cnn "
@@ -373,11 +373,11 @@ def test_a_checkpoint_trained_on_other_views_is_refused_before_evaluating(tmp_pa
     every task had the default views); one trained with the drawer's views now passes."""
     from mtpi.config import EvalConfig
     from mtpi.core.errors import UserError
-    from mtpi.core.schema import TASK_REVISIONS
     from mtpi.evaluation.job import prepare
     from mtpi.geometry import intrinsics_from_fovy, look_at
-    from mtpi.sim.cameras import DEFAULT_CAMERAS, task_cameras
     from mtpi.sim.config import TaskConfig
+    from mtpi.sim.tasks import task_spec
+    from mtpi.sim.tasks.spec import DEFAULT_CAMERAS
 
     def views(specs) -> dict:
         return {
@@ -392,8 +392,8 @@ def test_a_checkpoint_trained_on_other_views_is_refused_before_evaluating(tmp_pa
 
     cfg, policy = smoke_policy()
     drawer = EvalConfig(task=TaskConfig(name="drawer"))
-    revision = {"revision": TASK_REVISIONS["drawer"]}  # the scene these views belong to
-    for name, cams in (("old", views(DEFAULT_CAMERAS)), ("now", views(task_cameras("drawer"))),
+    revision = {"revision": task_spec("drawer").revision}  # the scene these views belong to
+    for name, cams in (("old", views(DEFAULT_CAMERAS)), ("now", views(task_spec("drawer").cameras)),
                        ("unkept", None)):  # fmt: skip
         path = tmp_path / f"{name}.safetensors"
         payload = {"policy_config": cfg, "state_dict": policy.state_dict(), "task": "drawer"}
@@ -412,7 +412,7 @@ def test_a_checkpoint_trained_on_other_views_is_refused_before_evaluating(tmp_pa
     # steps each, and a control that plays them at another rate is refused
     path = tmp_path / "rate.safetensors"
     payload = {"policy_config": cfg, "state_dict": policy.state_dict(), "task": "drawer"}
-    payload.update(revision, cameras=views(task_cameras("drawer")), fps=10.0)
+    payload.update(revision, cameras=views(task_spec("drawer").cameras), fps=10.0)
     save_checkpoint(path, payload)
     drawer.checkpoint = str(path)
     assert prepare(drawer)[0].checkpoint == str(path)

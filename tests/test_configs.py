@@ -188,8 +188,9 @@ def test_typo_in_a_key_fails_at_composition():
 def test_oracle_predicts_the_configured_shapes():
     """The eval config's oracle builds and answers with (V, H, K, 2) tracks on a real scene."""
     from mtpi.policies.base import EpisodeContext, Observation
-    from mtpi.sim.cameras import DEFAULT_CAMERAS, camera_params
+    from mtpi.sim.cameras import camera_params
     from mtpi.sim.tasks import make_env
+    from mtpi.sim.tasks.spec import DEFAULT_CAMERAS
 
     cfg = composed("eval", ["task=lift", "policy=oracle"])
     policy = instantiate(OmegaConf.to_container(cfg.policy, resolve=True))
@@ -206,13 +207,14 @@ def test_oracle_predicts_the_configured_shapes():
 
 
 def test_the_configs_import_without_torch_or_the_simulator():
-    """Composing and checking a config needs neither (the layering contract of pyproject.toml
-    checks the imports statically; this runs them)."""
+    """Composing and checking a config, and reading every task's declaration, needs neither
+    (the layering contract of pyproject.toml checks the imports statically; this runs them)."""
     import subprocess
     import sys
 
     code = (
         "import sys, mtpi.config; from mtpi.config import register; register(); "
+        "from mtpi.sim.tasks import task_names, task_spec; [task_spec(t) for t in task_names()]; "
         "print(sorted(m for m in ('torch', 'diffusers', 'robosuite', 'mujoco', 'cv2') "
         "if m in sys.modules))"
     )

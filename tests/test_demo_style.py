@@ -9,14 +9,10 @@ import pytest
 
 from mtpi.data.store_key import store_name
 from mtpi.sim.config import DemoStyleConfig
-from mtpi.sim.experts import (
-    DRAWER_CONTACT,
-    ScriptedExpert,
-    Waypoint,
-    contact_shift,
-    style_preset,
-)
-from mtpi.sim.tasks import TABLE_TOP, make_env
+from mtpi.sim.experts import ScriptedExpert, style_preset
+from mtpi.sim.tasks import make_env
+from mtpi.sim.tasks.base import TABLE_TOP, Waypoint
+from mtpi.sim.tasks.drawer.env import DRAWER_CONTACT
 
 
 @pytest.fixture(scope="module")
@@ -54,7 +50,7 @@ def test_matched_hand_follows_the_robots_targets_where_its_geometry_allows(drawe
     offset = DRAWER_CONTACT["human"].clearance - DRAWER_CONTACT["robot"].clearance
     np.testing.assert_allclose(matched[-1] - by_robot[-1], [0, -offset, 0], atol=1e-9)  # left: +y
     # contact_shift takes the hand's push start to the robot's (the oracle's human_at_contact)
-    np.testing.assert_allclose(matched[-1] + contact_shift(human), by_robot[-1], atol=1e-9)
+    np.testing.assert_allclose(matched[-1] + human.contact_shift(), by_robot[-1], atol=1e-9)
     # the push height: the robot's under matched, low on the door under natural
     assert matched[-1][2] == pytest.approx(by_robot[-1][2])
     assert natural[-1][2] == pytest.approx(TABLE_TOP + style_preset("natural").push_height)
@@ -70,7 +66,7 @@ def test_matched_hand_starts_where_the_gripper_rests_and_natural_where_the_hand_
     from scipy.spatial.transform import Rotation
 
     from mtpi.sim import hand as hand_model
-    from mtpi.sim.tasks import HAND_ENTRY, ROBOT_REST_GRIP
+    from mtpi.sim.tasks.base import HAND_ENTRY, ROBOT_REST_GRIP
 
     robot, human = drawers["robot"], drawers["human"]
     robot.reset(seed=4)
@@ -101,11 +97,13 @@ def test_the_store_key_tells_styles_apart():
 
 
 def test_stores_and_checkpoints_of_another_scene_revision_are_not_used(monkeypatch):
-    """A changed scene or plan (``TASK_REVISIONS``) gets new stores, and a model trained on
+    """A changed scene or plan (``TaskSpec.revision``) gets new stores, and a model trained on
     another revision is refused (a checkpoint without one is revision 1)."""
+    from dataclasses import replace
+
     from mtpi.core.errors import UserError
-    from mtpi.core.schema import TASK_REVISIONS
     from mtpi.evaluation.job import check_revision
+    from mtpi.sim import tasks
 
     def key(task: str) -> str:
         emb = {"name": "robot", "style": vars(style_preset("robot"))}
@@ -113,10 +111,11 @@ def test_stores_and_checkpoints_of_another_scene_revision_are_not_used(monkeypat
         return store_name({**collect, "num_episodes": 10, "seed": 0})
 
     before = {task: key(task) for task in ("lift", "drawer")}
-    monkeypatch.setitem(TASK_REVISIONS, "drawer", TASK_REVISIONS["drawer"] + 1)
+    drawer = tasks.task_spec("drawer")
+    monkeypatch.setitem(tasks._specs(), "drawer", replace(drawer, revision=drawer.revision + 1))
     assert key("drawer") != before["drawer"] and key("lift") == before["lift"]
     check_revision(None, "lift", "ck")  # lift has only ever had revision 1
-    check_revision(TASK_REVISIONS["drawer"], "drawer", "ck")
+    check_revision(drawer.revision + 1, "drawer", "ck")
     with pytest.raises(UserError, match="trained on revision 1 of the drawer scene"):
         check_revision(None, "drawer", "ck")
 

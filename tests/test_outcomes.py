@@ -14,7 +14,8 @@ from mtpi.sim.outcomes import (
     outcome_counts,
     outcome_tracker,
 )
-from mtpi.sim.tasks import TABLE_TOP, make_env
+from mtpi.sim.tasks import make_env
+from mtpi.sim.tasks.base import TABLE_TOP
 
 
 @pytest.fixture(scope="module")

@@ -10,11 +10,12 @@ import numpy as np
 import pytest
 
 from mtpi.geometry.camera import project
-from mtpi.sim.cameras import DEFAULT_CAMERAS, camera_params
+from mtpi.sim.cameras import camera_params
 from mtpi.sim.config import PerturbConfig
 from mtpi.sim.perturb import ScenePerturbation
 from mtpi.sim.rendering import FastRenderer
 from mtpi.sim.tasks import make_env
+from mtpi.sim.tasks.spec import DEFAULT_CAMERAS
 
 VIEWS = [c.name for c in DEFAULT_CAMERAS]
 

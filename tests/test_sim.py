@@ -526,7 +526,7 @@ def test_stored_cameras_match_renderer_with_viewpoint_jitter():
 
 def look_at_default(view: str) -> np.ndarray:
     from mtpi.geometry import look_at
-    from mtpi.sim.cameras import DEFAULT_CAMERAS
+    from mtpi.sim.tasks.spec import DEFAULT_CAMERAS
 
     spec = {c.name: c for c in DEFAULT_CAMERAS}[view]
     return look_at(np.asarray(spec.eye), np.asarray(spec.target))
@@ -574,7 +574,26 @@ def test_torch_can_load_triton_after_a_scene_was_rendered():
 def test_every_tasks_calibrated_views_are_the_schemas_track_views():
     """The rig (``sim.cameras``) names the views the schema declares, in its order: the stores'
     ``views/NAME`` paths, the policies' cameras and the controller's pairs agree."""
-    from mtpi.sim.cameras import task_cameras
+    from mtpi.sim.tasks import task_names, task_spec
 
-    for task in schema.TASKS:
-        assert tuple(c.name for c in task_cameras(task)) == schema.TRACK_VIEWS, task
+    for task in task_names():
+        assert tuple(c.name for c in task_spec(task).cameras) == schema.TRACK_VIEWS, task
+
+
+def test_each_task_is_declared_once_in_its_folder():
+    """A task is its folder (``mtpi/sim/tasks/<name>/``) and its ``conf/task`` yaml: the
+    registry finds every folder, each environment carries its folder's declaration, plan and
+    outcome tracker, and Hydra offers exactly those tasks."""
+    from mtpi.core.paths import group_options
+    from mtpi.sim.outcomes import OutcomeTracker
+    from mtpi.sim.tasks import env_class, task_names, task_spec
+    from mtpi.sim.tasks.base import MtpiEnv
+
+    assert list(task_names()) == group_options("task")
+    for task in task_names():
+        env = env_class(task)
+        assert issubclass(env, MtpiEnv) and env.spec is task_spec(task), task
+        assert issubclass(env.Outcome, OutcomeTracker) and env.Outcome.OUTCOMES[-1] == "success"
+        assert env.plan is not MtpiEnv.plan, f"{task} has no scripted plan"
+    with pytest.raises(ValueError, match="unknown task 'stack'; choose one of drawer, lift, serve"):
+        task_spec("stack")

@@ -182,7 +182,7 @@ def provenance_markdown(df: pd.DataFrame) -> list[str]:
         "`.hydra/overrides.yaml`)",
         f"- test split: {splits(df)}",
         f"- code (commit of the evaluation): {_values(df, 'eval_commit')}",
-        f"- scene and demonstrator revision (`core.schema.TASK_REVISIONS`): {revisions(df)}",
+        f"- scene and demonstrator revision (`TaskSpec.revision`): {revisions(df)}",
         *(
             f"- {line}: {_human_values(df, column)}"
             for column, line in (
@@ -334,7 +334,12 @@ def factor_markdown(changes: dict[str, pd.DataFrame], protocol: str | None = Non
     return parts
 
 
-OFFSET_BANDS_CM = (10, 12, 14, 16)  # the drawer's door starts 10-16 cm open (sim/tasks.py)
+OFFSET_BANDS_CM = (
+    10,
+    12,
+    14,
+    16,
+)  # the drawer's door starts 10-16 cm open (sim/tasks/drawer/env.py)
 
 
 def offset_markdown(episodes: pd.DataFrame, keys: list[str]) -> list[str]:

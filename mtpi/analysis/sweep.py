@@ -45,8 +45,8 @@ from mtpi.core.commands import bad_input_exits, command_parser
 from mtpi.core.errors import UserError
 from mtpi.core.overrides import override_dict
 from mtpi.core.records import find_records, read_record
-from mtpi.core.schema import PREHENSILE_TASKS
 from mtpi.policies.registry import declared_spec
+from mtpi.sim.tasks import task_names, task_spec
 
 
 def method_label(target: str | None) -> str | None:
@@ -157,7 +157,8 @@ def _human_demos(row: dict, composed: dict) -> None:
         return
     if not human:
         return
-    if row.get("task") not in PREHENSILE_TASKS:  # a task without a grasp: grasp labels anyway?
+    task = row.get("task")
+    if task not in task_names() or not task_spec(task).prehensile:  # no grasp: labels anyway?
         rule = (human.get("grasp_label") or {}).get("prehensile_only", False)
         row["human_grasp_labels"] = "tasks that grasp" if rule else "every task"
     style = human.get("style") or {}  # where the hand's demos start
@@ -289,7 +290,7 @@ def _check_one_revision_per_task(frame: pd.DataFrame, root) -> None:
     if mixed:
         task, revs = next(iter(mixed.items()))
         raise UserError(
-            f"{root} mixes revisions {revs} of the {task} scene (core.schema.TASK_REVISIONS); "
+            f"{root} mixes revisions {revs} of the {task} scene (TaskSpec.revision); "
             "archive each revision's jobs into a record of their own"
         )
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from mtpi.control import ControlConfig, TrackController
 from mtpi.geometry import axis_angle_to_matrix, intrinsics_from_fovy, look_at, project
-from mtpi.sim.cameras import DEFAULT_CAMERAS
+from mtpi.sim.tasks.spec import DEFAULT_CAMERAS
 
 
 def _inputs(rng: np.random.Generator, size: int = 128):

@@ -45,15 +45,6 @@ NUM_HAND_JOINTS = len(HAND_JOINT_NAMES)
 # Default 5-point subset of the 21 joints: wrist, thumb base+tip, index base+tip. In a store's
 # ``hand_subset``, NUM_HAND_JOINTS stands for the palm anchor (``embodiment.hand_anchor=palm``).
 DEFAULT_HAND_SUBSET = (0, 2, 4, 5, 8)
-TASKS = ("lift", "serve", "drawer")
-# the tasks that grasp their object: human video gets grasp labels there only (the paper labels
-# grasps "for prehensile tasks"; the drawer's push has none)
-PREHENSILE_TASKS = ("lift", "serve")
-# a task's scene-and-demonstrator revision, in its stores' key: bump it when the scene or the
-# scripted plan changes, so stores of the old one are collected again (drawer 2: the gripper
-# pushes with its leading finger, as high as the hand, between posts moved out of reach, on a
-# door that hangs clear of its rail; docs/demonstrators.md)
-TASK_REVISIONS = {"lift": 1, "serve": 1, "drawer": 2}
 DIRECTIONS = ("left", "right", "both")  # drawer: the push direction, or either drawn per episode
 EMBODIMENTS = ("robot", "human")
 EMBODIMENT_ID = {"robot": 0, "human": 1}  # the ``embodiment`` entry of a training batch
@@ -97,7 +88,7 @@ class EpisodeAttrs:
     # the demonstrator's execution (asdict of mtpi.sim.config.DemoStyleConfig: {"name":
     # "natural", "speed": 0.4, ...}); empty in stores recorded before it was kept
     style: dict = field(default_factory=dict)
-    revision: int = 1  # the task's TASK_REVISIONS entry when recorded (1 before it was kept)
+    revision: int = 1  # the task's TaskSpec.revision when recorded (1 before it was kept)
     schema_version: int = SCHEMA_VERSION
 
     def to_dict(self) -> dict:

@@ -27,7 +27,7 @@ class GraspLabelConfig:
     radius_px: float = 6.0
     consecutive: int = 3
     other_tips: list[int] = field(default_factory=lambda: list(OTHER_TIPS))
-    # label only in the tasks that grasp their object (``core.schema.PREHENSILE_TASKS``; the
+    # label only in the tasks that grasp their object (``TaskSpec.grasps``; the
     # paper: "for prehensile tasks"), 0 elsewhere; false: the mask heuristic in every task (it
     # fires where the thumb leads a push; the drawer stores of mtpi 0.1 were labelled so)
     prehensile_only: bool = True

@@ -11,8 +11,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from mtpi.core.schema import PREHENSILE_TASKS
 from mtpi.data.config import GraspLabelConfig
+from mtpi.sim.tasks import task_spec
 
 THUMB_TIP = 4
 
@@ -41,8 +41,8 @@ def touching(joints: np.ndarray, dist: np.ndarray, cfg: GraspLabelConfig) -> np.
 
 def labels_grasps(task: str, cfg: GraspLabelConfig) -> bool:
     """Whether human video of ``task`` gets grasp labels: in the tasks that grasp their object
-    (``schema.PREHENSILE_TASKS``, as the paper), or everywhere with ``prehensile_only=false``."""
-    return task in PREHENSILE_TASKS or not cfg.prehensile_only
+    (``TaskSpec.grasps``, as the paper), or everywhere with ``prehensile_only=false``."""
+    return task_spec(task).prehensile or not cfg.prehensile_only
 
 
 def grasp_labels(joints: np.ndarray, dist: np.ndarray, cfg: GraspLabelConfig) -> np.ndarray:

@@ -17,6 +17,7 @@ from mtpi.data.grasp_label import grasp_labels, labels_grasps, mask_distance
 from mtpi.geometry.camera import in_image, project
 from mtpi.geometry.rotations import matrix_to_quat_xyzw
 from mtpi.sim.config import TaskConfig
+from mtpi.sim.tasks import task_spec
 from mtpi.sim.tracker import TrackerConfig, track
 
 
@@ -226,6 +227,6 @@ class Recorder:
             hand_subset=subset,
             task_info=dict(self.env.episode_info),
             style=dataclasses.asdict(self.emb.style),
-            revision=schema.TASK_REVISIONS[self.task.name],
+            revision=task_spec(self.task.name).revision,
         )
         return schema.Episode(attrs=attrs, arrays=arrays)

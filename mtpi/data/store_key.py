@@ -6,7 +6,7 @@ jobs that differ in any of these never mix.
     -> data/cache/lift/robot_27x_seed0_1f3a9c2e
 
 The hash covers the task (name, options, max_steps), its cameras and its revision
-(``core.schema.TASK_REVISIONS``: a changed scene or plan), the embodiment (and its
+(``TaskSpec.revision``: a changed scene or plan), the embodiment (and its
 demonstrator's style) and the recording settings;
 the count and the seed are in the name too. Collection fills a store under a file lock
 (``data/collection.py``), so parallel jobs wait for one another instead of collecting the same
@@ -26,16 +26,16 @@ RESOLVER = "mtpi.store"
 
 def store_name(collect: dict) -> str:
     """``{task}/{embodiment}_{N}x_seed{S}_{hash8}`` of a collect config (as plain data); the
-    hash also covers the task's calibrated views (``sim.cameras.task_cameras``) and its revision
-    past the first (``core.schema.TASK_REVISIONS``)."""
-    from mtpi.core.schema import TASK_REVISIONS
-    from mtpi.sim.cameras import task_cameras
+    hash also covers the task's calibrated views (``TaskSpec.cameras``) and its revision past
+    the first (``TaskSpec.revision``)."""
+    from mtpi.sim.tasks import task_spec
 
     task = collect["task"]["name"]
     keyed = {k: collect[k] for k in ("task", "embodiment", "record")}
-    keyed["cameras"] = [dataclasses.asdict(c) for c in task_cameras(task)]
-    if TASK_REVISIONS[task] > 1:  # a first revision is not in the key: its stores keep theirs
-        keyed["revision"] = TASK_REVISIONS[task]
+    spec = task_spec(task)
+    keyed["cameras"] = [dataclasses.asdict(c) for c in spec.cameras]
+    if spec.revision > 1:  # a first revision is not in the key: its stores keep theirs
+        keyed["revision"] = spec.revision
     digest = hashlib.sha256(json.dumps(keyed, sort_keys=True).encode()).hexdigest()[:8]
     emb = collect["embodiment"]["name"]
     return f"{task}/{emb}_{collect['num_episodes']}x_seed{collect['seed']}_{digest}"

@@ -22,7 +22,6 @@ import numpy as np
 
 from mtpi.control import ActionController, TrackController
 from mtpi.core.parallel import run_jobs
-from mtpi.core.schema import TASK_REVISIONS
 from mtpi.core.seeds import perturb_seed, scene_seed
 from mtpi.data.actions import proprio_vector
 from mtpi.evaluation.config import EvalConfig
@@ -30,6 +29,7 @@ from mtpi.evaluation.video import VideoWriter, plans_picture, tracks_frame
 from mtpi.geometry.camera import project
 from mtpi.policies.base import EpisodeContext, Observation
 from mtpi.sim.outcomes import outcome_counts, outcome_tracker
+from mtpi.sim.tasks import task_spec
 
 STAGES = ("render", "policy", "geometry", "control", "sim")
 
@@ -320,7 +320,7 @@ def evaluate(
     return {
         "task": cfg.task.name,
         "task_options": cfg.task.options(),
-        "task_revision": TASK_REVISIONS[cfg.task.name],  # the scene and demonstrator evaluated
+        "task_revision": task_spec(cfg.task.name).revision,  # the scene and demonstrator evaluated
         "split": cfg.split,
         "num_episodes": len(jobs),
         "success_rate": float(np.mean([r["success"] for r in results])) if results else 0.0,

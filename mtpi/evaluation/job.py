@@ -32,7 +32,9 @@ def prepare(cfg: EvalConfig, overrides: Sequence[str] = ()):
     from mtpi.core.checkpoint import read_checkpoint_info
     from mtpi.policies.learned import load_policy
     from mtpi.policies.registry import check_arguments, check_stored_policy, instantiate_policy
-    from mtpi.sim.cameras import DEFAULT_CAMERAS, task_cameras, views_differ
+    from mtpi.sim.cameras import views_differ
+    from mtpi.sim.tasks import task_spec
+    from mtpi.sim.tasks.spec import DEFAULT_CAMERAS
 
     if cfg.checkpoint is not None:
         refuse_ignored_policy(
@@ -51,7 +53,9 @@ def prepare(cfg: EvalConfig, overrides: Sequence[str] = ()):
         moved = (
             views_differ(ckpt["cameras"], cfg.task.name)
             if ckpt.get("cameras")  # before checkpoints kept them, every task had the default views
-            else (None if task_cameras(cfg.task.name) == DEFAULT_CAMERAS else "the default views")
+            else (
+                None if task_spec(cfg.task.name).cameras == DEFAULT_CAMERAS else "the default views"
+            )
         )
         if moved:  # a model trained on other views
             raise UserError(
@@ -114,10 +118,10 @@ def declared_package(group: str, option: str) -> str | None:
 
 def check_revision(revision: int | None, task: str, checkpoint: str) -> None:
     """Refuse a model trained on another revision of ``task``'s scene or demonstrator
-    (``core.schema.TASK_REVISIONS``). None: a checkpoint from before it kept one (revision 1)."""
-    from mtpi.core.schema import TASK_REVISIONS
+    (``TaskSpec.revision``). None: a checkpoint from before it kept one (revision 1)."""
+    from mtpi.sim.tasks import task_spec
 
-    trained, now = revision or 1, TASK_REVISIONS[task]
+    trained, now = revision or 1, task_spec(task).revision
     if trained != now:
         raise UserError(
             f"checkpoint {checkpoint} was trained on revision {trained} of the {task} scene and "

@@ -1,13 +1,12 @@
 """The camera rig: two calibrated third-person views (``cam_left``, ``cam_right``) and the wrist camera.
 
-Cameras are MuJoCo ``<camera>`` elements added to the task's worldbody. Their calibration is read
+A task declares its views (``TaskSpec.cameras``, ``DEFAULT_CAMERAS`` unless its own). Cameras
+are MuJoCo ``<camera>`` elements added to the task's worldbody. Their calibration is read
 back from the compiled model, so the stored ``CameraParams`` are exactly what was rendered.
 MuJoCo cameras look along -z with y up; OpenCV cameras look along +z with y down.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -15,47 +14,19 @@ import numpy as np
 from mtpi.core.schema import CameraParams
 from mtpi.geometry.camera import intrinsics_from_fovy, look_at
 from mtpi.geometry.rotations import matrix_to_quat_wxyz, rotation_angle
+from mtpi.sim.tasks import task_spec
+from mtpi.sim.tasks.spec import CameraSpec
 
 # OpenCV camera axes expressed in MuJoCo camera axes (flip y and z).
 _CV_FROM_MJ = np.diag([1.0, -1.0, -1.0])
 WRIST_CAMERA = "robot0_eye_in_hand"
 
 
-@dataclass(frozen=True)
-class CameraSpec:
-    """A look-at camera: ``eye`` and ``target`` in world metres, vertical field of view in degrees."""
-
-    name: str
-    eye: tuple[float, float, float]
-    target: tuple[float, float, float]
-    fovy: float = 45.0
-
-
-DEFAULT_CAMERAS = (
-    CameraSpec("cam_left", eye=(0.55, 0.42, 1.30), target=(-0.04, 0.0, 0.95), fovy=38.0),
-    CameraSpec("cam_right", eye=(0.55, -0.42, 1.30), target=(-0.04, 0.0, 0.95), fovy=38.0),
-)
-TASK_CAMERAS = {  # a task's own views where the default ones lose its keypoints
-    # wider and higher: both embodiments start their push up to ~0.33 m to the side of the door
-    # (the gripper's trailing finger 4 cm farther), where the default views lost a keypoint in a
-    # third of the hand's frames (test_sim checks >= 98%)
-    "drawer": (
-        CameraSpec("cam_left", eye=(0.55, 0.42, 1.40), target=(-0.04, 0.0, 0.90), fovy=48.0),
-        CameraSpec("cam_right", eye=(0.55, -0.42, 1.40), target=(-0.04, 0.0, 0.90), fovy=48.0),
-    ),
-}
-
-
-def task_cameras(task: str) -> tuple[CameraSpec, ...]:
-    """The two calibrated views of ``task``'s scenes, as recorded and as evaluated."""
-    return TASK_CAMERAS.get(task, DEFAULT_CAMERAS)
-
-
 def views_differ(stored: dict[str, dict], task: str) -> str | None:
     """How views a model was trained with (``EpisodeAttrs.cameras``: name -> K, cam_to_world,
     width, height) differ from ``task``'s calibrated views now, or None when they agree (1 mm,
     0.01 rad, 0.5 px)."""
-    for spec in task_cameras(task):
+    for spec in task_spec(task).cameras:
         if spec.name not in stored:
             return f"{spec.name} was not a training view"
         cam = stored[spec.name]

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from omegaconf import MISSING
 
 from mtpi.core import schema
+from mtpi.sim.tasks import task_spec
 
 HAND_ANCHORS = ("wrist", "palm")  # the human anchor keypoint (sim/hand.py places the palm's)
 
@@ -64,7 +65,7 @@ class DemoStyleConfig:
     min_jerk: bool = False  # min-jerk segments, else constant speed
     push_speed_scale: float = 1.0  # the drawer push's speed and its cap, times the robot's
     push_height: float | None = None  # m, the drawer push's tool point above the table; None:
-    # the plan's (experts.DRAWER_PUSH_HEIGHT, where the gripper's leading finger meets the door)
+    # the plan's (tasks.drawer.env.DRAWER_PUSH_HEIGHT, where the gripper's leading finger meets the door)
     # the hand's tool point starts where the gripper's grip site rests (tasks.ROBOT_REST_GRIP),
     # else at the hand's own entry pose (MtpiEnv.hand_home, 6.6 cm away)
     start_at_robot_rest: bool = True
@@ -93,16 +94,17 @@ class TaskConfig:
     max_steps: int = 400  # control steps per attempt
 
     def __post_init__(self):
-        if self.name not in (*schema.TASKS, MISSING):  # MISSING: the schema's own default
-            raise ValueError(f"unknown task {self.name!r}; choose one of {', '.join(schema.TASKS)}")
+        if self.name != MISSING:  # MISSING: the schema's own default
+            task_spec(self.name)  # ValueError naming the tasks if there is no such task
         if self.direction not in schema.DIRECTIONS:
             raise ValueError(f"task.direction must be left, right or both, got {self.direction!r}")
         if self.max_steps < 1:
             raise ValueError(f"task.max_steps must be >= 1, got {self.max_steps}")
 
     def options(self) -> dict:
-        """The env's task options (``make_env(..., task_options=...)``): the drawer's direction."""
-        return {"direction": self.direction} if self.name == "drawer" else {}
+        """The env's task options (``make_env(..., task_options=...)``): the fields its
+        ``TaskSpec.options`` names (the drawer's direction)."""
+        return {k: getattr(self, k) for k in task_spec(self.name).options}
 
 
 @dataclass

@@ -1,4 +1,5 @@
-"""Scripted demonstrators: one strategy per task, executed by either embodiment.
+"""Scripted demonstrators: a task's strategy (its environment's ``plan``), executed by either
+embodiment.
 
 A task plan is a list of ``Waypoint``s for the *tool point* (robot: the grip site; human: the
 point between thumb and fingers, ``hand.GRASP_POINT``) with a yaw and a grip command. Both
@@ -13,7 +14,6 @@ its ``matched`` style executes as the robot does.
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
 
 import numpy as np
 from omegaconf import OmegaConf
@@ -23,26 +23,7 @@ from mtpi.core.paths import CONF, group_options
 from mtpi.geometry.rotations import euler_to_quat_wxyz, rotate_wxyz
 from mtpi.sim import hand as hand_model
 from mtpi.sim.config import DemoStyleConfig
-from mtpi.sim.tasks import (
-    ROBOT_REST_GRIP,
-    TABLE_TOP,
-    DrawerEnv,
-    HandTarget,
-    LiftEnv,
-    MtpiEnv,
-    ServeEnv,
-)
-
-
-@dataclass
-class Waypoint:
-    pos: np.ndarray  # (3,) tool point, world metres (an offset from the previous one if relative)
-    yaw: float  # rad about world z, relative to the embodiment's rest orientation
-    grip: float  # 0 open, 1 closed
-    settle: float = 0.0  # seconds to hold at the waypoint (e.g. while the gripper closes)
-    precise: bool = False  # human: no via-point noise on this waypoint
-    relative: bool = False
-    push: float = 0.0  # drawer: +1/-1 pushes along +y/-y until the door is closed (pos unused)
+from mtpi.sim.tasks.base import ROBOT_REST_GRIP, HandTarget, MtpiEnv, Waypoint
 
 
 @functools.cache
@@ -54,100 +35,6 @@ def style_preset(name: str) -> DemoStyleConfig:
         raise ValueError(f"unknown demonstrator style {name!r}; choose one of {known}")
     node = OmegaConf.merge(OmegaConf.structured(DemoStyleConfig), OmegaConf.load(path))
     return OmegaConf.to_object(node)
-
-
-@dataclass(frozen=True)
-class DrawerContact:
-    """How an embodiment's end-effector meets the drawer's door: what its geometry forces
-    (``docs/demonstrators.md`` measures why, ``mtpi.studies.demonstrators``)."""
-
-    yaw: float  # rad about world z, relative to the embodiment's rest orientation
-    grip: float  # 0 open, 0.5 half curled (non-prehensile either way: grasp label 0)
-    clearance: float  # m, tool point to the door's edge before the push
-
-
-DRAWER_CONTACT = {
-    # fingers open along the push: the leading finger's outer face pushes, about 6 cm ahead of
-    # the grip site, where the hand's side meets the door (its thumb 6.1 cm, its pinky 4.8 cm)
-    "robot": DrawerContact(yaw=0.0, grip=0.0, clearance=0.095),
-    # the hand pushes with its side, palm down: turned a quarter, it would lead with its
-    # fingertips or its forearm; its thumb reaches 6.6 cm to the side
-    "human": DrawerContact(yaw=0.0, grip=0.5, clearance=0.095),
-}
-GRIPPER_FLANGE_HEIGHT = 0.029  # m, the Panda hand's underside above its grip site (its mesh)
-FLANGE_ABOVE_DOOR = 0.01  # m, how far the flange passes above the door's top while pushing
-
-
-# the drawer push's tool point above the table, m, for both embodiments (a style may set its
-# own): as low as lets the gripper's flange pass FLANGE_ABOVE_DOOR above the door, so the leading
-# finger alone meets the door, over its upper ~3 cm (any lower and the flange, 0.2 m wide,
-# catches the door's top edge 2-4 cm ahead of the finger)
-DRAWER_PUSH_HEIGHT = DrawerEnv.door_top() - TABLE_TOP - GRIPPER_FLANGE_HEIGHT + FLANGE_ABOVE_DOOR
-
-
-def contact_shift(env: MtpiEnv) -> np.ndarray:
-    """(3,) world metres from the hand's tool point to where the robot's would be for the same
-    contact with the scene (``env``: either embodiment, after reset): the drawer's push starts
-    each embodiment's ``DRAWER_CONTACT.clearance`` from the door's edge, so the robot's tool point
-    is that much nearer the door; in the grasp tasks both tool points meet the object at one
-    place (zeros)."""
-    if not isinstance(env, DrawerEnv):
-        return np.zeros(3)
-    d = 1.0 if env.episode_info["direction"] == "left" else -1.0
-    gap = DRAWER_CONTACT["human"].clearance - DRAWER_CONTACT["robot"].clearance
-    return np.array([0.0, d * gap, 0.0])
-
-
-def plan(env: MtpiEnv, style: DemoStyleConfig | None = None) -> list[Waypoint]:
-    """The task strategy for the current scene, the same for both embodiments but for what the
-    hand's geometry forces (``DRAWER_CONTACT``: the drawer's grip) and the ``style``'s drawer
-    ``push_height`` (default: ``DRAWER_PUSH_HEIGHT``)."""
-    if isinstance(env, LiftEnv):
-        p = env.body_pos("cube")
-        yaw = _grasp_yaw(env.episode_info["cube_yaw"])
-        return [
-            Waypoint(p + [0, 0, 0.10], yaw, 0),
-            Waypoint(p + [0, 0, 0.0], yaw, 0, precise=True),
-            Waypoint(p + [0, 0, 0.0], yaw, 1, settle=0.5, precise=True),
-            Waypoint(p + [0, 0, 0.17], yaw, 1, settle=0.4),
-        ]
-    if isinstance(env, ServeEnv):
-        p, q = env.body_pos("item"), env.body_pos("plate")
-        yaw = 0.0
-        place = q + [0, 0, env.plate_half_h + env.half + 0.012]
-        return [
-            Waypoint(p + [0, 0, 0.10], yaw, 0),
-            Waypoint(p + [0, 0, 0.0], yaw, 0, precise=True),
-            Waypoint(p + [0, 0, 0.0], yaw, 1, settle=0.5, precise=True),
-            Waypoint(p + [0, 0, 0.12], yaw, 1),
-            Waypoint(place + [0, 0, 0.08], yaw, 1),
-            Waypoint(place, yaw, 1, settle=0.2, precise=True),
-            Waypoint(place, yaw, 0, settle=0.5, precise=True),
-            Waypoint(place + [0, 0, 0.10], yaw, 0, settle=0.3),
-        ]
-    if isinstance(env, DrawerEnv):
-        d = 1.0 if env.episode_info["direction"] == "left" else -1.0
-        y_c = env.door_y()
-        dy = env.door_half[1]
-        x = env.cabinet_x - 0.005
-        contact = DRAWER_CONTACT[env.embodiment]
-        yaw, grip = contact.yaw, contact.grip
-        height = (
-            style.push_height if style and style.push_height is not None else DRAWER_PUSH_HEIGHT
-        )
-        start = np.array([x, y_c - d * (dy + contact.clearance), TABLE_TOP + height])
-        return [
-            Waypoint(start + [0, 0, 0.12], yaw, grip),
-            Waypoint(start, yaw, grip, precise=True),
-            Waypoint(np.zeros(3), yaw, grip, push=d),
-            Waypoint(np.array([0, 0, 0.12]), yaw, grip, relative=True, settle=0.2),
-        ]
-    raise TypeError(f"no scripted strategy for {type(env).__name__}")
-
-
-def _grasp_yaw(object_yaw: float) -> float:
-    """Yaw of a parallel grasp of a square object, the equivalent closest to zero."""
-    return float((object_yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4)
 
 
 def _min_jerk(s: np.ndarray) -> np.ndarray:
@@ -175,7 +62,7 @@ class ScriptedExpert:
         self.style = style or style_preset("natural" if self.human else "robot")
         self.dt = env.control_timestep
         self.rng = rng
-        self.plan = plan(env, self.style)
+        self.plan = env.plan(self.style)
         if self.human:
             self._hand_yaw = rng.uniform(-self.style.yaw_noise, self.style.yaw_noise)
             wrist, quat = env.hand_home()

@@ -1,6 +1,6 @@
 """Why a closed-loop episode ended where it did: the stage it reached, from the simulator's state.
 
-One tracker per task. The evaluator calls ``update(env, action)`` after every control step and
+One tracker per task (its environment's ``Outcome``, ``mtpi/sim/tasks/<name>/env.py``). The evaluator calls ``update(env, action)`` after every control step and
 ``result(env, success)`` once at the end; the result names one ``outcome`` from the tracker's
 ``OUTCOMES`` (ordered roughly by how far the episode got, ``success`` last) plus the facts the
 outcome was decided from (centimetres), so a sweep's table can say *why* success is low.
@@ -94,7 +94,7 @@ class OutcomeTracker:
         raise NotImplementedError
 
 
-class _CarryTracker(OutcomeTracker):
+class CarryTracker(OutcomeTracker):
     """Shared by lift and serve: grasp history of one item, heights above its table rest."""
 
     item = "item"
@@ -132,105 +132,18 @@ class _CarryTracker(OutcomeTracker):
         return r
 
 
-class LiftOutcome(_CarryTracker):
-    OUTCOMES = ("never_grasped", "grasped_not_lifted", "held_below_height", "dropped", "success")
-    item = "cube"
-
-    def failure(self, env) -> str:
-        if not self.ever_grasped:
-            return "never_grasped"
-        if self.held:
-            return "held_below_height" if self.max_carried_m >= LIFTED_M else "grasped_not_lifted"
-        return "dropped" if self.max_carried_m >= LIFTED_M else "grasped_not_lifted"
-
-
-class ServeOutcome(_CarryTracker):
-    """never grasped / grasped, not lifted / carried, not placed (held at the end, not over the
-    plate) / on the plate, not released (held over it) / dropped (lost while carried, not over
-    the plate) / placed off the plate (let go low, off it) / released above the plate (let go over
-    it but the item does not rest on it) / on the plate, gripper not open (resting on it, the
-    gripper not opened wide enough to count as released)."""
-
-    OUTCOMES = (
-        "never_grasped",
-        "grasped_not_lifted",
-        "carried_not_placed",
-        "on_plate_not_released",
-        "dropped",
-        "placed_off_plate",
-        "released_above_plate",
-        "on_plate_gripper_closed",
-        "success",
-    )
-
-    def _over_plate(self, env, pos: np.ndarray, margin: float = 0.0) -> bool:
-        return bool(np.linalg.norm(pos[:2] - env.body_pos("plate")[:2]) < env.plate_radius - margin)
-
-    def failure(self, env) -> str:
-        if not self.ever_grasped:
-            return "never_grasped"
-        if self.max_carried_m < LIFTED_M:
-            return "grasped_not_lifted"
-        item = env.body_pos(self.item)
-        if self.held:
-            return "on_plate_not_released" if self._over_plate(env, item) else "carried_not_placed"
-        rel = self.release_pos
-        if not self._over_plate(env, rel):
-            return "dropped" if self.height(env, rel) >= LIFTED_M else "placed_off_plate"
-        resting = self._over_plate(env, item, 0.01) and self.height(env, item) < 0.02
-        return "on_plate_gripper_closed" if resting else "released_above_plate"
-
-    def result(self, env, success: bool) -> dict:
-        r = super().result(env, success)
-        item, plate = env.body_pos(self.item), env.body_pos("plate")
-        r["item_to_plate_cm"] = round(100 * float(np.linalg.norm(item[:2] - plate[:2])), 2)
-        return r
-
-
-class DrawerOutcome(OutcomeTracker):
-    """never touched the door / pushed it the wrong way (opened it further) / pushed it short of
-    closed / pushed it past closed (overshot)."""
-
-    OUTCOMES = ("never_touched", "wrong_way", "pushed_short", "overshot", "success")
-
-    def __init__(self, stop_still_s: float = 0.0) -> None:
-        super().__init__(stop_still_s)
-        self.touched = False
-        self.start_y: float | None = None
-        self.max_open_m = 0.0
-
-    def update(self, env, action: np.ndarray | None = None) -> None:
-        super().update(env, action)
-        y = env.door_y()
-        if self.start_y is None:
-            self.start_y = y
-        self.max_open_m = max(self.max_open_m, abs(y))
-        self.touched = self.touched or env.touching_task_object()
-
-    def failure(self, env) -> str:
-        y = env.door_y()
-        if not self.touched:
-            return "never_touched"
-        if self.max_open_m > abs(self.start_y) + 0.01:
-            return "wrong_way"
-        return "overshot" if np.sign(y) == -np.sign(self.start_y) else "pushed_short"
-
-    def result(self, env, success: bool) -> dict:
-        r = super().result(env, success)
-        r["door_open_cm"] = round(100 * abs(env.door_y()), 2)
-        return r
-
-
-TRACKERS = {"lift": LiftOutcome, "serve": ServeOutcome, "drawer": DrawerOutcome}
-
-
 def outcome_tracker(task: str, stop_still_s: float = 0.0) -> OutcomeTracker:
-    return TRACKERS[task](stop_still_s)
+    """A new tracker of ``task``'s episodes (its environment's ``Outcome``)."""
+    from mtpi.sim.tasks import env_class
+
+    return env_class(task).Outcome(stop_still_s)
 
 
 def outcome_counts(task: str, episodes: list[dict]) -> dict[str, int]:
     """{outcome: episodes}, in the tracker's order, zero counts included."""
-    counts = {o: 0 for o in TRACKERS[task].OUTCOMES}
+    from mtpi.sim.tasks import env_class
+
+    counts = {o: 0 for o in env_class(task).Outcome.OUTCOMES}
     for e in episodes:
         counts[e["outcome"]] += 1
     return counts

@@ -4,7 +4,7 @@ makes them and measured on the simulated bodies, as a page that cannot drift fro
     python -m mtpi.studies.demonstrators [--page docs/demonstrators.md]
 
 Four kinds: how a plan is executed (the style, ``conf/style/``: a knob), what the hand's
-geometry forces on the plan (``experts.DRAWER_CONTACT``), how each body follows the plan's
+geometry forces on the plan (``DRAWER_CONTACT``), how each body follows the plan's
 targets (the arm's controller, the hand's mocap), and what each embodiment's sensing gives
 (keypoints, tracking, grasp labels). ``tests/test_demo_style.py`` regenerates the page.
 """
@@ -22,13 +22,15 @@ from mtpi.core.commands import command_parser
 from mtpi.core.paths import CONF
 from mtpi.sim import hand as hand_model
 from mtpi.sim.config import DemoStyleConfig, TaskConfig
-from mtpi.sim.experts import (
+from mtpi.sim.experts import style_preset
+from mtpi.sim.tasks import task_names, task_spec
+from mtpi.sim.tasks.base import HAND_ENTRY, ROBOT_REST_GRIP, TABLE_TOP
+from mtpi.sim.tasks.drawer.env import (
     DRAWER_CONTACT,
     DRAWER_PUSH_HEIGHT,
     FLANGE_ABOVE_DOOR,
-    style_preset,
+    DrawerEnv,
 )
-from mtpi.sim.tasks import HAND_ENTRY, ROBOT_REST_GRIP, TABLE_TOP, DrawerEnv
 
 STYLES = ("robot", "matched", "natural")  # the columns: the robot, the hand in either style
 STYLE_MEANING = {  # one row per DemoStyleConfig field (a test checks none is missing)
@@ -148,7 +150,8 @@ def _bodies() -> dict[str, tuple[str, DemoStyleConfig]]:
     }
 
 
-GRASP_TASKS = {"lift": "cube", "serve": "item"}  # the tasks that grasp, and what they grasp
+# the tasks that grasp, and what they grasp (their TaskSpec.grasps)
+GRASP_TASKS = {t: task_spec(t).grasps for t in task_names() if task_spec(t).prehensile}
 GRASP_SCENES = (0, 1, 2, 3)
 
 
@@ -177,7 +180,7 @@ def grasp_closes() -> dict[str, dict[str, np.ndarray]]:
                         if step == TaskConfig().max_steps:
                             raise RuntimeError(
                                 f"{task} scene {scene}: the {name} demonstrator never commanded "
-                                f"the grip closed in {step} steps; check its plan (mtpi/sim/experts.py)"
+                                f"the grip closed in {step} steps; check its plan (mtpi/sim/tasks/{task}/env.py)"
                             )
                         _step(env, expert)
                         step += 1
@@ -323,7 +326,7 @@ def drawer_table(hand: dict[str, float], gripper: dict[str, float]) -> list[str]
         "`matched` (the style's `push_height` otherwise) | the gripper's flange, "
         f"{gripper['flange_height']:.3f} m above its grip site and 0.2 m wide, passes "
         f"{FLANGE_ABOVE_DOOR:g} m above the door's top ({DrawerEnv.door_top() - TABLE_TOP:.3f} m), "
-        "so the finger alone pushes (`experts.DRAWER_PUSH_HEIGHT`). A lower push (`natural`'s) "
+        "so the finger alone pushes (`DRAWER_PUSH_HEIGHT`). A lower push (`natural`'s) "
         "the hand can make and the robot cannot follow: its flange would meet the door first |",
     ]
 
@@ -379,7 +382,7 @@ def page() -> str:
         "do not edit -->",
         "# The two demonstrators: what differs between the robot's and the hand's demos",
         "",
-        "Both embodiments follow one plan per task and scene (`mtpi/sim/experts.py`): the same "
+        "Both embodiments follow one plan per task and scene (each task's `plan`, `mtpi/sim/tasks/<task>/env.py`): the same "
         "waypoints for the *tool point* (the gripper's grip site, the hand's `GRASP_POINT` "
         "between thumb and fingers), the same yaw and grip commands. Everything that differs "
         "is below, read from the code and measured on the simulated bodies.",
@@ -393,7 +396,7 @@ def page() -> str:
         "",
         "## What the hand's geometry forces: the drawer's contact",
         "",
-        "Lift and serve: no difference in the plan. The drawer (`experts.DRAWER_CONTACT`; the "
+        "Lift and serve: no difference in the plan. The drawer (`DRAWER_CONTACT`, `mtpi/sim/tasks/drawer/env.py`; the "
         "hand measured at the push's curl, palm down):",
         "",
         *drawer_table(extent, gripper_extent()),

@@ -12,7 +12,7 @@ start and the episode's end), over the plans during which the door moved (by ``S
 more, one plan to the next): ``beside_cm`` the grip site's median distance from the door's
 mid-plane across the push (x, cm; the scripted push runs 0.5 cm off it, the door is 2.4 cm
 thick) and ``over_top_cm`` the grip site's height over the door's top edge when the door last
-moved (cm; the scripted push holds it 1.9 cm below, ``experts.DRAWER_PUSH_HEIGHT``, the leading
+moved (cm; the scripted push holds it 1.9 cm below, ``DRAWER_PUSH_HEIGHT``, the leading
 finger meeting the door's upper part). ``--write`` keeps the table and its medians per outcome as ``table.md`` there.
 """
 
@@ -61,7 +61,7 @@ def push_rows(episodes: list[dict], door_top: float) -> list[dict]:
 def push_table(folder: str | Path) -> pd.DataFrame:
     """The rows of every traced drawer evaluation below ``folder``, with its ``run``."""
     from mtpi.core.records import find_records
-    from mtpi.sim.tasks import DrawerEnv
+    from mtpi.sim.tasks.drawer.env import DrawerEnv
 
     frames = []
     for path, record in find_records(folder, "eval"):

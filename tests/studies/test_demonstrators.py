@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from mtpi.sim.config import DemoStyleConfig
-from mtpi.sim.experts import DRAWER_CONTACT, GRIPPER_FLANGE_HEIGHT, style_preset
+from mtpi.sim.experts import style_preset
+from mtpi.sim.tasks.drawer.env import DRAWER_CONTACT, GRIPPER_FLANGE_HEIGHT
 from mtpi.studies import demonstrators
 
 

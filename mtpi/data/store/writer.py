@@ -26,6 +26,7 @@ from mtpi.data.store.integrity import (
     _crc32,
     _episode_files,
 )
+from mtpi.sim.tasks import task_names
 
 if TYPE_CHECKING:
     from mtpi.data.store.reader import EpisodeStore
@@ -71,8 +72,8 @@ class Writer:
     def create_or_open(cls, path: str | os.PathLike, task: str, embodiment: str) -> EpisodeStore:
         """A writable store at ``path``: created if missing (or an empty dir), else checked."""
         path = Path(path)
-        if task not in schema.TASKS:
-            raise StoreError(f"unknown task {task!r} (expected one of {', '.join(schema.TASKS)})")
+        if task not in task_names():
+            raise StoreError(f"unknown task {task!r} (expected one of {', '.join(task_names())})")
         if embodiment not in schema.EMBODIMENTS:
             raise StoreError(
                 f"unknown embodiment {embodiment!r} (expected one of {', '.join(schema.EMBODIMENTS)})"

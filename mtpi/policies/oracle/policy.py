@@ -16,7 +16,7 @@ prediction at control step ``s``, it projects those keypoints at steps
   at the hand's tool point and turned as the hand is turned from its rest orientation. These are
   the tracks a perfectly retargeted human demonstration of this scene would give; the robot
   starts from its own rest pose, so the first plans carry it to the hand's path.
-- ``human_at_contact``: the same, moved by ``experts.contact_shift`` (the gap between the
+- ``human_at_contact``: the same, moved by ``MtpiEnv.contact_shift`` (the gap between the
   hand's and the gripper's clearance to the drawer's door; none since the drawer's revision 2,
   where both push with a part about 6 cm ahead of the tool point), so the robot meets the scene
   where its own demonstrator would: a retargeting that knew where each embodiment touches.
@@ -80,8 +80,6 @@ class OraclePolicy(Policy):
         return env
 
     def reset(self, context: EpisodeContext) -> None:
-        from mtpi.sim.experts import contact_shift
-
         robot = self._env(context, "robot")
         rng = np.random.default_rng([context.seed, 1])
         if self.source == "robot":
@@ -91,7 +89,7 @@ class OraclePolicy(Policy):
                 self._templates[context.task] = robot_keypoint_templates(robot)
                 robot = self._env(context, "robot")  # the templates moved its gripper
             hand = self._env(context, "human")
-            shift = contact_shift(hand) if self.source == "human_at_contact" else np.zeros(3)
+            shift = hand.contact_shift() if self.source == "human_at_contact" else np.zeros(3)
             self.kp3d, self.grip = hand_motion_on_robot(
                 hand, robot, self._templates[context.task], rng, self.style
             )

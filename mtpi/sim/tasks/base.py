@@ -1,7 +1,9 @@
-"""robosuite tasks for mtpi: ``lift``, ``serve`` and ``drawer``, each with two calibrated cameras.
+"""``MtpiEnv``, the base of every task's environment: a robosuite ``ManipulationEnv`` with a
+Panda under OSC_POSE delta control and the task's two calibrated cameras.
 
-One environment class per task, all built on ``MtpiEnv`` (a robosuite ``ManipulationEnv`` with a
-Panda under OSC_POSE delta control). With ``embodiment="human"`` the Panda is hidden and
+A task's ``env.py`` subclasses it with its scene (``_objects_xml``, ``_place``,
+``_check_success``), its scripted strategy (``plan``: ``Waypoint``s both embodiments follow) and
+its ``Outcome`` tracker. With ``embodiment="human"`` the Panda is hidden and
 non-colliding and a floating human hand (``mtpi.sim.hand``) is added instead; the hand is driven by
 ``set_hand_target`` and interpolated over the physics substeps of each control step.
 
@@ -21,11 +23,12 @@ from robosuite.environments.manipulation.manipulation_env import ManipulationEnv
 from robosuite.models.arenas import TableArena
 from robosuite.models.tasks import ManipulationTask
 
-from mtpi.core.schema import DEFAULT_HAND_SUBSET, DIRECTIONS, TASKS
+from mtpi.core.schema import DEFAULT_HAND_SUBSET
 from mtpi.geometry.rotations import slerp_wxyz
 from mtpi.sim import hand as hand_model
-from mtpi.sim.cameras import camera_xml, task_cameras
-from mtpi.sim.outcomes import CONTROL_HZ
+from mtpi.sim.cameras import camera_xml
+from mtpi.sim.outcomes import CONTROL_HZ, OutcomeTracker
+from mtpi.sim.tasks.spec import TaskSpec
 
 TABLE_TOP = 0.8
 # where the gripper's grip site rests after every reset (robosuite's Panda init_qpos, no
@@ -46,13 +49,27 @@ _ROBOT_PREFIXES = ("robot0_", "gripper0_", "mount0_", "fixed_mount0_")
 
 
 @dataclass
+class Waypoint:
+    """One step of a task's plan for the *tool point* (robot: the grip site; human: the point
+    between thumb and fingers, ``hand.GRASP_POINT``)."""
+
+    pos: np.ndarray  # (3,) tool point, world metres (an offset from the previous one if relative)
+    yaw: float  # rad about world z, relative to the embodiment's rest orientation
+    grip: float  # 0 open, 1 closed
+    settle: float = 0.0  # seconds to hold at the waypoint (e.g. while the gripper closes)
+    precise: bool = False  # human: no via-point noise on this waypoint
+    relative: bool = False
+    push: float = 0.0  # drawer: +1/-1 pushes along +y/-y until the door is closed (pos unused)
+
+
+@dataclass
 class HandTarget:
     pos: np.ndarray  # (3,) wrist position, world metres
     quat: np.ndarray  # (4,) wxyz
     curl: float  # [0, 1]
 
 
-def _box(name, pos, size, rgba, contype=1, conaffinity=1, extra=""):
+def box(name, pos, size, rgba, contype=1, conaffinity=1, extra=""):
     """A box as robosuite models it: a collision geom (group 0, gives the mass) and a visual twin
     (group 1, rendered). Geoms with ``contype=conaffinity=0`` are visual only."""
     p, s, c = (" ".join(f"{v:g}" for v in x) for x in (pos, size, rgba))
@@ -69,9 +86,9 @@ def _box(name, pos, size, rgba, contype=1, conaffinity=1, extra=""):
     return collision + visual
 
 
-def _graspable_box(name: str, half: float, rgba) -> str:
+def graspable_box(name: str, half: float, rgba) -> str:
     """A free cube ``<name>`` (joint ``<name>_joint``) of half-size ``half`` metres."""
-    geom = _box(
+    geom = box(
         f"{name}_geom",
         (0, 0, 0),
         (half,) * 3,
@@ -82,7 +99,8 @@ def _graspable_box(name: str, half: float, rgba) -> str:
 
 
 class MtpiEnv(ManipulationEnv):
-    """Base class. Subclasses define ``_objects_xml``, ``_place`` and ``_check_success``.
+    """Base class. A task's subclass sets ``spec`` (its declaration) and ``Outcome`` (its
+    tracker) and defines ``_objects_xml``, ``_place``, ``_check_success`` and ``plan``.
 
     Args:
         embodiment: "robot" or "human".
@@ -91,15 +109,15 @@ class MtpiEnv(ManipulationEnv):
         **kwargs: passed to robosuite (e.g. ``use_camera_obs=True`` for the plain benchmark).
     """
 
-    task_name = "base"
-    graspable: tuple[str, ...] = ()  # body names the hand may weld to
+    spec: TaskSpec  # the task's declaration (its folder's SPEC)
+    Outcome: type[OutcomeTracker]  # why an episode ended where it did (mtpi.sim.outcomes)
     task_object = ""  # the body whose mask drives the grasp heuristic
 
     def __init__(self, embodiment="robot", cameras=None, task_options=None, **kwargs):
         if embodiment not in ("robot", "human"):
             raise ValueError(f"embodiment must be 'robot' or 'human', got {embodiment!r}")
         self.embodiment = embodiment
-        self.camera_specs = tuple(cameras or task_cameras(self.task_name))
+        self.camera_specs = tuple(cameras or self.spec.cameras)
         self.task_options = dict(task_options or {})
         self.table_full_size = (0.8, 1.0, 0.05)
         self.table_offset = np.array((0.0, 0.0, TABLE_TOP))
@@ -123,6 +141,15 @@ class MtpiEnv(ManipulationEnv):
         )
         defaults.update(kwargs)
         super().__init__(**defaults)
+
+    @property
+    def task_name(self) -> str:
+        return self.spec.name
+
+    @property
+    def graspable(self) -> tuple[str, ...]:
+        """The bodies the hand may weld to: the one the task grasps, if any."""
+        return (self.spec.grasps,) if self.spec.grasps else ()
 
     # ---- model ---------------------------------------------------------------------------
     def _load_model(self):
@@ -253,6 +280,17 @@ class MtpiEnv(ManipulationEnv):
             action = np.zeros(self.action_dim)
         super()._pre_action(action, policy_step)
 
+    def plan(self, style) -> list[Waypoint]:
+        """The task strategy for the current scene, the same for both embodiments but for what
+        the hand's geometry forces (``style``: the demonstrator's ``DemoStyleConfig``)."""
+        raise NotImplementedError
+
+    def contact_shift(self) -> np.ndarray:
+        """(3,) world metres from the hand's tool point to where the robot's would be for the
+        same contact with the scene (after reset); zeros where both tool points meet the object
+        at one place (the grasp tasks)."""
+        return np.zeros(3)
+
     def nearly_done(self) -> bool:
         """When a demonstrator with feedback stops the current push (drawer only)."""
         return self._check_success()
@@ -308,151 +346,3 @@ class MtpiEnv(ManipulationEnv):
 
     def body_pos(self, name: str) -> np.ndarray:
         return self.mj_data.xpos[self._body_id(name)].copy()
-
-
-class LiftEnv(MtpiEnv):
-    """Grasp a cube and lift it 10 cm above the table."""
-
-    task_name = "lift"
-    graspable = ("cube",)
-    task_object = "cube"
-    lift_height = 0.10
-    half = 0.022
-
-    def _objects_xml(self):
-        return [_graspable_box("cube", self.half, (0.85, 0.12, 0.1, 1))]
-
-    def _place(self, rng):
-        xy = rng.uniform([-0.10, -0.12], [0.08, 0.12])
-        yaw = rng.uniform(-np.pi / 6, np.pi / 6)
-        self._set_free_pose("cube_joint", np.array([*xy, TABLE_TOP + self.half]), yaw)
-        self.episode_info = {"cube_xy": xy.tolist(), "cube_yaw": float(yaw)}
-
-    def _check_success(self):
-        return bool(self.body_pos("cube")[2] > TABLE_TOP + self.half + self.lift_height)
-
-
-class ServeEnv(MtpiEnv):
-    """Pick up an item and put it on a plate whose position varies; success: resting on the plate."""
-
-    task_name = "serve"
-    graspable = ("item",)
-    task_object = "item"
-    half = 0.02
-    plate_radius = 0.075
-    plate_half_h = 0.006
-
-    def _objects_xml(self):
-        h, r, ph = self.half, self.plate_radius, self.plate_half_h
-        return [
-            _graspable_box("item", h, (0.95, 0.8, 0.15, 1)),
-            f'<body name="plate" pos="0 0.2 {TABLE_TOP + ph}"><freejoint name="plate_joint"/>'
-            f'<geom name="plate_geom" type="cylinder" size="{r} {ph}" rgba="0.93 0.93 0.96 1" density="2000" group="0"/>'
-            f'<geom name="plate_vis" type="cylinder" size="{r} {ph}" rgba="0.93 0.93 0.96 1" contype="0" conaffinity="0" group="1" mass="0"/>'
-            f'<geom name="plate_rim" type="cylinder" size="{r * 0.72} {ph * 0.2}" pos="0 0 {ph}" rgba="0.75 0.8 0.9 1" contype="0" conaffinity="0" group="1"/>'
-            "</body>",
-        ]
-
-    def _place(self, rng):
-        side = rng.choice([-1.0, 1.0])
-        item = np.array([rng.uniform(-0.10, 0.04), side * rng.uniform(0.02, 0.12)])
-        plate = np.array([rng.uniform(-0.06, 0.10), -side * rng.uniform(0.08, 0.18)])
-        self._set_free_pose(
-            "item_joint", np.array([*item, TABLE_TOP + self.half]), rng.uniform(-0.5, 0.5)
-        )
-        self._set_free_pose("plate_joint", np.array([*plate, TABLE_TOP + self.plate_half_h]))
-        self.episode_info = {"item_xy": item.tolist(), "plate_xy": plate.tolist()}
-
-    def _check_success(self):
-        item, plate = self.body_pos("item"), self.body_pos("plate")
-        on_plate = np.linalg.norm(item[:2] - plate[:2]) < self.plate_radius - 0.01
-        resting = abs(item[2] - (plate[2] + self.plate_half_h + self.half)) < 0.01
-        released = not self.in_contact() if self.hand is not None else self._gripper_open()
-        return bool(on_plate and resting and released)
-
-    def _gripper_open(self) -> bool:
-        return bool(np.sum(np.abs(self.gripper_qpos())) > 0.06)
-
-
-class DrawerEnv(MtpiEnv):
-    """Close a sliding cabinet door by pushing it left (+y) or right (-y).
-
-    ``task_options["direction"]``: ``left``, ``right`` or ``both`` (drawn per episode). The door
-    starts open on the opposite side; success: its centre within 1.5 cm of the closed position.
-    """
-
-    task_name = "drawer"
-    task_object = "door"
-    door_half = (0.012, 0.07, 0.055)
-    cabinet_x = 0.08
-
-    def _objects_xml(self):
-        x, (dx, dy, dz) = self.cabinet_x, self.door_half
-        z0 = self.door_top() - dz
-        post = (self.door_top() - TABLE_TOP) / 2  # half height
-        wood, dark = (0.55, 0.38, 0.22, 1), (0.12, 0.1, 0.09, 1)
-        cab = (
-            f'<body name="cabinet" pos="{x} 0 {TABLE_TOP}">'
-            + _box("cab_rail_bottom", (0, 0, 0.006), (0.03, 0.42, 0.006), wood)
-            + _box("cab_target", (-0.0305, 0, 0.006), (0.0005, dy, 0.0062), dark, 0, 0)
-            # posts as high as the door (what passes over it passes over them), beyond both
-            # embodiments' reach beside the farthest-open door (the gripper's trailing finger at
-            # y = -0.39 before a left push)
-            + _box("cab_post_l", (0.0, 0.415, post), (0.03, 0.005, post), wood)
-            + _box("cab_post_r", (0.0, -0.415, post), (0.03, 0.005, post), wood)
-            + "</body>"
-        )
-        door = (
-            f'<body name="door" pos="{x} 0 {z0}">'
-            '<joint name="door_slide" type="slide" axis="0 1 0" range="-0.21 0.21" damping="15" frictionloss="1" armature="0.2"/>'
-            + _box(
-                "door_geom", (0, 0, 0), (dx, dy, dz), (0.2, 0.45, 0.75, 1), 3, 3, 'density="300"'
-            )
-            + _box(
-                "door_handle",
-                (-dx - 0.006, 0, 0.0),
-                (0.006, 0.012, 0.025),
-                (0.85, 0.85, 0.85, 1),
-                3,
-                3,
-            )
-            + "</body>"
-        )
-        return [cab, door]
-
-    def _place(self, rng):
-        opt = self.task_options.get("direction", "both")
-        if opt not in DIRECTIONS:
-            raise ValueError(f"task.direction must be left, right or both, got {opt!r}")
-        direction = opt if opt != "both" else str(rng.choice(["left", "right"]))
-        offset = rng.uniform(0.10, 0.16)
-        # pushing left (+y) closes a door that starts on the right (-y)
-        self.sim.data.set_joint_qpos("door_slide", -offset if direction == "left" else offset)
-        self.episode_info = {"direction": direction, "door_offset": float(offset)}
-
-    @classmethod
-    def door_top(cls) -> float:
-        """World z of the door's top face, m: the door hangs on its slide 2 mm above the rail
-        (riding on it, a push that also presses down would drag it along the rail)."""
-        return TABLE_TOP + 0.014 + 2 * cls.door_half[2]
-
-    def door_y(self) -> float:
-        return float(self.sim.data.get_joint_qpos("door_slide"))
-
-    def _check_success(self):
-        return abs(self.door_y()) < 0.015
-
-    def nearly_done(self) -> bool:
-        """The door is within 1 cm of closed: a demonstrator stops pushing here."""
-        return abs(self.door_y()) < 0.01
-
-
-ENVS = {env.task_name: env for env in (LiftEnv, ServeEnv, DrawerEnv)}
-assert tuple(ENVS) == TASKS, "mtpi.core.schema.TASKS names the tasks; one env class each"
-
-
-def make_env(task: str, embodiment: str, **kwargs) -> MtpiEnv:
-    """Build a task environment; ``kwargs`` go to ``MtpiEnv`` / robosuite."""
-    if task not in ENVS:
-        raise ValueError(f"unknown task {task!r}; choose one of {', '.join(TASKS)}")
-    return ENVS[task](embodiment=embodiment, **kwargs)
