@@ -19,8 +19,8 @@ import torch
 from torch import nn
 from torch.nn import functional
 
-from mtpi.core.schema import ACTION_DIM, IMAGE_VIEWS, PROPRIO_DIM
-from mtpi.policies.act.config import SPEC
+from mtpi.core.schema import ACTION_DIM, PROPRIO_DIM
+from mtpi.policies.act.config import SPEC, ACTConfig
 from mtpi.policies.action_policy import ActionPolicy
 from mtpi.policies.base import Prediction
 
@@ -56,21 +56,21 @@ class ACTPolicy(ActionPolicy):
     def __init__(
         self,
         encoder,
-        cameras: tuple[str, ...] = IMAGE_VIEWS,
-        chunk_size: int = 16,
-        n_action_steps: int = 8,
-        image_size: int = 96,
-        d_model: int = 512,
-        n_heads: int = 8,
-        dim_feedforward: int = 3200,
-        n_encoder_layers: int = 4,
-        n_decoder_layers: int = 1,
-        n_vae_layers: int = 4,
-        latent_dim: int = 32,
-        kl_weight: float = 10.0,
-        dropout: float = 0.1,
-        attention_dropout: float | None = None,
-        temporal_ensemble_coeff: float | None = None,
+        cameras: tuple[str, ...] = ACTConfig.cameras,
+        chunk_size: int = ACTConfig.chunk_size,
+        n_action_steps: int = ACTConfig.n_action_steps,
+        image_size: int = ACTConfig.image_size,
+        d_model: int = ACTConfig.d_model,
+        n_heads: int = ACTConfig.n_heads,
+        dim_feedforward: int = ACTConfig.dim_feedforward,
+        n_encoder_layers: int = ACTConfig.n_encoder_layers,
+        n_decoder_layers: int = ACTConfig.n_decoder_layers,
+        n_vae_layers: int = ACTConfig.n_vae_layers,
+        latent_dim: int = ACTConfig.latent_dim,
+        kl_weight: float = ACTConfig.kl_weight,
+        dropout: float = ACTConfig.dropout,
+        attention_dropout: float | None = ACTConfig.attention_dropout,
+        temporal_ensemble_coeff: float | None = ACTConfig.temporal_ensemble_coeff,
     ):
         if temporal_ensemble_coeff is not None:
             n_action_steps = 1  # query every frame

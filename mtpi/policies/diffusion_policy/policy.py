@@ -16,10 +16,10 @@ from __future__ import annotations
 
 import torch
 
-from mtpi.core.schema import ACTION_DIM, IMAGE_VIEWS, PROPRIO_DIM
+from mtpi.core.schema import ACTION_DIM, PROPRIO_DIM
 from mtpi.models.diffusion import diffusion_loss, diffusion_sample, make_schedulers
 from mtpi.policies.action_policy import ActionPolicy
-from mtpi.policies.diffusion_policy.config import SPEC
+from mtpi.policies.diffusion_policy.config import SPEC, DiffusionPolicyConfig
 
 
 class DiffusionPolicy(ActionPolicy):
@@ -39,14 +39,14 @@ class DiffusionPolicy(ActionPolicy):
         self,
         encoder,
         backbone,
-        cameras: tuple[str, ...] = IMAGE_VIEWS,
-        obs_horizon: int = 2,
-        horizon: int = 16,
-        n_action_steps: int = 8,
-        image_size: int = 96,
-        num_train_timesteps: int = 100,
-        num_inference_steps: int = 16,
-        prediction_type: str = "epsilon",
+        cameras: tuple[str, ...] = DiffusionPolicyConfig.cameras,
+        obs_horizon: int = DiffusionPolicyConfig.obs_horizon,
+        horizon: int = DiffusionPolicyConfig.horizon,
+        n_action_steps: int = DiffusionPolicyConfig.n_action_steps,
+        image_size: int = DiffusionPolicyConfig.image_size,
+        num_train_timesteps: int = DiffusionPolicyConfig.num_train_timesteps,
+        num_inference_steps: int = DiffusionPolicyConfig.num_inference_steps,
+        prediction_type: str = DiffusionPolicyConfig.prediction_type,
     ):
         super().__init__(
             encoder,

@@ -27,12 +27,11 @@ from torch import nn
 from mtpi.core.schema import EMBODIMENT_ID, NUM_KEYPOINTS
 from mtpi.data.images import keypoint_scale, resize_frames
 from mtpi.models.alignment import DomainAdversarial, KLAlignment
-from mtpi.models.config import LossConfig
 from mtpi.models.diffusion import diffusion_loss, diffusion_sample, make_schedulers
 from mtpi.models.retargeter import KeypointRetargeter
 from mtpi.policies.base import Observation, Prediction
 from mtpi.policies.learned import LearnedPolicy
-from mtpi.policies.mtpi.config import SPEC
+from mtpi.policies.mtpi.config import SPEC, MTPiConfig
 from mtpi.policies.observations import Normaliser
 
 # the offset normaliser's buffers in a state dict: their names from before it was a Normaliser
@@ -77,20 +76,20 @@ class MTPiPolicy(LearnedPolicy):
         self,
         encoder: nn.Module,
         backbone,
-        horizon: int = 16,
+        horizon: int = MTPiConfig.horizon,
         num_keypoints: int = NUM_KEYPOINTS,
-        image_size: int = 128,
-        feature_dim: int = 256,
-        num_train_timesteps: int = 100,
-        num_inference_steps: int = 16,
+        image_size: int = MTPiConfig.image_size,
+        feature_dim: int = MTPiConfig.feature_dim,
+        num_train_timesteps: int = MTPiConfig.num_train_timesteps,
+        num_inference_steps: int = MTPiConfig.num_inference_steps,
         retargeter: KeypointRetargeter | None = None,
-        kl_weight: float = LossConfig.kl_weight,
-        da_weight: float = LossConfig.da_weight,
-        kl_statistic: str = LossConfig.kl_statistic,
-        kl_noise_floor: bool = LossConfig.kl_noise_floor,
-        kl_warmup: float = LossConfig.kl_warmup,
-        feature_norm: bool = False,
-        prediction_type: str = "epsilon",
+        kl_weight: float = MTPiConfig.kl_weight,
+        da_weight: float = MTPiConfig.da_weight,
+        kl_statistic: str = MTPiConfig.kl_statistic,
+        kl_noise_floor: bool = MTPiConfig.kl_noise_floor,
+        kl_warmup: float = MTPiConfig.kl_warmup,
+        feature_norm: bool = MTPiConfig.feature_norm,
+        prediction_type: str = MTPiConfig.prediction_type,
     ):
         super().__init__()
         self.horizon, self.K, self.image_size = horizon, num_keypoints, image_size

@@ -33,7 +33,7 @@ import numpy as np
 
 from mtpi.geometry.camera import project
 from mtpi.policies.base import EpisodeContext, Observation, Policy, Prediction
-from mtpi.policies.oracle.config import SPEC
+from mtpi.policies.oracle.config import SPEC, OracleConfig
 
 SOURCES = ("robot", "human", "human_at_contact")
 _CLOSE_STEPS = 15  # control steps for the Panda gripper to close fully (0.75 s)
@@ -44,12 +44,12 @@ class OraclePolicy(Policy):
 
     def __init__(
         self,
-        horizon: int = 16,
-        steps_per_track_step: int = 2,
-        noise_px: float = 0.0,
-        seed: int = 0,
-        style: str = "robot",
-        source: str = "robot",
+        horizon: int = OracleConfig.horizon,
+        steps_per_track_step: int = OracleConfig.steps_per_track_step,
+        noise_px: float = OracleConfig.noise_px,
+        seed: int = OracleConfig.seed,
+        style: str = OracleConfig.style,
+        source: str = OracleConfig.source,
     ):
         from mtpi.sim.experts import style_preset
 
