@@ -3,9 +3,11 @@
 Each schema lives beside the code that uses it, torch-free (``sim/config.py``,
 ``data/config.py``, ``control/config.py``, ``models/config.py``, ``training/config.py``,
 ``evaluation/config.py``); this module adds ``mtpi.run``'s (``RunConfig``: collect -> train ->
-evaluate), registers the four entry points' schemas and turns a composed config into checked
-dataclasses (``typed``). Each entry point's yaml in ``conf/`` starts from one of them; group
-files (``task/``, ``embodiment/``, ...) are merged onto the typed fields and validated.
+evaluate), registers the four entry points' schemas and the built-in policies'
+(``policy/NAME_schema``, beside each policy: ``mtpi/policies/NAME/config.py``) and turns a
+composed config into checked dataclasses (``typed``). Each entry point's yaml in ``conf/``
+starts from one of them, each ``conf/policy/NAME.yaml`` from its policy's; group files
+(``task/``, ``embodiment/``, ...) are merged onto the typed fields and validated.
 """
 
 from __future__ import annotations
@@ -17,8 +19,24 @@ from hydra.core.config_store import ConfigStore
 from mtpi.core.typed import typed
 from mtpi.data.config import CollectConfig
 from mtpi.evaluation.config import EvalConfig
+from mtpi.policies.act.config import ACTConfig
+from mtpi.policies.diffusion_policy.config import DiffusionPolicyConfig
+from mtpi.policies.mtpi.config import MTPiConfig
+from mtpi.policies.oracle.config import OracleConfig
 from mtpi.resolvers import register_resolvers
 from mtpi.training.config import TrainConfig
+
+# each conf/policy/NAME.yaml starts from NAME_schema (``defaults: [NAME_schema, _self_]``): its
+# policy's arguments and their defaults, so a yaml sets only what differs, ``policy.X=...`` needs
+# no ``+`` and a misspelt key fails as the config is composed. Keys and defaults only: the fields
+# are ``Any``, the constructor's annotations their types (``registry.check_arguments``), as a
+# typed field would convert what that check refuses (3 given to a str field becomes '3').
+POLICY_SCHEMAS = {
+    "act": ACTConfig,
+    "dp": DiffusionPolicyConfig,
+    "mtpi": MTPiConfig,
+    "oracle": OracleConfig,
+}
 
 
 @dataclass
@@ -51,6 +69,8 @@ def register() -> None:
     cs.store(name="eval_schema", node=EvalConfig)
     cs.store(name="train_schema", node=TrainConfig)
     cs.store(name="run_schema", node=RunConfig)
+    for name, schema in POLICY_SCHEMAS.items():
+        cs.store(group="policy", name=f"{name}_schema", node=schema)
 
 
 __all__ = ["CollectConfig", "EvalConfig", "RunConfig", "TrainConfig", "register", "typed"]

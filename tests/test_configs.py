@@ -223,7 +223,6 @@ def test_the_configs_import_without_torch_or_the_simulator():
 @pytest.mark.parametrize(
     "override, message",
     [
-        ("+policy.d_modle=64", "policy.d_modle is not an argument of ACTPolicy"),
         ("policy.d_model=abc", "policy.d_model='abc' does not fit ACTPolicy's argument d_model"),
         ("policy.cameras=[cam_left,3]", "policy.cameras=\\['cam_left', 3\\] does not fit"),
     ],
@@ -237,3 +236,45 @@ def test_a_policy_argument_of_another_name_or_type_is_one_line(override, message
     cfg = typed(composed("train", ["experiment=quickstart_act", "out=x", override]))
     with pytest.raises(UserError, match=message):
         build_policy(cfg)
+
+
+def test_a_policy_key_its_schema_lacks_fails_before_anything_is_built():
+    """conf/policy/act.yaml starts from ACTConfig (mtpi/policies/act/config.py): a key the
+    dataclass has no field for fails as the config is composed, and with ``+`` (which OmegaConf
+    sets on a dataclass node, unread) when it becomes the typed config, as ``+trainer.stepz``."""
+    from hydra.errors import ConfigCompositionException
+
+    from mtpi.config import typed
+    from mtpi.core.errors import UserError
+
+    with pytest.raises(ConfigCompositionException, match="d_modle"):
+        composed("train", ["experiment=quickstart_act", "out=x", "policy.d_modle=64"])
+    cfg = composed("train", ["experiment=quickstart_act", "out=x", "+policy.d_modle=64"])
+    with pytest.raises(UserError, match="policy.d_modle: policy has no key 'd_modle'"):
+        typed(cfg)
+
+
+def test_no_policy_default_is_spelled_twice():
+    """A built-in policy's defaults are its config dataclass's (``mtpi.config.POLICY_SCHEMAS``):
+    its fields are the constructor's arguments (MT-π's ``num_keypoints`` and ``retargeter``
+    aside: the schema's K and the pipeline's), the constructor's defaults are theirs, and
+    conf/policy/NAME.yaml starts from it and sets none of them to its default."""
+    import dataclasses
+    import inspect
+
+    from hydra.utils import get_object
+
+    from mtpi.config import POLICY_SCHEMAS
+
+    assert sorted(POLICY_SCHEMAS) == GROUPS["policy"]
+    for name, schema in POLICY_SCHEMAS.items():
+        given = OmegaConf.to_container(OmegaConf.load(CONF / "policy" / f"{name}.yaml"))
+        assert given["defaults"][0] == f"{name}_schema" and given["defaults"][-1] == "_self_"
+        params = inspect.signature(get_object(given["_target_"])).parameters
+        fields = {f.name: f.default for f in dataclasses.fields(schema)}
+        assert set(params) - set(fields) <= {"num_keypoints", "retargeter"}, name
+        for key, default in fields.items():
+            if default == "???":  # MISSING: _target_ and the parts, which the yaml gives
+                continue
+            assert params[key].default is default, f"{name}: {key}"
+            assert given.get(key, object()) != default, f"conf/policy/{name}.yaml: {key}"

@@ -40,3 +40,14 @@ def refuse_added_keys(node, path: str = "") -> None:
         if fields is not None and key not in fields:
             raise UserError(unknown_key(where, path or "the config", key, fields))
         refuse_added_keys(value, where)
+
+
+def plain(value):
+    """A dataclass instance as the plain dict of its fields, in their order; anything else
+    unchanged. ``OmegaConf.to_object`` makes a built-in policy's config (schema
+    ``mtpi.policies.NAME.config``) its dataclass, also under an ``Any`` field: the ``policy``
+    fields of the training and evaluation schemas turn it back into the dict that
+    ``instantiate``, the registry's checks and a checkpoint read."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return dataclasses.asdict(value)
+    return value

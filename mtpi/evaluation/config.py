@@ -8,6 +8,7 @@ from typing import Any
 
 from mtpi.control.config import ControlConfig
 from mtpi.core.seeds import SPLITS, check_seed
+from mtpi.core.typed import plain
 from mtpi.evaluation.protocol import require_protocol
 from mtpi.sim.config import CameraConfig, PerturbConfig, TaskConfig
 
@@ -15,7 +16,7 @@ from mtpi.sim.config import CameraConfig, PerturbConfig, TaskConfig
 @dataclass
 class EvalConfig:
     task: TaskConfig = field(default_factory=TaskConfig)
-    policy: Any = None  # a policy group entry with _target_ (e.g. policy=oracle) ...
+    policy: Any = None  # a policy group entry with _target_ (e.g. policy=oracle), a plain dict ...
     checkpoint: str | None = None  # ... or a trained policy's checkpoint
     control: ControlConfig = field(default_factory=ControlConfig)
     camera: CameraConfig = field(default_factory=CameraConfig)
@@ -53,6 +54,7 @@ class EvalConfig:
         return self.max_steps or int(1.5 * self.task.max_steps)
 
     def __post_init__(self):
+        self.policy = plain(self.policy)  # its schema's dataclass (conf/policy/NAME.yaml)
         check_seed(self.seed)
         if self.episodes is None and self.num_episodes < 1:
             raise ValueError(f"num_episodes must be >= 1, got {self.num_episodes}")

@@ -10,6 +10,7 @@ from typing import Any
 from omegaconf import MISSING
 
 from mtpi.core.seeds import check_seed
+from mtpi.core.typed import plain
 from mtpi.data.config import DataConfig
 from mtpi.models.config import LossConfig, RetargetConfig
 from mtpi.sim.config import TaskConfig
@@ -67,7 +68,7 @@ class LoggerConfig:
 @dataclass
 class TrainConfig:
     task: TaskConfig = field(default_factory=TaskConfig)
-    policy: Any = MISSING  # policy group entry (_target_), e.g. policy=mtpi
+    policy: Any = MISSING  # policy group entry (_target_), e.g. policy=mtpi: a plain dict
     data: DataConfig = field(default_factory=DataConfig)
     retarget: RetargetConfig = field(default_factory=RetargetConfig)
     loss: LossConfig = field(default_factory=LossConfig)
@@ -79,4 +80,5 @@ class TrainConfig:
     overwrite: bool = False  # replace a run already in `out`
 
     def __post_init__(self):
+        self.policy = plain(self.policy)  # its schema's dataclass (conf/policy/NAME.yaml)
         check_seed(self.seed)
