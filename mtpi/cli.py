@@ -113,6 +113,22 @@ def one_line_config_errors():
         hydra_utils.run_and_report = report
 
 
+# Hydra's report of a config file's key that the typed node it merges into has no field for
+SCHEMA_KEY_ERROR = (
+    r"In '(?P<file>[^']+)': ConfigKeyError raised while composing config:\n"
+    r"Key '[^']+' not in '(?P<schema>\w+)'\n\s*full_key: (?P<key>\S+)"
+)
+
+
+def schema_fields() -> dict[str, list[str]]:
+    """The fields of each policy schema (``mtpi.config.POLICY_SCHEMAS``), by class name."""
+    import dataclasses
+
+    from mtpi.config import POLICY_SCHEMAS
+
+    return {c.__name__: [f.name for f in dataclasses.fields(c)] for c in POLICY_SCHEMAS.values()}
+
+
 def config_error_line(e: Exception) -> str:
     """Hydra's error on a command line it cannot compose, as one line naming the choices."""
     from hydra.errors import MissingConfigException
@@ -132,6 +148,12 @@ def config_error_line(e: Exception) -> str:
         return (
             f"--config-name {e.missing_cfg_file}: no such config (the configs: {', '.join(names)})"
         )
+    merged = re.match(SCHEMA_KEY_ERROR, text)
+    fields = schema_fields().get(merged["schema"]) if merged else None
+    if fields is not None:  # a group's yaml sets a key its schema lacks: experiment=quickstart
+        # (MT-π's settings) with policy=act
+        node, _, name = merged["key"].rpartition(".")
+        return unknown_key(f"conf/{merged['file']}.yaml sets {merged['key']}", node, name, fields)
     given = re.search(r"use \+(\S+)$", text, re.M)  # the override as it was typed
     key = re.match(r"Could not override '([^']+)'", text)
     what = given.group(1) if given else (key.group(1) if key else None)

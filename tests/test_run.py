@@ -187,6 +187,8 @@ STYLES = "(NAME: matched, natural, robot)"
          "act, dp, mtpi, oracle)"),
         ("mtpi.train", ["trainer.stepz=3"], "trainer.stepz=3: trainer has no key 'stepz' (its "
          "keys: steps, batch_size, lr, "),
+        ("mtpi.train", ["experiment=quickstart", "policy=act"], "conf/experiment/quickstart.yaml "
+         "sets policy.feature_dim: policy has no key 'feature_dim' (its keys: _target_, cameras, "),
         ("mtpi.eval", ["policy.noise_px=2"], "policy.noise_px=2: policy has no key 'noise_px' "
          "(its keys: none; give policy=NAME first, NAME: act, dp, mtpi, oracle)"),
         ("mtpi.train", ["-m", "trainer.stepz=1,2"], "trainer.stepz=1: trainer has no key 'stepz'"),
