@@ -210,8 +210,10 @@ def check_arguments(cfg: dict, source: str | None = None) -> None:
     """Refuse (one-line ``UserError``) a policy config with a key its class's constructor does
     not take, or a value of the wrong type for an annotated simple argument (``policy.d_model=
     abc``), in the policy and in each of its ``_target_`` parts (``policy.encoder``,
-    ``policy.backbone``, ...): a constructor's signature is its schema, and its defaults the only
-    ones. ``source``: where the config comes from (``checkpoint PATH``), named first."""
+    ``policy.backbone``, ...): a constructor's signature is its schema, its annotations the only
+    types (a built-in policy's keys and defaults: its config dataclass, which its constructor's
+    defaults read; ``mtpi.config.POLICY_SCHEMAS``). ``source``: where the config comes from
+    (``checkpoint PATH``), named first."""
     _check_arguments(cfg, "policy", f"{source}: " if source else "")
 
 
