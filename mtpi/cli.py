@@ -140,8 +140,7 @@ def config_error_line(e: Exception) -> str:
     text, cause = str(e), e.__cause__
     if isinstance(e, MissingConfigException) and e.options and e.missing_cfg_file:
         group, _, name = e.missing_cfg_file.rpartition("/")
-        # not the schemas mtpi.config stores in a group (policy/act_schema): no option to pick
-        return unknown_option(group, name, [o for o in e.options if not o.endswith("_schema")])
+        return unknown_option(group, name, e.options)
     if isinstance(e, MissingConfigException) and text.startswith("Cannot find primary config"):
         dirs = [Path(d) for d in re.findall(r"path=file://(\S+)", text)]  # conf/, --config-dir
         names = sorted({name for d in dirs for name in group_options("", d)})

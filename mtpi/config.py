@@ -4,7 +4,7 @@ Each schema lives beside the code that uses it, torch-free (``sim/config.py``,
 ``data/config.py``, ``control/config.py``, ``models/config.py``, ``training/config.py``,
 ``evaluation/config.py``); this module adds ``mtpi.run``'s (``RunConfig``: collect -> train ->
 evaluate), registers the four entry points' schemas and the built-in policies'
-(``policy/NAME_schema``, beside each policy: ``mtpi/policies/NAME/config.py``) and turns a
+(group ``policy_schema``, beside each policy: ``mtpi/policies/NAME/config.py``) and turns a
 composed config into checked dataclasses (``typed``). Each entry point's yaml in ``conf/``
 starts from one of them, each ``conf/policy/NAME.yaml`` from its policy's; group files
 (``task/``, ``embodiment/``, ...) are merged onto the typed fields and validated.
@@ -26,7 +26,8 @@ from mtpi.policies.oracle.config import OracleConfig
 from mtpi.resolvers import register_resolvers
 from mtpi.training.config import TrainConfig
 
-# each conf/policy/NAME.yaml starts from NAME_schema (``defaults: [NAME_schema, _self_]``): its
+# each conf/policy/NAME.yaml starts from its schema (``defaults: [/policy_schema@_here_: NAME,
+# _self_]``, a group of its own so that ``policy=`` offers no schema): its
 # policy's arguments and their defaults, so a yaml sets only what differs, ``policy.X=...`` needs
 # no ``+`` and a misspelt key fails as the config is composed. Keys and defaults only: the fields
 # are ``Any``, the constructor's annotations their types (``registry.check_arguments``), as a
@@ -70,7 +71,7 @@ def register() -> None:
     cs.store(name="train_schema", node=TrainConfig)
     cs.store(name="run_schema", node=RunConfig)
     for name, schema in POLICY_SCHEMAS.items():
-        cs.store(group="policy", name=f"{name}_schema", node=schema)
+        cs.store(group="policy_schema", name=name, node=schema)
 
 
 __all__ = ["CollectConfig", "EvalConfig", "RunConfig", "TrainConfig", "register", "typed"]

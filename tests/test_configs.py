@@ -269,7 +269,10 @@ def test_no_policy_default_is_spelled_twice():
     assert sorted(POLICY_SCHEMAS) == GROUPS["policy"]
     for name, schema in POLICY_SCHEMAS.items():
         given = OmegaConf.to_container(OmegaConf.load(CONF / "policy" / f"{name}.yaml"))
-        assert given["defaults"][0] == f"{name}_schema" and given["defaults"][-1] == "_self_"
+        assert (
+            given["defaults"][0] == {"/policy_schema@_here_": name}
+            and given["defaults"][-1] == "_self_"
+        )
         params = inspect.signature(get_object(given["_target_"])).parameters
         fields = {f.name: f.default for f in dataclasses.fields(schema)}
         assert set(params) - set(fields) <= {"num_keypoints", "retargeter"}, name

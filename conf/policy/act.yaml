@@ -3,7 +3,7 @@
 # Paper sizes (GPU): every setting and its default is ACTConfig's (mtpi/policies/act/config.py);
 # here only what differs. experiment=quickstart_act is the CPU preset. Robot demos only.
 defaults:
-  - act_schema
+  - /policy_schema@_here_: act
   - override /retarget@_global_.retarget: "off"
   - override /backbone@_global_.backbone: null  # ACT's transformer is its own
   - _self_

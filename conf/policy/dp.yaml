@@ -4,7 +4,7 @@
 # here only what differs. experiment=quickstart_dp is the CPU preset. Learns from robot demos only
 # (data.human_demos=0).
 defaults:
-  - dp_schema
+  - /policy_schema@_here_: dp
   - override /retarget@_global_.retarget: "off"  # no keypoints to retarget
   - _self_
 _target_: mtpi.policies.diffusion_policy.DiffusionPolicy

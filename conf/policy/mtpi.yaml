@@ -2,7 +2,7 @@
 # Encoder and backbone come from their own groups (encoder=..., backbone=...). Every setting and
 # its default is MTPiConfig's (mtpi/policies/mtpi/config.py); here only what the run gives it.
 defaults:
-  - mtpi_schema
+  - /policy_schema@_here_: mtpi
   - _self_
 _target_: mtpi.policies.mtpi.MTPiPolicy
 horizon: ${data.horizon}
