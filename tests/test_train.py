@@ -12,7 +12,7 @@ import torch
 from omegaconf import OmegaConf
 
 from mtpi.config import register
-from mtpi.core.checkpoint import checkpoint_path, read_checkpoint
+from mtpi.core.checkpoint import checkpoint_path, kept_checkpoints, read_checkpoint
 from mtpi.core.errors import UserError
 from mtpi.core.schema import DEFAULT_HAND_SUBSET
 from mtpi.data.store import EpisodeStore
@@ -119,6 +119,25 @@ def test_resume_continues_where_the_run_stopped(stores, tmp_path, monkeypatch, p
     lam = [r["train/da_lambda"] for r in rows]
     assert lam[0] > 0 and all(x < y for x, y in zip(lam, lam[1:], strict=False))
     assert resumed["retargeter"] == straight["retargeter"]
+
+
+def test_keep_every_keeps_a_checkpoint_per_nth_step_that_evaluation_loads(stores, tmp_path):
+    result = pipeline.train(
+        config(stores, tmp_path, "trainer.steps=6", "trainer.ckpt_every=4", "trainer.keep_every=2")
+    )
+    kept = kept_checkpoints(tmp_path)
+    assert list(kept) == [2, 4, 6] and not list(tmp_path.glob("checkpoints/*.tmp"))
+    # the last one is the finished run's checkpoint itself; the earlier ones are their step's
+    assert digest(kept[6]) == digest(Path(result["checkpoint"]))
+    steps = {s: read_checkpoint(p) for s, p in kept.items()}
+    assert [c["train_state"]["step"] for c in steps.values()] == [2, 4, 6]
+    assert [c["finished"] for c in steps.values()] == [False, False, True]
+    w2, w4 = (steps[s]["state_dict"]["offset_half_range"] for s in (2, 4))
+    assert torch.equal(w2, w4)  # the normaliser is fitted once; the weights move:
+    assert any(
+        not torch.equal(steps[2]["state_dict"][k], v) for k, v in steps[4]["state_dict"].items()
+    )
+    assert load_policy(kept[2]).training is False
 
 
 def test_finished_run_is_not_overwritten_unless_asked(stores, tmp_path):

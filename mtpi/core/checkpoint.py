@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +41,17 @@ MARK = "__mtpi__"  # the key of an encoded node: {"__mtpi__": "tensor" | "ndarra
 def checkpoint_path(run_dir: str | Path) -> Path:
     """Where a training run in ``run_dir`` keeps its checkpoint."""
     return Path(run_dir) / "checkpoints" / FILE_NAME
+
+
+def kept_checkpoint_path(run_dir: str | Path, step: int) -> Path:
+    """Where a run kept its checkpoint of ``step`` (``trainer.keep_every``)."""
+    return Path(run_dir) / "checkpoints" / f"step_{step:06d}.safetensors"
+
+
+def kept_checkpoints(run_dir: str | Path) -> dict[int, Path]:
+    """A run's kept checkpoints (``trainer.keep_every``), by step, in step order."""
+    found = Path(run_dir).glob("checkpoints/step_*.safetensors")
+    return dict(sorted((int(p.stem.removeprefix("step_")), p) for p in found))
 
 
 def legacy_checkpoint_path(run_dir: str | Path) -> Path:
@@ -129,6 +141,14 @@ def _decode(node, tensors: dict[str, torch.Tensor] | None):
 
 
 # ---- files ----------------------------------------------------------------------------------------
+def copy_checkpoint(source: str | Path, path: str | Path) -> None:
+    """Copy the checkpoint ``source`` to ``path`` via a temporary file and a rename."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    shutil.copyfile(source, tmp)
+    os.replace(tmp, path)
+
+
 def save_checkpoint(path: str | Path, payload: dict) -> None:
     """Write ``payload`` to ``path`` via a temporary file and a rename (never half-written)."""
     path = Path(path)

@@ -29,6 +29,9 @@ class TrainerConfig:
     log_every: int = 50
     val_every: int = 1000  # 0 = only at the end
     ckpt_every: int = 1000
+    # also keep the checkpoint of every N-th step as checkpoints/step_NNNNNN.safetensors (0: only
+    # last.safetensors): a series to evaluate along training (mtpi.eval checkpoint=...)
+    keep_every: int = 0
     num_workers: int = 0  # DataLoader worker processes (windows are in memory: 0 is usually best)
     # batches prepared ahead in a background thread; None = 2 on CUDA, 0 (inline) on the CPU,
     # where the thread's kernels compete with the step's for the same cores (measured: slower)
@@ -50,8 +53,10 @@ class TrainerConfig:
                 f"lr={self.lr}, weight_decay={self.weight_decay}, warmup_steps={self.warmup_steps}, "
                 f"grad_clip={self.grad_clip}"
             )
-        if self.log_every < 1 or self.ckpt_every < 1 or self.val_every < 0:
-            raise ValueError("trainer.log_every and ckpt_every must be >= 1, val_every >= 0")
+        if self.log_every < 1 or self.ckpt_every < 1 or self.val_every < 0 or self.keep_every < 0:
+            raise ValueError(
+                "trainer.log_every and ckpt_every must be >= 1, val_every and keep_every >= 0"
+            )
 
 
 @dataclass

@@ -4,7 +4,8 @@ A policy only needs ``compute_loss(batch, progress) -> {"total": loss, ...}`` (p
 [0, 1] drives schedules such as DANN's) and, for validation, ``predict``. The trainer owns:
 AdamW, cosine LR with linear warm-up (diffusers' schedule), gradient clipping, an EMA copy of the
 weights, checkpoints every ``ckpt_every`` steps and at the end (EMA weights as ``state_dict``,
-plus everything needed to resume bit-for-bit), validation with the EMA weights, JSONL/wandb
+plus everything needed to resume bit-for-bit; ``keep_every``: a copy of every N-th step's kept
+beside it), validation with the EMA weights, JSONL/wandb
 metrics (with per-term gradient norms and a feature collapse alarm, ``diagnostics.py``) and a
 progress bar. CUDA is used when present (``device=auto``).
 """
@@ -23,7 +24,12 @@ from diffusers.optimization import get_cosine_schedule_with_warmup
 from torch.utils.data import DataLoader
 from tqdm import tqdm
 
-from mtpi.core.checkpoint import checkpoint_path, save_checkpoint
+from mtpi.core.checkpoint import (
+    checkpoint_path,
+    copy_checkpoint,
+    kept_checkpoint_path,
+    save_checkpoint,
+)
 from mtpi.core.errors import UserError
 from mtpi.data.windows import keep_batch
 from mtpi.training.config import TrainerConfig
@@ -97,6 +103,8 @@ class Trainer:
 
     # ---- state -------------------------------------------------------------------------------
     def save(self, finished: bool = False) -> None:
+        """Write ``checkpoints/last.safetensors``; at a step ``keep_every`` divides, a copy
+        beside it as ``checkpoints/step_NNNNNN.safetensors``."""
         save_checkpoint(
             self.ckpt_path,
             {
@@ -118,6 +126,11 @@ class Trainer:
                 },
             },
         )
+        if self._keeps(self.step):
+            copy_checkpoint(self.ckpt_path, kept_checkpoint_path(self.out_dir, self.step))
+
+    def _keeps(self, step: int) -> bool:
+        return bool(self.cfg.keep_every) and step % self.cfg.keep_every == 0
 
     def load(self, ckpt: dict) -> None:
         st = ckpt["train_state"]
@@ -233,7 +246,8 @@ class Trainer:
                 n = 0
             if cfg.val_every and self.step % cfg.val_every == 0 and self.step < cfg.steps:
                 self.run_validation()
-            if cfg.ckpt_every and self.step % cfg.ckpt_every == 0 and self.step < cfg.steps:
+            due = self.step % cfg.ckpt_every == 0 or self._keeps(self.step)
+            if due and self.step < cfg.steps:  # the last step's: fit's, finished
                 self.save()
 
 
