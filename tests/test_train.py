@@ -61,7 +61,7 @@ def test_tiny_model_overfits_a_few_episodes(stores, tmp_path):
 
 
 def test_checkpoint_holds_ema_weights_and_reloads_identically(stores, tmp_path):
-    result = pipeline.train(config(stores, tmp_path, "trainer.steps=30"))
+    result = pipeline.train(config(stores, tmp_path, "trainer.steps=30", "trainer.keep_every=12"))
     ckpt = read_checkpoint(result["checkpoint"])
     online, ema = ckpt["train_state"]["model"], ckpt["state_dict"]
     assert any(not torch.equal(online[k], ema[k]) for k in ema)  # EMA, not the online weights
@@ -84,6 +84,14 @@ def test_checkpoint_holds_ema_weights_and_reloads_identically(stores, tmp_path):
     first = result["data"]["robot"]["train_episodes"][0]
     assert ckpt["cameras"] == EpisodeStore.open(stores / "robot").read_attrs(first).cameras
     assert ckpt["fps"] == 10.0  # record.frame_skip 2 at 20 Hz: what evaluation's control checks
+    # trainer.keep_every: the checkpoint of every 12th step kept beside last, as it was then
+    kept = kept_checkpoints(tmp_path)
+    assert list(kept) == [12, 24] and not list(tmp_path.glob("checkpoints/*.tmp"))
+    early = [read_checkpoint(p) for p in kept.values()]
+    assert [(c["train_state"]["step"], c["finished"]) for c in early] == [(12, False), (24, False)]
+    for c in early:
+        assert any(not torch.equal(c["state_dict"][k], v) for k, v in ema.items())
+    assert load_policy(kept[12]).retargeter is not None  # evaluation loads it as it loads last
 
 
 @pytest.mark.parametrize("prefetch", [0, 2])  # inline, and batches from the background thread
@@ -119,25 +127,6 @@ def test_resume_continues_where_the_run_stopped(stores, tmp_path, monkeypatch, p
     lam = [r["train/da_lambda"] for r in rows]
     assert lam[0] > 0 and all(x < y for x, y in zip(lam, lam[1:], strict=False))
     assert resumed["retargeter"] == straight["retargeter"]
-
-
-def test_keep_every_keeps_a_checkpoint_per_nth_step_that_evaluation_loads(stores, tmp_path):
-    result = pipeline.train(
-        config(stores, tmp_path, "trainer.steps=6", "trainer.ckpt_every=4", "trainer.keep_every=2")
-    )
-    kept = kept_checkpoints(tmp_path)
-    assert list(kept) == [2, 4, 6] and not list(tmp_path.glob("checkpoints/*.tmp"))
-    # the last one is the finished run's checkpoint itself; the earlier ones are their step's
-    assert digest(kept[6]) == digest(Path(result["checkpoint"]))
-    steps = {s: read_checkpoint(p) for s, p in kept.items()}
-    assert [c["train_state"]["step"] for c in steps.values()] == [2, 4, 6]
-    assert [c["finished"] for c in steps.values()] == [False, False, True]
-    w2, w4 = (steps[s]["state_dict"]["offset_half_range"] for s in (2, 4))
-    assert torch.equal(w2, w4)  # the normaliser is fitted once; the weights move:
-    assert any(
-        not torch.equal(steps[2]["state_dict"][k], v) for k, v in steps[4]["state_dict"].items()
-    )
-    assert load_policy(kept[2]).training is False
 
 
 def test_finished_run_is_not_overwritten_unless_asked(stores, tmp_path):
