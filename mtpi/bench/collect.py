@@ -18,6 +18,8 @@ import time
 
 import numpy as np
 
+from mtpi.core.schema import TRACK_VIEWS
+
 
 def plain_loop(task: str, embodiment: str, seeds: list[int], size: int) -> dict:
     from mtpi.sim.experts import ScriptedExpert
@@ -40,7 +42,7 @@ def plain_loop(task: str, embodiment: str, seeds: list[int], size: int) -> dict:
         expert = ScriptedExpert(env, np.random.default_rng([seed, 1]))
         images = []
         while not expert.done:
-            images.append([obs["cam_left_image"], obs["cam_right_image"]])
+            images.append([obs[f"{view}_image"] for view in TRACK_VIEWS])
             action = expert.act(env)
             obs, *_ = env.step(action if action is not None else np.zeros(env.action_dim))
             steps += 1
