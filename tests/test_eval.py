@@ -19,6 +19,7 @@ from mtpi.policies.base import EpisodeContext, Observation
 from mtpi.policies.oracle import OraclePolicy
 from mtpi.sim.config import TaskConfig
 from tests.cli import run_cli
+from tests.factories import make_recorder
 
 
 @pytest.fixture(scope="module")
@@ -267,6 +268,46 @@ def test_the_robot_closes_the_drawer_on_the_hands_matched_push(direction):
     result = ev.run_episode(0, episode_seed(0, "eval", 0))
     ev.close()
     assert result["success"], result
+
+
+def test_alternate_gives_each_direction_to_every_other_scene_for_the_env_and_the_policy():
+    """``task.direction=alternate``: scene i starts with the door open on the side that
+    ``ALTERNATE[i % 2]`` closes (left: the door at -y), the policy is told that direction, and
+    the record keeps the option; 4 scenes hold 2 of each."""
+    from mtpi.evaluation.evaluator import evaluate
+
+    seen = []
+
+    class Told(OraclePolicy):
+        def reset(self, context):
+            seen.append(context.task_options["direction"])
+            super().reset(context)
+
+    cfg = EvalConfig(
+        task=TaskConfig(name="drawer", direction="alternate"), num_episodes=4, max_steps=1
+    )
+    ev = Evaluator(cfg, Told())
+    sides = []
+    for i in range(4):
+        ev._start(i, scene_seed(0, "dev", i))
+        sides.append(np.sign(ev.env.door_y()))
+    ev.close()
+    assert seen == ["left", "right", "left", "right"] and sides == [-1, 1, -1, 1]
+    run = evaluate(dataclasses.replace(cfg, progress=False), lambda: OraclePolicy())
+    assert [e["task_info"]["direction"] for e in run["episodes"]] == seen
+    assert run["task_options"] == {"direction": "alternate"}
+    with pytest.raises(ValueError, match="left, right, both or alternate"):
+        TaskConfig(name="drawer", direction="alternating")
+
+
+def test_a_recorder_alternates_the_direction_by_episode_index():
+    rec = make_recorder("drawer", "human", direction="alternate")
+    pushes = []
+    for i in range(3):
+        rec._start(episode_seed(0, "human", i), i)
+        pushes.append((rec.env.episode_info["direction"], np.sign(rec.env.door_y())))
+    rec.close()
+    assert pushes == [("left", -1), ("right", 1), ("left", -1)]
 
 
 def test_eval_seeds_are_disjoint_from_training_seeds_and_between_splits():

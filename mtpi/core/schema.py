@@ -46,6 +46,9 @@ NUM_HAND_JOINTS = len(HAND_JOINT_NAMES)
 # ``hand_subset``, NUM_HAND_JOINTS stands for the palm anchor (``embodiment.hand_anchor=palm``).
 DEFAULT_HAND_SUBSET = (0, 2, 4, 5, 8)
 DIRECTIONS = ("left", "right", "both")  # drawer: the push direction, or either drawn per episode
+# task.direction=alternate (TaskConfig.options(index)): episode i pushes ALTERNATE[i % 2], so an
+# even number of episodes holds exactly as many of each direction, the same ones for every method
+ALTERNATE = ("left", "right")
 EMBODIMENTS = ("robot", "human")
 EMBODIMENT_ID = {"robot": 0, "human": 1}  # the ``embodiment`` entry of a training batch
 

@@ -36,7 +36,7 @@ class _CollectWorker:
         rec = self.recorder
         t0 = time.perf_counter()
         for attempt in range(max_retries + 1):
-            ep = rec.record(episode_seed(seed, rec.emb.name, index, attempt))
+            ep = rec.record(episode_seed(seed, rec.emb.name, index, attempt), index=index)
             if ep is not None:
                 ep.attrs.attempts = attempt + 1
                 self.store.write_episode(index, ep)

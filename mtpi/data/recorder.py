@@ -50,7 +50,7 @@ class Recorder:
 
         self.task, self.emb, self.rec = task, embodiment, record
         self.labels_grasps = labels_grasps(task.name, embodiment.grasp_label)
-        self.env = make_env(task.name, embodiment.name, task_options=task.options())
+        self.env = make_env(task.name, embodiment.name, task_options=task.options(0))
         cam = record.camera
         self.renderer = FastRenderer(self.env.mj_model, cam.width, cam.height, shadows=cam.shadows)
         self.specs = {c.name: c for c in self.env.camera_specs}
@@ -75,21 +75,22 @@ class Recorder:
                 T = look_at(np.array(spec.eye), np.array(spec.target))
             set_camera_pose(self.env.mj_model, name, T)
 
-    def record(self, seed: int, on_frame=None) -> schema.Episode | None:
-        """One attempt from scene ``seed``; ``None`` if the demonstrator did not succeed.
+    def record(self, seed: int, on_frame=None, index: int = 0) -> schema.Episode | None:
+        """One attempt from scene ``seed`` of episode ``index`` (whose task options it takes:
+        ``direction=alternate``); ``None`` if the demonstrator did not succeed.
 
         ``on_frame(env, renderer)``, if given, is called at every stored frame (for checks).
         """
-        expert, cams = self._start(seed)
+        expert, cams = self._start(seed, index)
         frames = _Frames.of(self.views, self.store_wrist)
         if not self._demonstrate(expert, frames, on_frame) or not self.env._check_success():
             return None
         P = {v: (np.asarray(c.K), np.asarray(c.cam_to_world)) for v, c in cams.items()}
         return self._episode(seed, cams, P, frames.per_frame, frames.rgb, frames.dist)
 
-    def _start(self, seed: int) -> tuple:
-        """Place the cameras and reset the scene of ``seed``; ``(expert, cameras)``: the seeded
-        demonstrator and each view's calibration."""
+    def _start(self, seed: int, index: int) -> tuple:
+        """Place the cameras and reset the scene of ``seed`` with episode ``index``'s task
+        options; ``(expert, cameras)``: the seeded demonstrator and each view's calibration."""
         import mujoco
 
         from mtpi.sim.cameras import camera_params
@@ -97,6 +98,7 @@ class Recorder:
 
         env, cam = self.env, self.rec.camera
         self._place_cameras(np.random.default_rng([seed, 3]))
+        env.task_options = self.task.options(index)
         env.reset(seed=seed)
         mujoco.mj_forward(env.mj_model, env.mj_data)
         expert = ScriptedExpert(env, np.random.default_rng([seed, 1]), self.emb.style)

@@ -83,10 +83,10 @@ class Evaluator:
         from mtpi.sim.tasks import make_env
 
         self.cfg, self.policy, self.video_dir = cfg, policy, video_dir  # video: an mp4 per episode
-        self.task, self.task_options = cfg.task.name, cfg.task.options()
+        self.task = cfg.task.name
         self.max_steps = cfg.episode_steps
         w, h = cfg.camera.width, cfg.camera.height
-        self.env = make_env(self.task, "robot", task_options=self.task_options)
+        self.env = make_env(self.task, "robot", task_options=cfg.task.options(0))
         self.renderer = FastRenderer(self.env.mj_model, w, h)
         self.views = [c.name for c in self.env.camera_specs]
         self.env.reset(seed=0)
@@ -187,12 +187,14 @@ class Evaluator:
     def _start(self, index: int, seed: int) -> dict:
         """Reset the scene of ``seed`` (changed, with ``perturb``), the policy and the controller;
         returns what the change drew."""
+        options = self.cfg.task.options(index)  # direction=alternate: this episode's direction
+        self.env.task_options = options
         self.env.reset(seed=seed)
         perturbed = {}
         if self.perturbation is not None:  # the same change for every policy: seeded by the scene
             perturbed = self.perturbation.apply(perturb_seed(self.cfg.seed, self.cfg.split, index))
             self.cameras = self.calibrate()  # the controller knows where the cameras went
-        self.policy.reset(EpisodeContext(self.task, seed, dict(self.task_options)))
+        self.policy.reset(EpisodeContext(self.task, seed, dict(options)))
         self.controller.reset()
         return perturbed
 

@@ -90,21 +90,29 @@ class DemoStyleConfig:
 @dataclass
 class TaskConfig:
     name: str = "???"
-    direction: str = "both"  # drawer only: left | right | both
+    # drawer only: left | right | both (drawn per episode) | alternate (episode i pushes
+    # schema.ALTERNATE[i % 2]: exactly half the episodes each way)
+    direction: str = "both"
     max_steps: int = 400  # control steps per attempt
 
     def __post_init__(self):
         if self.name != MISSING:  # MISSING: the schema's own default
             task_spec(self.name)  # ValueError naming the tasks if there is no such task
-        if self.direction not in schema.DIRECTIONS:
-            raise ValueError(f"task.direction must be left, right or both, got {self.direction!r}")
+        if self.direction not in (*schema.DIRECTIONS, "alternate"):
+            raise ValueError(
+                f"task.direction must be left, right, both or alternate, got {self.direction!r}"
+            )
         if self.max_steps < 1:
             raise ValueError(f"task.max_steps must be >= 1, got {self.max_steps}")
 
-    def options(self) -> dict:
+    def options(self, index: int | None = None) -> dict:
         """The env's task options (``make_env(..., task_options=...)``): the fields its
-        ``TaskSpec.options`` names (the drawer's direction)."""
-        return {k: getattr(self, k) for k in task_spec(self.name).options}
+        ``TaskSpec.options`` names (the drawer's direction). With ``index``, those of episode
+        ``index``: ``direction=alternate`` becomes ``schema.ALTERNATE[index % 2]``."""
+        opts = {k: getattr(self, k) for k in task_spec(self.name).options}
+        if index is not None and opts.get("direction") == "alternate":
+            opts["direction"] = schema.ALTERNATE[index % len(schema.ALTERNATE)]
+        return opts
 
 
 @dataclass

@@ -116,7 +116,10 @@ class DrawerEnv(MtpiEnv):
     def _place(self, rng):
         opt = self.task_options.get("direction", "both")
         if opt not in DIRECTIONS:
-            raise ValueError(f"task.direction must be left, right or both, got {opt!r}")
+            raise ValueError(
+                f"the drawer's direction option must be left, right or both, got {opt!r}"
+                " (task.direction=alternate is resolved per episode: TaskConfig.options(index))"
+            )
         direction = opt if opt != "both" else str(rng.choice(["left", "right"]))
         offset = rng.uniform(0.10, 0.16)
         # pushing left (+y) closes a door that starts on the right (-y)
