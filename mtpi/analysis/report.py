@@ -24,6 +24,7 @@ import pandas as pd
 
 from mtpi.analysis.convergence import TAIL, TOL, convergence_table
 from mtpi.analysis.figures import HUMAN, ROBOT, bars, heatmap, scaling_figure
+from mtpi.analysis.human_only import human_only_markdown
 from mtpi.analysis.scaling import per_seed_rates, scaling_markdown
 from mtpi.analysis.sweep import (
     cell_summary,
@@ -423,6 +424,8 @@ def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: li
         *factor_markdown(changes or {}, protocol),
         *(offset_markdown(episodes, keys) if episodes is not None else []),
         *(scaling_markdown(episodes) if heatmap_keys(keys) and episodes is not None else []),
+        # the drawer's claims, Holm over a family: a protocol's record only
+        *(human_only_markdown(episodes, keys) if protocol and episodes is not None else []),
         *convergence_markdown(root),
     ]
     bad = df[df["status"].isin(["failed", "incomplete"])]

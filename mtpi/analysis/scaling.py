@@ -21,8 +21,18 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from mtpi.analysis.claims import (
+    decide,
+    flip_cell,
+    interval_cell,
+    p_cell,
+    paired_seeds,
+    points_cell,
+    seeds_cell,
+    table_lines,
+)
 from mtpi.analysis.figures import HUMAN, ROBOT
-from mtpi.analysis.stats import holm, seed_bootstrap_mean, seed_slopes, seed_test
+from mtpi.analysis.stats import seed_bootstrap_mean, seed_slopes, seed_test
 
 MT = "MT-π"
 BASELINES = ("DP", "ACT")
@@ -45,39 +55,7 @@ def _outcomes(episodes: pd.DataFrame, method: str, robot: int, human: int) -> pd
 def compare(episodes: pd.DataFrame, a: tuple, b: tuple) -> dict | None:
     """Cell ``a`` minus cell ``b`` (each ``(method, robot, human)``), paired by seed and scene:
     the seed-level test's fields, or None where they share no seed."""
-    ta, tb = _outcomes(episodes, *a), _outcomes(episodes, *b)
-    seeds = sorted(set(ta.columns) & set(tb.columns))
-    if not seeds:
-        return None
-    diffs = []
-    for s in seeds:
-        both = pd.concat([ta[s], tb[s]], axis=1, keys=["a", "b"]).dropna()
-        diffs.append(100 * (both["a"].mean() - both["b"].mean()))
-    t = seed_test(np.round(diffs, 9))  # 14.000000000000002 -> 14
-    return {
-        "seeds": len(seeds),
-        "per_seed": t.per_seed,
-        "mean": t.mean,
-        "t_low": t.low,
-        "t_high": t.high,
-        "p": t.p,
-        "sign_flip_p": t.sign_flip_p,
-        "agree": t.agree,
-        "test": t,
-    }
-
-
-def _decide(rows: list[dict]) -> pd.DataFrame:
-    """Holm over the family (the rows), and each row's wording."""
-    table = pd.DataFrame(rows)
-    if table.empty:
-        return table
-    table["p_holm"] = holm(table["p"].to_numpy())
-    table["verdict"] = [
-        r["test"].wording(r["p_holm"]) if not np.isnan(r["p_holm"]) else r["test"].wording()
-        for _, r in table.iterrows()
-    ]
-    return table.drop(columns="test")
+    return paired_seeds(_outcomes(episodes, *a), _outcomes(episodes, *b))
 
 
 def human_gain(episodes: pd.DataFrame, robots=(5, 10)) -> pd.DataFrame:
@@ -89,7 +67,7 @@ def human_gain(episodes: pd.DataFrame, robots=(5, 10)) -> pd.DataFrame:
             c = compare(episodes, (MT, r, int(h)), (MT, r, 0))
             if c:
                 rows.append({ROBOT: r, HUMAN: int(h), **c})
-    return _decide(rows)
+    return decide(rows)
 
 
 def _positive_count_slopes(cell: pd.DataFrame) -> tuple[list, dict]:
@@ -131,7 +109,7 @@ def doubling_gain(episodes: pd.DataFrame, robots=(5, 10)) -> pd.DataFrame:
                 "test": t,
             }
         )
-    return _decide(rows)
+    return decide(rows)
 
 
 def baseline_match(episodes: pd.DataFrame, margin: float = MARGIN) -> pd.DataFrame:
@@ -144,7 +122,7 @@ def baseline_match(episodes: pd.DataFrame, margin: float = MARGIN) -> pd.DataFra
             c = compare(episodes, (MT, int(r), 0), (base, int(r), 0))
             if c:
                 rows.append({"against": base, ROBOT: int(r), **c})
-    table = _decide(rows)
+    table = decide(rows)
     if table.empty:
         return table
     inside = (table["t_low"] <= 0) & (table["t_high"] >= 0)
@@ -205,34 +183,6 @@ def trends(episodes: pd.DataFrame) -> pd.DataFrame:
 
 
 # ---- the page's sections ---------------------------------------------------------------------
-def _points(v: float) -> str:
-    return "-" if v is None or np.isnan(v) else f"{v:+.0f}"
-
-
-def _seeds(values) -> str:
-    return ", ".join(f"{v:+.0f}" for v in values)
-
-
-def _interval(row, lo="t_low", hi="t_high") -> str:
-    return f"{_points(row['mean'])} [{_points(row[lo])}, {_points(row[hi])}]"
-
-
-def _p(v: float) -> str:
-    return "-" if v is None or np.isnan(v) else f"{v:.3f}"
-
-
-def _flip(table: pd.DataFrame) -> list[str]:
-    """The sign-flip p where there are seeds to flip (one seed: -)."""
-    return [_p(p) if n > 1 else "-" for p, n in table[["sign_flip_p", "seeds"]].values]
-
-
-def _table(frame: pd.DataFrame) -> list[str]:
-    cols = list(frame.columns)
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    lines += ["| " + " | ".join(map(str, row)) + " |" for row in frame.itertuples(False)]
-    return lines
-
-
 def scaling_markdown(episodes: pd.DataFrame, robots=(5, 10), human: int = 100) -> list[str]:
     """The claims' sections of a heatmap sweep's page ([] without MT-π at two human counts)."""
     ok = episodes[(episodes["status"] == "ok") & (episodes["method"] == MT)]
@@ -246,7 +196,7 @@ def scaling_markdown(episodes: pd.DataFrame, robots=(5, 10), human: int = 100) -
         "",
         "## Per-seed success (points, of each job's scenes)",
         "",
-        *_table(grid.reset_index().rename(columns={ROBOT: "robot", HUMAN: "human"})),
+        *table_lines(grid.reset_index().rename(columns={ROBOT: "robot", HUMAN: "human"})),
         "",
         "## The scaling claims, with the seed as the unit",
         "",
@@ -259,32 +209,32 @@ def scaling_markdown(episodes: pd.DataFrame, robots=(5, 10), human: int = 100) -
     gain = human_gain(episodes, robots)
     if not gain.empty:
         shown = pd.DataFrame({
-            "robot": gain[ROBOT], "human": gain[HUMAN], "per seed": gain["per_seed"].map(_seeds),
-            "H+R - R, points [t 95%]": [_interval(r) for _, r in gain.iterrows()],
-            "t p": gain["p"].map(_p), "Holm p": gain["p_holm"].map(_p),
-            "sign-flip p": _flip(gain), "verdict": gain["verdict"],
+            "robot": gain[ROBOT], "human": gain[HUMAN], "per seed": gain["per_seed"].map(seeds_cell),
+            "H+R - R, points [t 95%]": [interval_cell(r) for _, r in gain.iterrows()],
+            "t p": gain["p"].map(p_cell), "Holm p": gain["p_holm"].map(p_cell),
+            "sign-flip p": flip_cell(gain), "verdict": gain["verdict"],
         })  # fmt: skip
         parts += ["", "### (S2) Human video at few robot demos: MT-π (H+R) - MT-π (R)", ""]
-        parts += _table(shown)
+        parts += table_lines(shown)
     doubling = doubling_gain(episodes, robots)
     if not doubling.empty:
         shown = pd.DataFrame({
             "robot": doubling[ROBOT], "over human": doubling["human counts"],
-            "per seed": doubling["per_seed"].map(_seeds),
-            "points per doubling [t 95%]": [_interval(r) for _, r in doubling.iterrows()],
-            "[seed bootstrap]": [f"[{_points(a)}, {_points(b)}]"
+            "per seed": doubling["per_seed"].map(seeds_cell),
+            "points per doubling [t 95%]": [interval_cell(r) for _, r in doubling.iterrows()],
+            "[seed bootstrap]": [f"[{points_cell(a)}, {points_cell(b)}]"
                                  for a, b in doubling[["boot_low", "boot_high"]].values],
-            "Holm p": doubling["p_holm"].map(_p), "verdict": doubling["verdict"],
+            "Holm p": doubling["p_holm"].map(p_cell), "verdict": doubling["verdict"],
         })  # fmt: skip
         parts += ["", "### (S2) The gain per doubling of human demos", ""]
-        parts += _table(shown)
+        parts += table_lines(shown)
     match = baseline_match(episodes)
     if not match.empty:
         shown = pd.DataFrame({
             "robot": match[ROBOT], "MT-π (R) minus": match["against"],
-            "per seed": match["per_seed"].map(_seeds),
-            "points [t 95%]": [_interval(r) for _, r in match.iterrows()],
-            "Holm p": match["p_holm"].map(_p), "sign-flip p": _flip(match),
+            "per seed": match["per_seed"].map(seeds_cell),
+            "points [t 95%]": [interval_cell(r) for _, r in match.iterrows()],
+            "Holm p": match["p_holm"].map(p_cell), "sign-flip p": flip_cell(match),
             "match": match["match"],
         })  # fmt: skip
         parts += [
@@ -293,14 +243,14 @@ def scaling_markdown(episodes: pd.DataFrame, robots=(5, 10), human: int = 100) -
             f"holds 0 and lies inside +-{MARGIN:.0f} points)",
             "",
         ]
-        parts += _table(shown)
+        parts += table_lines(shown)
     fewer = fewer_robot_demos(episodes, human)
     if not fewer.empty:
         shown = pd.DataFrame({
             "baseline": fewer["against"], "its robot demos": fewer["baseline robot"],
             f"MT-π ({human} human) robot demos": fewer[ROBOT],
-            "per seed": fewer["per_seed"].map(_seeds),
-            "MT-π - baseline [t 95%]": [_interval(r) for _, r in fewer.iterrows()],
+            "per seed": fewer["per_seed"].map(seeds_cell),
+            "MT-π - baseline [t 95%]": [interval_cell(r) for _, r in fewer.iterrows()],
             "reaches": fewer["reaches"].map({True: "yes", False: "no"}),
             "smallest that reaches": fewer["smallest"].map(lambda v: "-" if pd.isna(v) else int(v)),
             "at most 60%": fewer["forty_percent"].map({True: "yes", False: "no"}),
@@ -311,19 +261,19 @@ def scaling_markdown(episodes: pd.DataFrame, robots=(5, 10), human: int = 100) -
             f"(reaches: the t-interval lies above -{MARGIN:.0f} points)",
             "",
         ]
-        parts += _table(shown)
+        parts += table_lines(shown)
     trend = trends(episodes)
     if not trend.empty:
         shown = pd.DataFrame({
             "slope along log2": trend["along"].map({HUMAN: "human demos", ROBOT: "robot demos"}),
             "at": trend["at"].str.replace(ROBOT, "robot").str.replace(HUMAN, "human"),
             "over": trend["counts"].map(lambda c: ", ".join(str(int(x)) for x in c)),
-            "per seed": trend["per_seed"].map(_seeds),
+            "per seed": trend["per_seed"].map(seeds_cell),
             "points per doubling [seed bootstrap]": [
-                _interval(r, "boot_low", "boot_high") for _, r in trend.iterrows()],
+                interval_cell(r, "boot_low", "boot_high") for _, r in trend.iterrows()],
         })  # fmt: skip
         parts += ["", "### Trends (descriptive): MT-π's success per doubling of a demo count", ""]
-        parts += _table(shown)
+        parts += table_lines(shown)
     return parts + cost_markdown(episodes)
 
 
@@ -347,5 +297,5 @@ def cost_markdown(episodes: pd.DataFrame) -> list[str]:
         f"{jobs['core_total_s'].sum() / 3600:.1f} core-hours; {resumed} resumed after an "
         "interruption (their wall time counts the last process only).",
         "",
-        *_table(by.reset_index()),
+        *table_lines(by.reset_index()),
     ]

@@ -410,31 +410,38 @@ def paired_change(
     return pd.DataFrame(rows)
 
 
+def setting_labels(ok: pd.DataFrame, keys: list[str]) -> tuple[pd.Series, pd.Series, list[str]]:
+    """Each episode row's setting: ``MT-π (H+R, 100 human[, style matched, ...])`` for MT-π with
+    human demos, naming the ``keys`` only those jobs set (how their human demos were made, e.g.
+    the demonstrator's style); ``variant`` otherwise (``MT-π (R)``, ``DP``, ``ACT``). Returns
+    the labels, which rows are H+R, and the other ``keys`` (shared coordinates, e.g. the robot
+    demos or the drawer's direction)."""
+    human = "data.human_demos"
+    is_hr = (ok["method"] == "MT-π") & (ok[human].fillna(0) > 0)
+    where = [k for k in keys if k != human and k in ok]
+    own = [k for k in where if ok.loc[~is_hr, k].isna().all() and ok.loc[is_hr, k].notna().any()]
+
+    def hr_setting(row) -> str:
+        extra = "".join(f", {k.rsplit('.', 1)[-1]} {row[k]}" for k in own if pd.notna(row[k]))
+        return f"MT-π (H+R, {int(row[human])} human{extra})"
+
+    labels = [
+        hr_setting(r) if hr else variant(r) for hr, (_, r) in zip(is_hr, ok.iterrows(), strict=True)
+    ]
+    return pd.Series(labels, index=ok.index), is_hr, [k for k in where if k not in own]
+
+
 def human_video_gain(episodes: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
     """MT-π with human demos (H+R) against each method without them, at the same coordinates
     (``keys`` other than the human-demo count, e.g. the robot-demo count or the drawer's
     direction): ``change`` = H+R minus the other, points, paired by (training seed, scene) on
     the seeds both have, with its two-level bootstrap interval and the seed-level test
     (``paired_change``). Empty when the sweep has no H+R job."""
-    human = "data.human_demos"
     # different models by design: paired by training seed and scene, never by checkpoint
     ok = episodes[episodes["status"] == "ok"].drop(columns="checkpoint", errors="ignore")
-    if ok.empty or human not in ok:
+    if ok.empty or "data.human_demos" not in ok:
         return pd.DataFrame()
-    is_hr = (ok["method"] == "MT-π") & (ok[human].fillna(0) > 0)
-    where = [k for k in keys if k != human and k in ok]
-    # a key only the H+R jobs set (how their human demos were made: the demonstrator's style)
-    # names an H+R setting; the methods without human demos are paired with each of them
-    own = [k for k in where if ok.loc[~is_hr, k].isna().all() and ok.loc[is_hr, k].notna().any()]
-    where = [k for k in where if k not in own]
-
-    def hr_setting(row) -> str:
-        extra = "".join(f", {k.rsplit('.', 1)[-1]} {row[k]}" for k in own if pd.notna(row[k]))
-        return f"MT-π (H+R, {int(row[human])} human{extra})"
-
-    ok["setting"] = [
-        hr_setting(r) if hr else variant(r) for hr, (_, r) in zip(is_hr, ok.iterrows(), strict=True)
-    ]
+    ok["setting"], is_hr, where = setting_labels(ok, keys)
     rows = []
     for hr in sorted(ok.loc[is_hr, "setting"].unique()):
         others = ok[~is_hr]

@@ -1,0 +1,114 @@
+"""The claims of a motion seen only in human video (the drawer: its robot demos push right, its
+human video both ways; the paper's 18/20 pushing left against 0/10), decided with the seed as
+the unit, from a sweep's episode rows (``load_sweep(..., episodes=True)``):
+
+- ``direction_rates``: each setting's success per training seed and direction (points).
+- ``human_only_claims``: on the human-only direction, a reference setting (MT-π (H+R) whose
+  human demos were made with the ``matched`` style: the paper's assumption that both
+  embodiments move alike) minus every other setting, paired by training seed (a seed draws the
+  same demos for every method) and scene; Holm over that family (``claims.decide``).
+- ``human_only_markdown``: both as a page's sections; one family per reference setting.
+
+A setting is ``sweep.setting_labels``': ``MT-π (H+R, 100 human, style matched)``, ``MT-π (R)``,
+``DP``, ``ACT``.
+"""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from mtpi.analysis.claims import (
+    decide,
+    flip_cell,
+    interval_cell,
+    p_cell,
+    paired_seeds,
+    seeds_cell,
+    table_lines,
+)
+from mtpi.analysis.sweep import setting_labels
+
+HUMAN_ONLY = "left"  # the direction only the human video shows (the robot demos push right)
+REFERENCE_STYLE = "style matched"  # in a reference setting's label
+
+
+def with_settings(episodes: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
+    """The finished jobs' episode rows with their ``setting`` (``keys``: the sweep's)."""
+    ok = episodes[episodes["status"] == "ok"].drop(columns="checkpoint", errors="ignore")
+    if ok.empty or "data.human_demos" not in ok or "direction" not in ok:
+        return ok.iloc[0:0].assign(setting=pd.Series(dtype=object))
+    return ok.assign(setting=setting_labels(ok, keys)[0])
+
+
+def direction_rates(episodes: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
+    """(setting, direction) rows, one column per training seed: success in points."""
+    ok = with_settings(episodes, keys)
+    return 100 * ok.groupby(["setting", "direction", "seed"])["successes"].mean().unstack("seed")
+
+
+def _outcomes(ok: pd.DataFrame, setting: str, direction: str) -> pd.DataFrame:
+    """(episode) x seed table of 0/1 successes of one setting on one direction."""
+    cell = ok[(ok["setting"] == setting) & (ok["direction"] == direction)]
+    return cell.pivot_table(index="episode", columns="seed", values="successes", aggfunc="first")
+
+
+def references(episodes: pd.DataFrame, keys: list[str]) -> list[str]:
+    """The reference settings: MT-π (H+R) with matched human demos."""
+    settings = with_settings(episodes, keys)["setting"].unique()
+    return sorted(s for s in settings if "H+R" in s and REFERENCE_STYLE in s)
+
+
+def human_only_claims(
+    episodes: pd.DataFrame, keys: list[str], reference: str, direction: str = HUMAN_ONLY
+) -> pd.DataFrame:
+    """``reference`` minus each other setting on ``direction``: the seed-level test's fields
+    (``claims.paired_seeds``), Holm's p over the family and the verdict."""
+    ok = with_settings(episodes, keys)
+    base = _outcomes(ok, reference, direction)
+    rows = []
+    for other in sorted(set(ok["setting"]) - {reference}):
+        c = paired_seeds(base, _outcomes(ok, other, direction))
+        if c:
+            rows.append({"against": other, **c})
+    return decide(rows)
+
+
+def human_only_markdown(episodes: pd.DataFrame, keys: list[str]) -> list[str]:
+    """The sections of a drawer sweep's page ([] without both directions and an H+R setting)."""
+    ok = with_settings(episodes, keys)
+    if ok.empty or ok["direction"].nunique() < 2 or not references(episodes, keys):
+        return []
+    rates = direction_rates(episodes, keys)
+    grid = rates.map(lambda v: "-" if pd.isna(v) else f"{v:.0f}")
+    grid.columns = [f"seed {s}" for s in grid.columns]
+    grid.insert(0, "mean", rates.mean(axis=1).round(1))
+    parts = [
+        "",
+        "## Per-seed success by direction (points, of each job's scenes)",
+        "",
+        *table_lines(grid.reset_index()),
+    ]
+    for reference in references(episodes, keys):
+        claims = human_only_claims(episodes, keys, reference)
+        if claims.empty:
+            continue
+        shown = pd.DataFrame({
+            "minus": claims["against"], "seeds": claims["seeds"],
+            "per seed": claims["per_seed"].map(seeds_cell),
+            "points [t 95%]": [interval_cell(r) for _, r in claims.iterrows()],
+            "t p": claims["p"].map(p_cell), "Holm p": claims["p_holm"].map(p_cell),
+            "sign-flip p": flip_cell(claims), "verdict": claims["verdict"],
+        })  # fmt: skip
+        parts += [
+            "",
+            f"### Pushing {HUMAN_ONLY} (only the human video shows it): {reference} minus each "
+            "other setting",
+            "",
+            "Paired by training seed (a seed draws the same demos for every method) and scene; "
+            "*t*: the two-sided t-test on the per-seed differences with its 95% t-interval; "
+            "*Holm*: its p adjusted over this table's rows; *sign-flip*: the exact permutation p "
+            "over seeds. **established** only where Holm's p < 0.05.",
+            "",
+            *table_lines(shown),
+        ]
+    return parts

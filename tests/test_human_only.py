@@ -1,0 +1,85 @@
+"""The drawer's claims (``mtpi.analysis.human_only``) on synthetic jobs whose per-seed rates on
+each direction are known exactly."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from mtpi.analysis.human_only import (
+    direction_rates,
+    human_only_claims,
+    human_only_markdown,
+    references,
+)
+from mtpi.analysis.stats import holm
+
+N = 20  # scenes per direction per job
+STYLE = "style@collect.human.embodiment.style"
+KEYS = ["experiment", "data.human_demos", STYLE]
+
+
+def job(method, human, style, seed, left, right=N):
+    """Episode rows of one job: the first ``left`` of its N left scenes succeed, and ``right``
+    of its N right ones."""
+    rows = []
+    for direction, k in (("left", left), ("right", right)):
+        rows += [
+            {"method": method, "data.human_demos": human, STYLE: style, "seed": seed,
+             "direction": direction, "episode": i + (N if direction == "right" else 0),
+             "successes": float(i < k), "status": "ok", "job": f"{method}{human}{style}{seed}"}
+            for i in range(N)
+        ]  # fmt: skip
+    return rows
+
+
+MATCHED = "MT-π (H+R, 100 human, style matched)"
+LEFT = {  # setting -> left successes per seed (of N)
+    (("MT-π", 100, "matched")): [18, 20, 16, 19, 17],
+    (("MT-π", 100, "natural")): [2, 0, 4],
+    (("MT-π", 0, None)): [0, 0, 0, 1, 0],
+    (("DP", 0, None)): [0, 2, 0],
+    (("ACT", 0, None)): [1, 0, 0],
+}
+
+
+@pytest.fixture
+def episodes():
+    rows = [
+        r
+        for (method, human, style), left in LEFT.items()
+        for seed, k in enumerate(left)
+        for r in job(method, human, style, seed, k)
+    ]
+    return pd.DataFrame(rows)
+
+
+def test_per_seed_rates_by_direction(episodes):
+    rates = direction_rates(episodes, KEYS)
+    assert rates.loc[(MATCHED, "left")].tolist() == [90, 100, 80, 95, 85]
+    assert rates.loc[("DP", "left")].dropna().tolist() == [0, 10, 0]
+    right = rates.xs("right", level="direction").to_numpy()
+    assert (right[~np.isnan(right)] == 100).all() and np.isnan(
+        right
+    ).sum() == 6  # 3 settings of 3 seeds
+
+
+def test_the_reference_minus_each_setting_on_the_human_only_direction_with_holm(episodes):
+    assert references(episodes, KEYS) == [MATCHED]
+    claims = human_only_claims(episodes, KEYS, MATCHED).set_index("against")
+    assert set(claims.index) == {"ACT", "DP", "MT-π (R)", "MT-π (H+R, 100 human, style natural)"}
+    # paired on the seeds both have: DP has seeds 0-2, so 90-0, 100-10, 80-0
+    assert claims.loc["DP", "per_seed"] == (90, 90, 80) and claims.loc["DP", "seeds"] == 3
+    assert claims.loc["MT-π (R)", "per_seed"] == (90, 100, 80, 90, 85)
+    assert claims.loc["MT-π (R)", "mean"] == pytest.approx(89)
+    np.testing.assert_allclose(claims["p_holm"], holm(claims["p"].to_numpy()))
+    assert claims.loc["MT-π (R)", "verdict"] == "established"
+    assert claims.loc["MT-π (R)", "sign_flip_p"] == pytest.approx(2 / 32)
+
+
+def test_the_page_sections_need_both_directions_and_a_matched_reference(episodes):
+    lines = human_only_markdown(episodes, KEYS)
+    assert any(line.startswith("### Pushing left") and MATCHED in line for line in lines)
+    assert sum(line.startswith("| ") and "established" in line for line in lines) >= 1
+    assert human_only_markdown(episodes[episodes["direction"] == "left"], KEYS) == []
+    natural_only = episodes[episodes[STYLE] != "matched"]
+    assert human_only_markdown(natural_only, KEYS) == []
