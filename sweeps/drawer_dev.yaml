@@ -6,7 +6,7 @@
 # - A checkpoint every 2000 steps (trainer.keep_every) for where along training the left push
 #   appears: python -m mtpi.studies.along_training multirun/drawer_dev --by direction \
 #     -- task.direction=left num_episodes=20 workers=2
-# - 40 dev scenes per job, exactly 20 pushing each way (task.direction=alternate).
+# - 40 dev scenes per job, exactly 20 pushing each way (task.direction=alternate), traced.
 #   python -m mtpi.run --config-dir sweeps --config-name drawer_dev hydra/launcher=joblib hydra.launcher.n_jobs=2
 #   python -m mtpi.analysis.report multirun/drawer_dev
 # - The data held apart from the training seed: one collection, five training seeds
@@ -23,6 +23,7 @@ trainer:
 evaluate:
   num_episodes: 40
   split: dev
+  trace: true  # each plan's targets and gates, for python -m mtpi.studies.push_trace
   task:
     direction: alternate
 
