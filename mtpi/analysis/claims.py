@@ -75,3 +75,12 @@ def table_lines(frame: pd.DataFrame) -> list[str]:
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     lines += ["| " + " | ".join(map(str, row)) + " |" for row in frame.itertuples(False)]
     return lines
+
+
+def per_seed_grid(rates: pd.DataFrame) -> pd.DataFrame:
+    """A (cell) x seed table of rates (points) as a page shows it: the mean over seeds, then
+    each seed's rate rounded (``-`` where the seed has no job)."""
+    grid = rates.map(lambda v: "-" if pd.isna(v) else f"{v:.0f}")
+    grid.columns = [f"seed {s}" for s in grid.columns]
+    grid.insert(0, "mean", rates.mean(axis=1).round(1))
+    return grid.reset_index()

@@ -23,6 +23,7 @@ from mtpi.analysis.claims import (
     interval_cell,
     p_cell,
     paired_seeds,
+    per_seed_grid,
     seeds_cell,
     table_lines,
 )
@@ -78,15 +79,11 @@ def human_only_markdown(episodes: pd.DataFrame, keys: list[str]) -> list[str]:
     ok = with_settings(episodes, keys)
     if ok.empty or ok["direction"].nunique() < 2 or not references(episodes, keys):
         return []
-    rates = direction_rates(episodes, keys)
-    grid = rates.map(lambda v: "-" if pd.isna(v) else f"{v:.0f}")
-    grid.columns = [f"seed {s}" for s in grid.columns]
-    grid.insert(0, "mean", rates.mean(axis=1).round(1))
     parts = [
         "",
         "## Per-seed success by direction (points, of each job's scenes)",
         "",
-        *table_lines(grid.reset_index()),
+        *table_lines(per_seed_grid(direction_rates(episodes, keys))),
     ]
     for reference in references(episodes, keys):
         claims = human_only_claims(episodes, keys, reference)

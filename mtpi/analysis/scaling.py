@@ -27,6 +27,7 @@ from mtpi.analysis.claims import (
     interval_cell,
     p_cell,
     paired_seeds,
+    per_seed_grid,
     points_cell,
     seeds_cell,
     table_lines,
@@ -188,15 +189,12 @@ def scaling_markdown(episodes: pd.DataFrame, robots=(5, 10), human: int = 100) -
     ok = episodes[(episodes["status"] == "ok") & (episodes["method"] == MT)]
     if ok.empty or ok[HUMAN].nunique() < 2:
         return []
-    rates = per_seed_rates(episodes)
-    grid = rates.map(lambda v: "-" if np.isnan(v) else f"{v:.0f}")
-    grid.columns = [f"seed {s}" for s in grid.columns]
-    grid.insert(0, "mean", rates.mean(axis=1).round(1))
+    grid = per_seed_grid(per_seed_rates(episodes))
     parts = [
         "",
         "## Per-seed success (points, of each job's scenes)",
         "",
-        *table_lines(grid.reset_index().rename(columns={ROBOT: "robot", HUMAN: "human"})),
+        *table_lines(grid.rename(columns={ROBOT: "robot", HUMAN: "human"})),
         "",
         "## The scaling claims, with the seed as the unit",
         "",
