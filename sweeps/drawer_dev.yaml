@@ -4,8 +4,10 @@
 # - Each training seed draws its own demonstrations (collect.robot.seed: ${seed}; the human
 #   store's seed follows the robot's, conf/run.yaml), so the seeds vary the data too.
 # - A checkpoint every 2000 steps (trainer.keep_every) for where along training the left push
-#   appears: python -m mtpi.studies.along_training multirun/drawer_dev --by direction \
-#     -- task.direction=left num_episodes=20 workers=2
+#   appears, in closed loop: python -m mtpi.studies.along_training multirun/drawer_dev \
+#     --by direction -- task.direction=left num_episodes=20 workers=2
+#   and open loop, on held-out robot demos pushing left (mtpi.studies.open_loop's docstring):
+#   python -m mtpi.studies.open_loop multirun/drawer_dev --kept --store data/probe/drawer_robot_left
 # - 40 dev scenes per job, exactly 20 pushing each way (task.direction=alternate), traced.
 #   python -m mtpi.run --config-dir sweeps --config-name drawer_dev hydra/launcher=joblib hydra.launcher.n_jobs=2
 #   python -m mtpi.analysis.report multirun/drawer_dev

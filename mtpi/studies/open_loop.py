@@ -14,7 +14,8 @@ given) and store, over every window of every view: ``track_px`` the mean point e
 predicted steps (px of the training images), the same by fifth of the episode (``phase_1`` .. ``phase_5``: approach .. retreat),
 ``no_motion_px`` (predicting no motion, for reference), ``heading`` the share of windows whose
 predicted mean displacement at step H points within 90 degrees of the true one (windows whose
-true one is at least ``MIN_MOTION_PX``), and ``grasp_acc``. ``--out`` keeps the table and its
+true one is at least ``MIN_MOTION_PX``), and ``grasp_acc``. ``--kept``: every checkpoint kept along
+training (``trainer.keep_every``) too, a row per training ``step``. ``--out`` keeps the table and its
 provenance as a record (``results.json``, kind ``open_loop``) and the table as ``table.md``.
 """
 
@@ -32,11 +33,14 @@ PHASES = 5  # fifths of an episode
 MIN_MOTION_PX = 2.0  # a window moving less has no heading to agree with
 
 
-def checkpoints(root: str | Path) -> list[Path]:
-    """The training checkpoints below ``root`` (a job folder or a sweep), sorted."""
+def checkpoints(root: str | Path, kept: bool = False) -> list[Path]:
+    """The training checkpoints below ``root`` (a job folder or a sweep), sorted; with
+    ``kept``, also those kept along training (``trainer.keep_every``: step_NNNNNN)."""
     from mtpi.core.checkpoint import FILE_NAME
 
     found = sorted(Path(root).rglob(f"checkpoints/{FILE_NAME}"))
+    if kept:
+        found = sorted([*found, *Path(root).rglob("checkpoints/step_*.safetensors")])
     if not found:
         raise UserError(f"no checkpoint (checkpoints/{FILE_NAME}) below {root}")
     return found
@@ -158,8 +162,11 @@ def store_summary(path: str | Path) -> dict:
     }
 
 
-def open_loop_table(roots: list[str], stores: list[str], seed: int = 0) -> pd.DataFrame:
-    """One row per (checkpoint below ``roots``, store): the module doc's columns."""
+def open_loop_table(
+    roots: list[str], stores: list[str], seed: int = 0, kept: bool = False
+) -> pd.DataFrame:
+    """One row per (checkpoint below ``roots``, store): the module doc's columns, and the
+    checkpoint's training ``step`` (``kept``: every checkpoint kept along training too)."""
     import torch
 
     from mtpi.core.checkpoint import read_checkpoint_info
@@ -167,7 +174,7 @@ def open_loop_table(roots: list[str], stores: list[str], seed: int = 0) -> pd.Da
 
     rows, windows = [], {}
     for root in roots:
-        for ckpt in checkpoints(root):
+        for ckpt in checkpoints(root, kept):
             info = read_checkpoint_info(ckpt)
             policy = load_policy(str(ckpt))
             if policy.spec.predicts != "tracks":
@@ -180,6 +187,7 @@ def open_loop_table(roots: list[str], stores: list[str], seed: int = 0) -> pd.Da
                     {
                         "sweep": Path(root).name,
                         "job": job_name(ckpt, Path(root)),
+                        "step": (info.get("train_state") or {}).get("step"),
                         "store": Path(store).name,
                         "seed": info["config"].get("seed"),
                         "human_demos": data.get("human_demos"),
@@ -196,12 +204,13 @@ def main(argv=None) -> None:
     p.add_argument("runs", nargs="+", help="job folders or sweeps holding train/checkpoints")
     p.add_argument("--store", action="append", required=True, help="an episode store (repeat)")
     p.add_argument("--seed", type=int, default=0, help="the policies' sampling seed")
+    p.add_argument("--kept", action="store_true", help="also every checkpoint kept along training")
     p.add_argument("--out", help="a folder to keep the table in (results.json)")
     a = p.parse_args(argv)
     from mtpi.analysis.report import markdown_table, write_generated
 
     with bad_input_exits():
-        table = open_loop_table(a.runs, a.store, a.seed)
+        table = open_loop_table(a.runs, a.store, a.seed, a.kept)
     print(markdown_table(table.round(3)))
     if a.out:
         from mtpi.core.provenance import code_version
@@ -213,6 +222,7 @@ def main(argv=None) -> None:
             "runs": a.runs,
             "stores": [store_summary(s) for s in a.store],
             "seed": a.seed,
+            "kept": a.kept,
             "code": code_version(),
             "overrides": [],
             "choices": {},
