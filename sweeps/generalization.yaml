@@ -28,6 +28,9 @@ data:
 collect:
   robot:
     num_episodes: ${mtpi.with_val:25}  # 25 counted + the data.val_demos validation pool
+    # each training seed its own demonstrations (the human store's seed follows), so an
+    # interval over seeds covers the data too (every demo of a store is trained on: no subsets)
+    seed: ${seed}
   human:
     num_episodes: ${mtpi.with_val:100}
     task:

@@ -7,6 +7,10 @@ defaults:
   - generalization
   - _self_
 
+collect:
+  robot:
+    seed: 0  # one collection for every training seed, as its records (and demo_style_mini's) ran
+
 hydra:
   sweeper:
     params:
