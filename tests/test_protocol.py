@@ -67,6 +67,11 @@ def test_protocol_refusals(checkout):
     (checkout / PROTOCOLS / "grid.md").write_text("# grid, changed after the commit\n")
     with pytest.raises(UserError, match="not committed as it is"):
         check_protocol("final", "grid", code(checkout))
+    (checkout / PROTOCOLS / "draft.md").write_text("# drawer\n\n**Status: draft**\n")
+    git(checkout, "add", ".")
+    git(checkout, "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "draft")
+    with pytest.raises(UserError, match="draft.md is a draft"):
+        check_protocol("final", "draft", code(checkout))
     (checkout / PROTOCOLS / "late.md").write_text("# never committed\n")
     with pytest.raises(UserError, match="not committed as it is"):
         check_protocol("final", "late", code(checkout))

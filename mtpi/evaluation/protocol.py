@@ -17,6 +17,7 @@ from mtpi.core.errors import UserError
 from mtpi.core.seeds import PROTOCOL_SPLITS
 
 PROTOCOLS = Path("docs") / "results" / "protocols"  # relative to the checkout's root
+DRAFT = "Status: draft"  # a line of a protocol not yet in force: no job may run under it
 
 
 def require_protocol(split: str, protocol: str | None) -> None:
@@ -50,6 +51,11 @@ def check_protocol(split: str, protocol: str | None, code: dict) -> dict | None:
             f"protocol={protocol}: the code in {code['path']} has uncommitted changes (or no"
             " commit); a protocol job runs from a commit: run it from a clean worktree"
             " (git worktree add)"
+        )
+    if any(line.strip().strip("*_ ") == DRAFT for line in (root / rel).read_text().splitlines()):
+        raise UserError(
+            f"protocol={protocol}: {rel} is a draft (its line {DRAFT!r}); finish it, remove the"
+            " line and commit it before its first job"
         )
     commit = _git(root, "log", "-1", "--format=%H", "--", str(rel))
     if not commit or _git(root, "status", "--porcelain", "--", str(rel)):
