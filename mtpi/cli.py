@@ -241,6 +241,21 @@ def hydra_overrides() -> list[str]:
     return list(HydraConfig.get().overrides.task)
 
 
+def sweep_params() -> dict[str, list[str]]:
+    """The sweep file's parameters (``hydra.sweeper.params``), key -> its values in order
+    (``{}`` outside a sweep)."""
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    params = HydraConfig.get().sweeper.get("params") or {}
+    parser = OverridesParser.create()
+    out = {}
+    for key, value in params.items():
+        o = parser.parse_override(f"{key}={value}")
+        out[key] = list(o.sweep_string_iterator()) if o.is_sweep_override() else [str(value)]
+    return out
+
+
 def config_choices() -> dict[str, str]:
     """The option picked in every config group of this Hydra run (``loss: kl``, ``retarget: on``),
     written into ``results.json`` so tables can group by a default nobody overrode."""

@@ -42,12 +42,36 @@ def collect_missing(cfg: RunConfig) -> dict:
     return summaries
 
 
+def human_free_twin(
+    human_demos: int | None, overrides: list[str], sweep: dict[str, list[str]]
+) -> str | None:
+    """Why a job is the twin of another (None: it is not). A model trained without human demos
+    (``data.human_demos=0``) does not depend on how they are made: where its sweep file varies
+    that (a swept key naming ``collect.human``, e.g. the demonstrator's style), only the job at
+    the key's first value trains; the others would train the same model. ``sweep``: the sweep
+    file's parameters, key -> values."""
+    if human_demos != 0:
+        return None
+    given = dict(o.lstrip("+~").split("=", 1) for o in overrides if "=" in o)
+    for key, values in sweep.items():
+        if "collect.human" in key and len(values) > 1 and given.get(key, values[0]) != values[0]:
+            return (
+                f"trained without human demos, it does not depend on {key}: its twin at "
+                f"{key}={values[0]} is the cell"
+            )
+    return None
+
+
 def run_experiment(
-    cfg: RunConfig, overrides: list[str] | None = None, choices: dict[str, str] | None = None
+    cfg: RunConfig,
+    overrides: list[str] | None = None,
+    choices: dict[str, str] | None = None,
+    sweep: dict[str, list[str]] | None = None,
 ) -> dict | None:
     """Collect, train, evaluate and report; returns ``results.json`` (None: already finished).
     A run that fails still writes ``results.json`` (``status: failed`` and the error) before the
-    error propagates, so a sweep's tables show it."""
+    error propagates, so a sweep's tables show it. ``sweep``: the sweep file's parameters (key
+    -> values), for the twins it skips (``human_free_twin``)."""
     out, choices = Path(cfg.out), choices or {}
     if cfg.resume and finished(out):
         log.info(f"{out}: this run already finished (see {out / 'report.md'}); nothing to do")
@@ -58,6 +82,11 @@ def run_experiment(
         why = f"{cfg.policy['_target_']} learns from robot demos only"
         _record_status(cfg, overrides, choices, status="skipped", reason=why)
         log.info(f"{out}: skipped (data.human_demos={cfg.data.human_demos}): {why}")
+        return None
+    twin = human_free_twin(cfg.data.human_demos, overrides or [], sweep or {})
+    if twin:
+        _record_status(cfg, overrides, choices, status="skipped", reason=twin)
+        log.info(f"{out}: skipped: {twin}")
         return None
     refuse_ignored_policy(
         cfg.evaluate.policy,

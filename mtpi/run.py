@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from omegaconf import DictConfig
 
-from mtpi.cli import config_choices, entry_point, hydra_overrides
+from mtpi.cli import config_choices, entry_point, hydra_overrides, sweep_params
 
 # the groups conf/run.yaml mounts under evaluate, by the names mtpi.eval gives them
 ALIASES = {"control": "control@evaluate.control", "perturb": "perturb@evaluate.perturb"}
@@ -26,7 +26,7 @@ def main(cfg: DictConfig) -> None:
     from mtpi.config import typed
     from mtpi.experiment import run_experiment
 
-    run_experiment(typed(cfg), hydra_overrides(), config_choices())
+    run_experiment(typed(cfg), hydra_overrides(), config_choices(), sweep_params())
 
 
 if __name__ == "__main__":

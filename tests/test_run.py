@@ -242,3 +242,28 @@ def test_run_refuses_an_evaluate_policy_it_would_ignore(tmp_path, override):
     assert proc.returncode == 2 and len(err) == 1, proc.stderr[-2000:]
     assert err[0].startswith(f"error: {override} has no effect in mtpi.run"), err
     assert not (tmp_path / "data").exists() and not (tmp_path / "out").exists()  # nothing ran
+
+
+def test_a_human_free_twin_is_skipped_before_anything_is_collected(tmp_path):
+    """A sweep file varying the human demonstrator's style: the job without human demos at its
+    second style would train the first one's model, so it is recorded ``skipped``, naming the
+    twin, before any data is collected."""
+    from mtpi.core.records import read_record
+    from mtpi.experiment import human_free_twin
+
+    style = "style@collect.human.embodiment.style"
+    (tmp_path / "styles.yaml").write_text(
+        "defaults: [run, _self_]\nhydra:\n  sweeper:\n    params:\n"
+        f"      {style}: matched,natural\n      data.human_demos: 0,5\n"
+    )
+    args = ["--config-dir", str(tmp_path), "--config-name", "styles", "-m", "experiment=smoke"]
+    args += [f"{style}=natural", "data.human_demos=0", f"hydra.sweep.dir={tmp_path}/sweep"]
+    proc = in_process("mtpi.run", tmp_path, *args, f"cache_dir={tmp_path}/cache")
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    (record,) = [read_record(p) for p in (tmp_path / "sweep").rglob("results.json")]
+    assert record["status"] == "skipped" and f"its twin at {style}=matched" in record["reason"]
+    assert not (tmp_path / "cache").exists()  # nothing collected
+    sweep = {style: ["matched", "natural"], "seed": ["0", "1"]}
+    assert human_free_twin(0, [f"{style}=matched", "seed=1"], sweep) is None  # the cell trains
+    assert human_free_twin(5, [f"{style}=natural"], sweep) is None  # with human demos: its own
+    assert human_free_twin(0, ["seed=1"], sweep) is None  # the style left to its default
