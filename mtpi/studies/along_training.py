@@ -46,6 +46,11 @@ def kept_runs(root: str | Path) -> dict[Path, dict[int, Path]]:
     return runs
 
 
+def run_command(command: list[str]) -> int:
+    """Run one ``python -m mtpi.eval ...`` command line; its exit code."""
+    return subprocess.run(command).returncode
+
+
 def evaluate_along(root: str | Path, overrides: list[str]) -> list[Path]:
     """Evaluate every kept checkpoint below ``root`` (``python -m mtpi.eval``, one at a time),
     skipping finished ones; returns the evaluation folders."""
@@ -60,7 +65,7 @@ def evaluate_along(root: str | Path, overrides: list[str]) -> list[Path]:
                     f"task={task}", f"hydra.run.dir='{out}'", "progress=false", *overrides,
                 ]  # fmt: skip
                 print(f"{run_name(run, root)} step {step}: {' '.join(command[2:])}", flush=True)
-                if subprocess.run(command).returncode != 0:
+                if run_command(command) != 0:
                     raise UserError(f"the evaluation of {checkpoint} failed (its log: {out})")
             done.append(out)
     return done

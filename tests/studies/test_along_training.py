@@ -4,18 +4,31 @@ through ``python -m mtpi.eval`` on the checkpoint of each step, resumed, tabulat
 from __future__ import annotations
 
 import re
+import sys
 
 import pytest
 
 from mtpi.core.records import read_record
 from mtpi.studies import along_training
 from mtpi.training import pipeline
+from tests.cli import run_cli
 from tests.factories import smoke_train_config as config
 
 STORE_EPISODES = (3, 4)  # robot, human lift episodes of the `stores` fixture (conftest)
 
 
-def test_each_kept_checkpoint_is_evaluated_once_and_tabulated_by_step(stores, tmp_path, capsys):
+def test_each_kept_checkpoint_is_evaluated_once_and_tabulated_by_step(
+    stores, tmp_path, capsys, monkeypatch
+):
+    # each `python -m mtpi.eval ...` the study runs, run by the entry point in this process
+    # (the same command line, without a new interpreter's 5-10 s of imports)
+    def in_process(command):
+        assert command[:2] == [sys.executable, "-m"]
+        done = run_cli(command[2], *command[3:])
+        print(done.stdout, done.stderr[-2000:])
+        return done.returncode
+
+    monkeypatch.setattr(along_training, "run_command", in_process)
     tiny = ["trainer.steps=2", "trainer.keep_every=1", "trainer.val_every=0", "retarget.epochs=2"]
     pipeline.train(config(stores, tmp_path / "train", *tiny))
     run = tmp_path / "sweep" / "human=3,seed=0" / "train"  # a sweep job's folder, = and , in it
