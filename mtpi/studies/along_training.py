@@ -6,13 +6,13 @@
 
 For each training run below ROOT with kept checkpoints (``checkpoints/step_NNNNNN.safetensors``;
 a sweep job's is ``JOB/train``) and each of them, ``python -m mtpi.eval checkpoint=...`` runs
-into ``RUN/along/step_NNNNNN``
-on the task it was trained on, with the overrides after ``--`` (dev scenes unless they say
-otherwise; ``split=final`` is refused there as anywhere without a protocol; give
-``camera.width=... camera.height=...`` where the run's stores were not recorded at the default
-size, as ``mtpi.run`` evaluates at the stores' size); a finished one is not run again. The table: success per job and step (and per ``--by`` column of the episodes,
-e.g. the drawer's direction), with its 95% Wilson interval; a run is named by its folder below
-ROOT. ``--out``: the evaluation records and ``table.md`` copied there, to commit.
+into ``RUN/along/step_NNNNNN`` on the task it was trained on, with the overrides after ``--``
+(dev scenes unless they say otherwise; ``split=final`` is refused there as anywhere without a
+protocol; give ``camera.width=... camera.height=...`` where the run's stores were not recorded
+at the default size: ``mtpi.run`` evaluates at the stores' size). A finished one is not run
+again. The table: success per run and step (and per ``--by`` column of the episodes, e.g. the
+drawer's direction), with its 95% Wilson interval; a run is named by its folder below ROOT.
+``--out``: the evaluation records and ``table.md`` copied there, to commit.
 """
 
 from __future__ import annotations
