@@ -128,7 +128,7 @@ def test_train_cli_bad_input_is_one_line(tmp_path):
         ("data.horizon=7", "horizon T=7 must be divisible by 2"),
         ("trainer.lr=-1", "trainer.lr must be > 0"),
         ("data.image_size=0", "data.image_size must be >= 16"),
-        ("task.direction=up", "task.direction must be left, right or both"),
+        ("task.direction=up", "task.direction must be left, right, both or alternate"),
         ("seed=-5", "seed must be a non-negative integer"),
         pytest.param(
             "trainer.device=cuda",

@@ -18,5 +18,5 @@ SPEC = TaskSpec(
         CameraSpec("cam_left", eye=(0.55, 0.42, 1.40), target=(-0.04, 0.0, 0.90), fovy=48.0),
         CameraSpec("cam_right", eye=(0.55, -0.42, 1.40), target=(-0.04, 0.0, 0.90), fovy=48.0),
     ),
-    options=("direction",),  # task.direction: left | right | both (drawn per episode)
+    options=("direction",),  # task.direction: left | right | both (drawn) | alternate (by index)
 )
