@@ -10,6 +10,7 @@ from mtpi.analysis.human_only import (
     human_only_claims,
     human_only_markdown,
     references,
+    with_settings,
 )
 from mtpi.analysis.stats import holm
 
@@ -54,7 +55,7 @@ def episodes():
 
 
 def test_per_seed_rates_by_direction(episodes):
-    rates = direction_rates(episodes, KEYS)
+    rates = direction_rates(with_settings(episodes, KEYS))
     assert rates.loc[(MATCHED, "left")].tolist() == [90, 100, 80, 95, 85]
     assert rates.loc[("DP", "left")].dropna().tolist() == [0, 10, 0]
     right = rates.xs("right", level="direction").to_numpy()
@@ -64,8 +65,9 @@ def test_per_seed_rates_by_direction(episodes):
 
 
 def test_the_reference_minus_each_setting_on_the_human_only_direction_with_holm(episodes):
-    assert references(episodes, KEYS) == [MATCHED]
-    claims = human_only_claims(episodes, KEYS, MATCHED).set_index("against")
+    ok = with_settings(episodes, KEYS)
+    assert references(ok) == [MATCHED]
+    claims = human_only_claims(ok, MATCHED).set_index("against")
     assert set(claims.index) == {"ACT", "DP", "MT-π (R)", "MT-π (H+R, 100 human, style natural)"}
     # paired on the seeds both have: DP has seeds 0-2, so 90-0, 100-10, 80-0
     assert claims.loc["DP", "per_seed"] == (90, 90, 80) and claims.loc["DP", "seeds"] == 3

@@ -2,6 +2,8 @@
 human video both ways; the paper's 18/20 pushing left against 0/10), decided with the seed as
 the unit, from a sweep's episode rows (``load_sweep(..., episodes=True)``):
 
+- ``with_settings``: the finished episode rows, each with its ``setting`` (labelled once; the
+  functions below take its frame).
 - ``direction_rates``: each setting's success per training seed and direction (points).
 - ``human_only_claims``: on the human-only direction, a reference setting (MT-π (H+R) whose
   human demos were made with the ``matched`` style: the paper's assumption that both
@@ -41,9 +43,9 @@ def with_settings(episodes: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
     return ok.assign(setting=setting_labels(ok, keys)[0])
 
 
-def direction_rates(episodes: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
-    """(setting, direction) rows, one column per training seed: success in points."""
-    ok = with_settings(episodes, keys)
+def direction_rates(ok: pd.DataFrame) -> pd.DataFrame:
+    """(setting, direction) rows of ``with_settings``' frame, one column per training seed:
+    success in points."""
     return 100 * ok.groupby(["setting", "direction", "seed"])["successes"].mean().unstack("seed")
 
 
@@ -53,18 +55,17 @@ def _outcomes(ok: pd.DataFrame, setting: str, direction: str) -> pd.DataFrame:
     return cell.pivot_table(index="episode", columns="seed", values="successes", aggfunc="first")
 
 
-def references(episodes: pd.DataFrame, keys: list[str]) -> list[str]:
-    """The reference settings: MT-π (H+R) with matched human demos."""
-    settings = with_settings(episodes, keys)["setting"].unique()
-    return sorted(s for s in settings if "H+R" in s and REFERENCE_STYLE in s)
+def references(ok: pd.DataFrame) -> list[str]:
+    """The reference settings of ``with_settings``' frame: MT-π (H+R) with matched human demos."""
+    return sorted(s for s in ok["setting"].unique() if "H+R" in s and REFERENCE_STYLE in s)
 
 
 def human_only_claims(
-    episodes: pd.DataFrame, keys: list[str], reference: str, direction: str = HUMAN_ONLY
+    ok: pd.DataFrame, reference: str, direction: str = HUMAN_ONLY
 ) -> pd.DataFrame:
-    """``reference`` minus each other setting on ``direction``: the seed-level test's fields
-    (``claims.paired_seeds``), Holm's p over the family and the verdict."""
-    ok = with_settings(episodes, keys)
+    """``reference`` minus each other setting of ``with_settings``' frame on ``direction``: the
+    seed-level test's fields (``claims.paired_seeds``), Holm's p over the family and the
+    verdict."""
     base = _outcomes(ok, reference, direction)
     rows = []
     for other in sorted(set(ok["setting"]) - {reference}):
@@ -77,16 +78,17 @@ def human_only_claims(
 def human_only_markdown(episodes: pd.DataFrame, keys: list[str]) -> list[str]:
     """The sections of a drawer sweep's page ([] without both directions and an H+R setting)."""
     ok = with_settings(episodes, keys)
-    if ok.empty or ok["direction"].nunique() < 2 or not references(episodes, keys):
+    refs = references(ok)
+    if ok.empty or ok["direction"].nunique() < 2 or not refs:
         return []
     parts = [
         "",
         "## Per-seed success by direction (points, of each job's scenes)",
         "",
-        *table_lines(per_seed_grid(direction_rates(episodes, keys))),
+        *table_lines(per_seed_grid(direction_rates(ok))),
     ]
-    for reference in references(episodes, keys):
-        claims = human_only_claims(episodes, keys, reference)
+    for reference in refs:
+        claims = human_only_claims(ok, reference)
         if claims.empty:
             continue
         shown = pd.DataFrame({
