@@ -62,6 +62,15 @@ def human_free_twin(
     return None
 
 
+def skip_reason(cfg: RunConfig, overrides: list[str], sweep: dict[str, list[str]]) -> str | None:
+    """Why a sweep's job has nothing to train (None: it trains): a robot-only method (DP, ACT)
+    in a human > 0 column (its human = 0 job is the cell), or a ``human_free_twin``."""
+    target = cfg.policy["_target_"]
+    if "human" not in declared_spec(target).learns_from and cfg.data.human_demos:
+        return f"{target} learns from robot demos only"
+    return human_free_twin(cfg.data.human_demos, overrides, sweep)
+
+
 def run_experiment(
     cfg: RunConfig,
     overrides: list[str] | None = None,
@@ -76,17 +85,10 @@ def run_experiment(
     if cfg.resume and finished(out):
         log.info(f"{out}: this run already finished (see {out / 'report.md'}); nothing to do")
         return None
-    if "human" not in declared_spec(cfg.policy["_target_"]).learns_from and cfg.data.human_demos:
-        # a sweep's robot-only method (DP, ACT) in a human > 0 column: its human = 0 job is the
-        # cell, so nothing to train here
-        why = f"{cfg.policy['_target_']} learns from robot demos only"
+    why = skip_reason(cfg, overrides or [], sweep or {})
+    if why:
         _record_status(cfg, overrides, choices, status="skipped", reason=why)
         log.info(f"{out}: skipped (data.human_demos={cfg.data.human_demos}): {why}")
-        return None
-    twin = human_free_twin(cfg.data.human_demos, overrides or [], sweep or {})
-    if twin:
-        _record_status(cfg, overrides, choices, status="skipped", reason=twin)
-        log.info(f"{out}: skipped: {twin}")
         return None
     refuse_ignored_policy(
         cfg.evaluate.policy,
