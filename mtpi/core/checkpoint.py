@@ -35,6 +35,7 @@ VERSION = 2  # 1: the torch pickle of mtpi 0.1 (checkpoints/last.pt)
 CHECKPOINT_KEYS = ("policy_config", "state_dict", "task")
 FILE_NAME = "last.safetensors"
 LEGACY_FILE_NAME = "last.pt"
+KEPT_GLOB = "checkpoints/step_*.safetensors"  # below a run dir: the checkpoints keep_every kept
 MARK = "__mtpi__"  # the key of an encoded node: {"__mtpi__": "tensor" | "ndarray" | ..., ...}
 
 
@@ -50,7 +51,7 @@ def kept_checkpoint_path(run_dir: str | Path, step: int) -> Path:
 
 def kept_checkpoints(run_dir: str | Path) -> dict[int, Path]:
     """A run's kept checkpoints (``trainer.keep_every``), by step, in step order."""
-    found = Path(run_dir).glob("checkpoints/step_*.safetensors")
+    found = Path(run_dir).glob(KEPT_GLOB)
     return dict(sorted((int(p.stem.removeprefix("step_")), p) for p in found))
 
 

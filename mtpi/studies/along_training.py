@@ -26,7 +26,7 @@ import pandas as pd
 
 from mtpi.analysis.report import markdown_table, write_generated
 from mtpi.analysis.sweep import load_episodes, success_table
-from mtpi.core.checkpoint import kept_checkpoints, read_checkpoint_info
+from mtpi.core.checkpoint import KEPT_GLOB, kept_checkpoints, read_checkpoint_info
 from mtpi.core.commands import bad_input_exits, command_parser
 from mtpi.core.errors import UserError
 from mtpi.core.records import finished
@@ -37,12 +37,11 @@ ALONG = "along"  # RUN/along/step_NNNNNN: the evaluation of the checkpoint of th
 def kept_runs(root: str | Path) -> dict[Path, dict[int, Path]]:
     """The training runs below ``root`` (or ``root`` itself) that kept checkpoints, with them by
     step."""
-    found = sorted({p.parent.parent for p in Path(root).rglob("checkpoints/step_*.safetensors")})
+    found = sorted({p.parent.parent for p in Path(root).rglob(KEPT_GLOB)})
     runs = {run: kept_checkpoints(run) for run in found}
     if not runs:
         raise UserError(
-            f"no job below {root} kept checkpoints (checkpoints/step_*.safetensors): train with "
-            "trainer.keep_every=N"
+            f"no job below {root} kept checkpoints ({KEPT_GLOB}): train with trainer.keep_every=N"
         )
     return runs
 

@@ -36,11 +36,11 @@ MIN_MOTION_PX = 2.0  # a window moving less has no heading to agree with
 def checkpoints(root: str | Path, kept: bool = False) -> list[Path]:
     """The training checkpoints below ``root`` (a job folder or a sweep), sorted; with
     ``kept``, also those kept along training (``trainer.keep_every``: step_NNNNNN)."""
-    from mtpi.core.checkpoint import FILE_NAME
+    from mtpi.core.checkpoint import FILE_NAME, KEPT_GLOB
 
     found = sorted(Path(root).rglob(f"checkpoints/{FILE_NAME}"))
     if kept:
-        found = sorted([*found, *Path(root).rglob("checkpoints/step_*.safetensors")])
+        found = sorted([*found, *Path(root).rglob(KEPT_GLOB)])
     if not found:
         raise UserError(f"no checkpoint (checkpoints/{FILE_NAME}) below {root}")
     return found
