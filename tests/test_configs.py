@@ -23,6 +23,7 @@ from omegaconf import OmegaConf
 
 from mtpi.config import register
 from mtpi.training.pipeline import build_policy
+from mtpi.training.shapes import example_batch
 
 ROOT = Path(__file__).resolve().parents[1]
 CONF, SWEEPS = ROOT / "conf", ROOT / "sweeps"
@@ -46,32 +47,12 @@ def check_training(cfg) -> None:
     (track windows or action windows, as its spec asks)."""
     typed = OmegaConf.to_object(cfg)
     _, policy = build_policy(typed)  # as train() builds it
-    S, H = cfg.data.image_size, cfg.data.horizon
-    g = torch.Generator().manual_seed(0)
-    if policy.spec.predicts == "actions":
-        T, N = policy.spec.obs_horizon, len(policy.cameras)
-        batch = {
-            "images": torch.randint(0, 256, (2, T, N, 3, S, S), generator=g, dtype=torch.uint8),
-            "proprio": torch.randn(2, T, 11, generator=g),
-            "actions": torch.randn(2, H, 7, generator=g) * 0.01,
-            "action_pad": torch.zeros(2, H, dtype=torch.bool),
-            "embodiment": torch.tensor([0, 0]),
-        }
-        losses = policy.compute_loss(batch, progress=0.5)
-        assert torch.isfinite(losses["total"]) and losses["total"].requires_grad
-        assert not typed.retarget.enabled  # nothing to retarget without keypoints
-        return
-    kp = torch.rand(2, 5, 2, generator=g) * S
-    batch = {
-        "image": torch.randint(0, 256, (2, 3, S, S), generator=g, dtype=torch.uint8),
-        "keypoints": kp,
-        "future": kp[:, None] + torch.randn(2, H, 5, 2, generator=g),
-        "future_mask": torch.ones(2, H, 5, dtype=torch.bool),
-        "grasp": torch.zeros(2, H),
-        "embodiment": torch.tensor([0, 1]),
-    }
+    batch = example_batch(policy, 2, cfg.data.image_size, cfg.data.horizon)
     losses = policy.compute_loss(batch, progress=0.5)
     assert torch.isfinite(losses["total"]) and losses["total"].requires_grad
+    if policy.spec.predicts == "actions":
+        assert not typed.retarget.enabled  # nothing to retarget without keypoints
+        return
     for term in ("kl", "da"):  # the loss group's weights reach the policy
         assert (term in losses) == (cfg.loss[f"{term}_weight"] > 0)
 

@@ -22,7 +22,8 @@ Any folder of runs (a sweep, dated ``multirun/`` folders, a single run), from it
 
 ``load_episodes`` gives one row per evaluated episode with its run's config-group choices and
 overrides as columns (``task``, ``policy.noise_px``, ...) and the episode's ``task_info`` (the
-drawer's ``direction``); ``load_runs`` one row per training run with its metrics.
+drawer's ``direction``), its plan ``cycles`` and seconds per stage (``sim_s``, ``render_s``,
+``policy_s``, ...); ``load_runs`` one row per training run with its metrics.
 """
 
 from __future__ import annotations
@@ -255,6 +256,10 @@ def load_job_episodes(job: Path) -> list[dict]:
             **e.get("perturbation", {}),  # what a perturbed test scene drew (perturb=...)
             "episode": e["index"],
             "outcome": e.get("outcome"),
+            "cycles": e.get("cycles"),  # plans made
+            **{
+                f"{stage}_s": s for stage, s in e.get("seconds", {}).items()
+            },  # sim_s, render_s, ...
             "successes": int(e["success"]),
             "episodes": 1,
             "success_rate": float(e["success"]),
