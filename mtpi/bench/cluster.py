@@ -192,6 +192,7 @@ def measured(record: Path) -> pd.DataFrame:
         policy_s=("policy_s", "mean"),
         outside_policy_s=("outside_policy_s", "mean"),
         episodes_measured=("episode", "size"),
+        job_wall_h=("wall_total_s", lambda s: s.median() / 3600),  # each row: its job's
     )
 
 
@@ -235,7 +236,7 @@ def estimate(record: Path, sweep: str, tflops: tuple[float, ...]) -> dict:
 
 
 def _h(x: float) -> str:
-    return f"{x:.2f}" if x < 10 else f"{x:.0f}"
+    return "< 0.01" if x < 0.005 else f"{x:.2f}" if x < 10 else f"{x:.0f}"
 
 
 def markdown(est: dict) -> str:
@@ -268,18 +269,20 @@ def markdown(est: dict) -> str:
         "",
         "The FLOP model checked on the CPU: counted FLOPs x the record's measured training "
         "samples/s (median per job, two jobs side by side at a core each) = the rate the CPU "
-        "achieved per method. Similar rates across methods mean FLOPs rank their cost.",
+        "achieved per method. Similar rates across methods mean FLOPs rank their cost. The "
+        "last column: the median wall time of one CPU job (training and evaluation, "
+        "`wall_s` of its record).",
         "",
         "| method | jobs measured | samples/s | achieved GFLOP/s | cycles / episode | "
-        "CPU s / episode outside the policy | policy s / episode (CPU) |",
-        "|---|---|---|---|---|---|---|",
+        "CPU s / episode outside the policy | policy s / episode (CPU) | job on the CPU, h |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         m = r["measured"]
         lines.append(
             f"| {r['method']} | {int(m['jobs'])} | {m['samples_per_s']:.0f} | "
             f"{1e3 * r['cpu_tflops']:.1f} | {m['cycles']:.1f} | {m['outside_policy_s']:.1f} | "
-            f"{m['policy_s']:.1f} |"
+            f"{m['policy_s']:.1f} | {m['job_wall_h']:.2f} |"
         )
     for rate in est["tflops"]:
         total = sum(r["per_rate"][str(rate)]["all_jobs_gpu_h"] for r in rows)
