@@ -519,26 +519,32 @@ def test_a_protocols_paired_table_calls_nothing_established():
 def test_the_cost_table_adds_up_each_jobs_hours_and_the_sweeps_total():
     import pandas as pd
 
-    from mtpi.analysis.report import cost_markdown
+    from mtpi.analysis.cost import cost_markdown
 
     ok = pd.DataFrame(
         {
-            "method": ["MT-π", "DP"],
-            "data.robot_demos": [5, 5],
-            "seed": [1, 0],
-            "train_starts": [2, 1],
-            "train_log_s": [3600.0, 1800.0],
-            "wall_total_s": [5400.0, 2700.0],
-            "core_total_s": [1800.0, 900.0],
+            "job": ["a", "b", "c"],
+            "method": ["MT-π", "DP", "MT-π"],
+            "data.robot_demos": [5, 5, 10],
+            "seed": [1, 0, 0],
+            "train_starts": [2, 1, 1],
+            "train_log_s": [3600.0, 1800.0, 1800.0],
+            "wall_total_s": [5400.0, 2700.0, 3600.0],
+            "core_total_s": [1800.0, 900.0, 3600.0],
         }
     )
     lines = cost_markdown(ok, ["data.robot_demos"])
-    rows = lines[-3].splitlines()
-    assert rows[2] == "| DP | 5 | 0 | 1 | 0.50 | 0.75 | 0.25 |"  # sorted by method
-    assert rows[3] == "| MT-π | 5 | 1 | 2 | 1.00 | 1.50 | 0.50 |"
+    # per method, then per job sorted by method and coordinates
+    assert "| DP | 1 | 0.50 | 0.75 | 0.25 |" in lines
+    assert "| MT-π | 2 | 1.50 | 2.50 | 1.50 |" in lines
+    jobs = [line for line in lines if line.startswith("| MT-π | ") and line.count("|") == 8]
+    assert jobs == [
+        "| MT-π | 5 | 1 | 2 | 1.00 | 1.50 | 0.50 |",
+        "| MT-π | 10 | 0 | 1 | 0.50 | 1.00 | 1.00 |",
+    ]
     assert lines[-1] == (
-        "In all, 2 finished jobs: 1.50 h of training over every start; their last processes "
-        "2.25 wall hours and 0.75 core hours."
+        "In all, 3 finished jobs: 2.00 h of training over every start; their last processes "
+        "3.25 wall hours and 1.75 core hours."
     )
     # records from before the costs were kept: no table rather than a table of dashes
     assert cost_markdown(ok.assign(core_total_s=float("nan")), ["data.robot_demos"]) == []

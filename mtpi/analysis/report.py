@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from mtpi.analysis.convergence import TAIL, TOL, convergence_table
+from mtpi.analysis.cost import cost_markdown
 from mtpi.analysis.figures import HUMAN, ROBOT, bars, heatmap, scaling_figure
 from mtpi.analysis.human_only import human_only_markdown
 from mtpi.analysis.scaling import per_seed_rates, scaling_markdown
@@ -451,44 +452,6 @@ def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: li
             *cost_markdown(ok, keys),
         ]
     return "\n".join(parts) + "\n"
-
-
-def _hours(seconds) -> str:
-    return "-" if seconds is None or pd.isna(seconds) else f"{seconds / 3600:.2f}"
-
-
-def cost_markdown(ok: pd.DataFrame, keys: list[str]) -> list[str]:
-    """Each finished job's cost, and the sweep's total: training hours over every process that
-    trained it (a resumed job has several), and the wall and CPU (core) hours of the process that
-    finished it (its evaluation, the last stretch of its training and, for the job that made them,
-    the demo stores). Nothing for jobs from before these fields were recorded."""
-    if "core_total_s" not in ok or ok["core_total_s"].isna().all():
-        return []
-    # the job's coordinates (a drawer's ``direction`` is an episode's, not a job's)
-    coords = [k for k in keys if k in ok] + (
-        ["seed"] if "seed" in ok and "seed" not in keys else []
-    )
-    ok = ok.sort_values(["method", *coords])
-    table = ok[["method", *coords]].copy()
-    table["training starts"] = ok["train_starts"].fillna(0).astype(int)
-    table["training h, every start"] = [_hours(s) for s in ok["train_log_s"]]
-    table["last process: wall h"] = [_hours(s) for s in ok["wall_total_s"]]
-    table["last process: core h"] = [_hours(s) for s in ok["core_total_s"]]
-    train, wall, core = (ok[c].sum() for c in ("train_log_s", "wall_total_s", "core_total_s"))
-    return [
-        "",
-        "## Cost per job",
-        "",
-        "Hours of each finished job: training over every process that trained it (a job "
-        "resumed after a kill has several starts), and the wall and CPU time (core hours: "
-        "user + system over the process and its workers) of the process that finished it. A "
-        "resumed job's earlier processes count in its training hours only.",
-        "",
-        markdown_table(table),
-        "",
-        f"In all, {len(ok)} finished jobs: {_hours(train)} h of training over every start; "
-        f"their last processes {_hours(wall)} wall hours and {_hours(core)} core hours.",
-    ]
 
 
 def heatmap_keys(keys: list[str]) -> bool:

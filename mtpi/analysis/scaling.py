@@ -272,28 +272,4 @@ def scaling_markdown(episodes: pd.DataFrame, robots=(5, 10), human: int = 100) -
         })  # fmt: skip
         parts += ["", "### Trends (descriptive): MT-π's success per doubling of a demo count", ""]
         parts += table_lines(shown)
-    return parts + cost_markdown(episodes)
-
-
-def cost_markdown(episodes: pd.DataFrame) -> list[str]:
-    """Each finished job's wall time and CPU seconds (hours), per method and in all."""
-    jobs = episodes[episodes["status"] == "ok"].drop_duplicates("job")
-    if jobs.empty or "core_total_s" not in jobs:
-        return []
-    by = jobs.groupby("method").agg(
-        jobs=("job", "size"),
-        median_wall_min=("wall_total_s", lambda s: round(s.median() / 60, 1)),
-        wall_h=("wall_total_s", lambda s: round(s.sum() / 3600, 2)),
-        core_h=("core_total_s", lambda s: round(s.sum() / 3600, 2)),
-    )
-    resumed = int((jobs.get("train_starts", pd.Series(dtype=float)) > 1).sum())
-    return [
-        "",
-        "## Cost: wall time and CPU seconds of the finished jobs",
-        "",
-        f"{len(jobs)} jobs, {jobs['wall_total_s'].sum() / 3600:.1f} h of job wall time and "
-        f"{jobs['core_total_s'].sum() / 3600:.1f} core-hours; {resumed} resumed after an "
-        "interruption (their wall time counts the last process only).",
-        "",
-        *table_lines(by.reset_index()),
-    ]
+    return parts
