@@ -131,9 +131,9 @@ PAGES = sorted(  # the generated pages (README.md: their index, by hand)
     for p in (Path(__file__).resolve().parents[1] / "docs" / "results").glob("*.md")
     if p.name != "README.md"
 )
-# each generator's pages are checked against their records by its own test: the sweeps' here,
-# the cluster estimate's in test_cluster_estimate.py
-GENERATORS = ("mtpi.analysis.report", "mtpi.bench.cluster")
+# each generator's pages are checked against their records by its own test: the sweeps' and the
+# reruns' here, the cluster estimate's in test_cluster_estimate.py
+GENERATORS = ("mtpi.analysis.report", "mtpi.analysis.rerun", "mtpi.bench.cluster")
 
 
 def _generator(page: Path) -> str | None:
@@ -144,6 +144,7 @@ def _generator(page: Path) -> str | None:
 
 
 RESULTS_PAGES = [p for p in PAGES if _generator(p) == "mtpi.analysis.report"]
+RERUN_PAGES = [p for p in PAGES if _generator(p) == "mtpi.analysis.rerun"]
 
 
 def test_every_results_page_is_generated_by_a_checked_command():
@@ -165,6 +166,18 @@ def test_a_results_page_is_what_its_record_generates(page, tmp_path, monkeypatch
     assert again == body
 
 
+@pytest.mark.parametrize("page", RERUN_PAGES, ids=lambda p: p.stem)
+def test_a_rerun_page_is_what_its_two_records_generate(page, tmp_path, monkeypatch):
+    from mtpi.analysis.rerun import write_page
+
+    monkeypatch.chdir(page.parents[2])
+    header, *body = page.read_text().splitlines()
+    record, rerun = header.split("mtpi.analysis.rerun ")[1].split(" --page")[0].split(" ")
+    assert Path(rerun).parts[:3] == ("analysis", "results", page.stem), header
+    again = write_page(Path(record), Path(rerun), tmp_path / page.name).read_text().splitlines()
+    assert again[1:] == body
+
+
 def test_every_sweep_record_has_its_results_page():
     from mtpi.analysis.sweep import job_folders
     from mtpi.core.records import read_record
@@ -179,7 +192,7 @@ def test_every_sweep_record_has_its_results_page():
         for d in (repo / "analysis" / "results").iterdir()
         if d.is_dir() and d.name != "bench_cell" and job_folders(d) and closed_loop(d)
     ]
-    assert records and {d.name for d in records} == {p.stem for p in RESULTS_PAGES}
+    assert records and {d.name for d in records} == {p.stem for p in RESULTS_PAGES + RERUN_PAGES}
 
 
 def test_convergence_reads_the_last_quarter_of_each_validation_curve(tmp_path, capsys):

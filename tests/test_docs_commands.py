@@ -41,12 +41,15 @@ def documented_commands() -> list[tuple[str, str, str]]:
 
 def arguments(args: str) -> list[str]:
     """The tokens of a documented command: ``[...]`` options included, ``a|b`` read as ``a``,
-    ``...`` and the launcher's ``hydra/...`` / ``hydra.launcher`` settings left out."""
+    ``...``, ``--multirun`` and the launcher's ``hydra/...`` / ``hydra.launcher`` settings left
+    out."""
     args = re.sub(r"(?<![=\w'\"])\[|\](?=\s|$)", " ", args)
     tokens = []
     for token in shlex.split(args):
         key, sep, value = token.partition("=")
-        if token in ("...",) or token.startswith(("hydra/", "hydra.launcher", "hydra.sweeper")):
+        if token in ("...", "--multirun", "-m") or token.startswith(
+            ("hydra/", "hydra.launcher", "hydra.sweeper")
+        ):
             continue
         if sep and "|" in value and not value.startswith(("'", '"', "[", "{")):
             token = f"{key}={value.split('|')[0]}"

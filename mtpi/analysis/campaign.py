@@ -155,8 +155,9 @@ def log_launch(record: Path, commit: str, worktree: Path, jobs: int, isa: str) -
         log.warning(
             f"this chip ({cpu_info()}) is not the first launch's ({first}): the jobs of"
             " one comparison run on one machine class; before more jobs count, train one finished"
-            " job again here (a sweep folder of its own: hydra.sweep.dir=multirun/NAME_on_CHIP"
-            " with that job's overrides) and compare its scene outcomes with the record's"
+            " job again here (a sweep folder of its own: hydra.sweep.dir=multirun/NAME_rerun"
+            " with that job's overrides) and compare it with the record's (python -m"
+            " mtpi.analysis.rerun RECORD_JOB RERUN_JOB; docs/sweeps.md, Campaigns)"
         )
 
 

@@ -39,6 +39,7 @@ from mtpi.core.errors import exit_with_error
 from mtpi.core.overrides import split_override
 from mtpi.core.parallel import CORES_ENV, available_cores, core_seconds
 from mtpi.core.records import read_record
+from mtpi.training.loggers import CLOCK_METRICS
 
 CONF = str(paths.CONF)
 GIT = ["git", "-C", str(paths.REPO)]  # this repository's git (worktrees of --against)
@@ -155,7 +156,7 @@ def cell_figures(checkout: Path, out: Path, batch: int, wall: float) -> dict:
     }
 
 
-TIMING = {"time_s", "train/samples_per_s", "train/data_fraction", "seconds", "wall_s"}
+TIMING = {*CLOCK_METRICS, "seconds", "wall_s"}
 TRAIN_FIGURES = ("steps", "retargeter", "domain_probe_init", "keypoint_probe", "metrics")
 
 

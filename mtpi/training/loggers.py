@@ -11,6 +11,9 @@ from pathlib import Path
 
 from mtpi.training.config import LoggerConfig
 
+# the logged values that read the clock, not the training: two runs of one job differ in them
+CLOCK_METRICS = frozenset({"time_s", "train/samples_per_s", "train/data_fraction"})
+
 
 class RunLogger:
     def __init__(self, out_dir: Path, cfg: LoggerConfig, run_config: dict, resume: bool):
