@@ -8,8 +8,12 @@ on a new machine, from the committed record).
   ``campaign.json``; every later launch runs that commit, in a worktree of it
   (``--root``/NAME-COMMIT), so every job's code is the same whatever main has become since.
 - Jobs run with ``hydra/launcher=joblib hydra.launcher.n_jobs=JOBS`` (a core each on 2 cores)
-  and torch's kernels pinned to one instruction set (``ATEN_CPU_CAPABILITY``, default avx2), so
-  chips of different classes train with the same kernels; each launch's chip is logged.
+  and every kernel library torch calls pinned to one instruction set (``--isa``, default avx2:
+  ATen's own kernels, MKL's BLAS and oneDNN's convolutions, ``ISA_PINS``), so chips of
+  different classes train with the same kernels; each launch's chip and pins are logged.
+  (ATen's alone is not enough: on an AVX-512 chip MKL and oneDNN still used AVX-512, and a
+  training's losses differed from its AVX2 record from the first logged step, see
+  docs/results/heatmap_cpu_avx512.md.)
 - A job whose ``results.json`` changed (ok, failed or skipped) is archived
   (``archive.archive_job``) into ``analysis/results/NAME`` and committed there alone.
 - A relaunch first copies the record's finished jobs into the worktree's sweep folder, so the
@@ -37,6 +41,19 @@ from mtpi.core.provenance import cpu_info
 from mtpi.core.records import read_record
 
 STATE = "campaign.json"  # in the record: the pinned commit and each launch
+# --isa -> the environment that caps each kernel library torch uses on a CPU at that set
+ISA_PINS = {
+    "avx2": {
+        "ATEN_CPU_CAPABILITY": "avx2",
+        "MKL_ENABLE_INSTRUCTIONS": "AVX2",
+        "ONEDNN_MAX_CPU_ISA": "AVX2",
+    },
+    "avx512": {
+        "ATEN_CPU_CAPABILITY": "avx512",
+        "MKL_ENABLE_INSTRUCTIONS": "AVX512",
+        "ONEDNN_MAX_CPU_ISA": "AVX512_CORE",
+    },
+}
 POLL_S = 60
 
 log = logging.getLogger("mtpi.analysis.campaign")  # not __name__: "__main__" under python -m
@@ -143,7 +160,7 @@ def log_launch(record: Path, commit: str, worktree: Path, jobs: int, isa: str) -
         {
             "started": datetime.datetime.now().isoformat(timespec="seconds"),
             "cpu": cpu_info(),
-            "aten_cpu_capability": isa,
+            "isa_pins": ISA_PINS[isa],
             "jobs": jobs,
             "worktree": str(worktree),
         }
@@ -181,7 +198,7 @@ def run_campaign(
         commit_record(repo, record, [], name)
     cmd = [sys.executable, "-m", "mtpi.run", "--config-dir", "sweeps", "--config-name", name]
     cmd += [f"hydra.launcher.n_jobs={jobs}", "hydra/launcher=joblib"] if jobs > 1 else []
-    env = {**os.environ, "ATEN_CPU_CAPABILITY": isa, "PYTHONPATH": str(tree)}
+    env = {**os.environ, **ISA_PINS[isa], "PYTHONPATH": str(tree)}
     (tree / "multirun").mkdir(exist_ok=True)
     sweep_log = (tree / "multirun" / f"{name}.log").open("a")
     proc = subprocess.Popen([*cmd, *extra], cwd=tree, env=env, stdout=sweep_log, stderr=sweep_log)
@@ -204,7 +221,9 @@ def main(argv=None) -> None:
     p.add_argument("sweep", type=Path, help="the sweep file (sweeps/NAME.yaml)")
     p.add_argument("--jobs", type=int, default=2, help="jobs side by side (default 2)")
     p.add_argument("--root", type=Path, default=paths.REPO.parent / "campaigns")
-    p.add_argument("--isa", default="avx2", help="ATEN_CPU_CAPABILITY for every job")
+    p.add_argument(
+        "--isa", default="avx2", choices=sorted(ISA_PINS), help="the kernels' instruction set"
+    )
     p.add_argument("--no-commit", action="store_true", help="archive, but do not commit")
     p.add_argument("overrides", nargs="*", help="more Hydra overrides for the sweep")
     a = p.parse_args(argv)
