@@ -559,5 +559,10 @@ def test_the_cost_table_adds_up_each_jobs_hours_and_the_sweeps_total():
         "In all, 3 finished jobs: 2.00 h of training over every start; their last processes "
         "3.25 wall hours and 1.75 core hours."
     )
+    assert not any("chip" in line for line in lines)  # one machine class: nothing to tell apart
+    # a campaign over two machine classes names each job's chip
+    mixed = ok.assign(cpu_model=["EPYC (no AVX-512)", "EPYC (AVX-512)", "EPYC (AVX-512)"])
+    jobs = [line for line in cost_markdown(mixed, ["data.robot_demos"]) if "| 5 | 1 | 2 |" in line]
+    assert jobs == ["| MT-π | 5 | 1 | 2 | 1.00 | 1.50 | 0.50 | EPYC (no AVX-512) |"]
     # records from before the costs were kept: no table rather than a table of dashes
     assert cost_markdown(ok.assign(core_total_s=float("nan")), ["data.robot_demos"]) == []

@@ -55,7 +55,7 @@ def test_a_rerun_that_differs_only_in_its_clock_is_identical(tmp_path):
         "second only": 0,
     }
     assert "train/samples_per_s" not in c["curves"] and c["curves"]["train/total"]["steps"] == 160
-    assert rerun_markdown(RECORD, rerun)[2].startswith("**Identical**")
+    assert rerun_markdown(RECORD, rerun)[4].startswith("**Identical**")
 
 
 def test_a_rerun_that_took_another_path_counts_each_difference(tmp_path):
@@ -82,7 +82,7 @@ def test_a_rerun_that_took_another_path_counts_each_difference(tmp_path):
     assert c["mcnemar_p"] == pytest.approx(1.0)  # one discordant scene: no evidence either way
     assert c["curves"]["train/total"]["max_abs_diff"] == pytest.approx(1e-6, rel=1e-3)
     assert c["curves"]["train/diffusion"]["max_abs_diff"] == 0
-    assert rerun_markdown(RECORD, rerun)[2].startswith("**Not identical**: 2 of 50 scenes")
+    assert rerun_markdown(RECORD, rerun)[4].startswith("**Not identical**: 2 of 50 scenes")
 
 
 def test_a_rerun_of_other_overrides_or_scenes_is_refused(tmp_path, capsys):
@@ -99,6 +99,30 @@ def test_a_rerun_of_other_overrides_or_scenes_is_refused(tmp_path, capsys):
     )
     with pytest.raises(UserError, match="different scenes"):
         compare_jobs(RECORD, scenes)
+    failed = _copy(tmp_path, "failed")
+    _edit_json(failed / "results.json", lambda d: d.update(status="failed"))
+    with pytest.raises(UserError, match="no finished job"):
+        compare_jobs(RECORD, failed)
     with pytest.raises(SystemExit) as stop:
         main([str(RECORD), str(tmp_path / "absent")])
-    assert stop.value.code == 2 and "no finished job" in capsys.readouterr().err
+    assert stop.value.code == 2 and "absent holds no job" in capsys.readouterr().err
+
+
+def test_a_sweep_of_reruns_compares_each_job_with_its_namesake(tmp_path):
+    """A rerun record of two jobs: one the record holds (compared), one it does not (listed)."""
+    rerun = tmp_path / "rerun_sweep"
+    same = _copy(rerun, RECORD.name)
+    other = _copy(rerun, "seed=9")
+    _edit_json(other / "results.json", lambda d: d.update(overrides=["seed=9"]))
+    lines = rerun_markdown(RECORD.parent, rerun)
+    assert lines[:3] == [
+        f"# rerun_sweep: its jobs trained again, against `{RECORD.parent}`",
+        "",
+        (f"Not in `{RECORD.parent}` (yet), so not compared:"),
+    ]
+    assert lines[4].startswith("- `seed=9`: 3/50 scenes, on AMD EPYC")
+    assert f"## {same.name}" in lines and lines[lines.index(f"## {same.name}") + 2].startswith(
+        "**Identical**"
+    )
+    with pytest.raises(UserError, match="holds no job"):
+        rerun_markdown(RECORD.parent, tmp_path / "empty")

@@ -44,6 +44,8 @@ def cost_markdown(ok: pd.DataFrame, keys: list[str]) -> list[str]:
     table["training h, every start"] = [_hours(s) for s in ok["train_log_s"]]
     table["last process: wall h"] = [_hours(s) for s in ok["wall_total_s"]]
     table["last process: core h"] = [_hours(s) for s in ok["core_total_s"]]
+    if "cpu_model" in ok and ok["cpu_model"].nunique() > 1:  # a campaign over machine classes
+        table["chip"] = ok["cpu_model"].fillna("not recorded")
     return [
         "",
         "## Cost per job",

@@ -3,10 +3,12 @@ reproduces) compared with its record: the same overrides and scenes, each scene'
 the training curve at every logged step.
 
     python -m mtpi.analysis.rerun RECORD_JOB RERUN_JOB [--page docs/results/NAME.md]
+    python -m mtpi.analysis.rerun analysis/results/heatmap_cpu analysis/results/heatmap_cpu_rerun
 
-Both are job folders (``results.json``, ``eval/results.json``, ``train/metrics.jsonl``), for
+Job folders hold ``results.json``, ``eval/results.json`` and ``train/metrics.jsonl``: for
 example a campaign record's job and the same overrides run into a sweep folder of its own and
-archived (``mtpi.analysis.archive``). *Identical* means every scene's outcome and length in
+archived (``mtpi.analysis.archive``). Given two sweep folders, each job of the second is
+compared with the first's of the same name (one not there yet is listed). *Identical* means every scene's outcome and length in
 steps and every logged training value are equal: the two trainings took the same path. Else
 the page counts what differs and tests the success difference (exact McNemar over the scenes).
 """
@@ -18,8 +20,10 @@ import math
 from pathlib import Path
 
 from mtpi.analysis.stats import mcnemar
+from mtpi.analysis.sweep import job_folders
 from mtpi.core.commands import bad_input_exits, command_parser
 from mtpi.core.errors import UserError
+from mtpi.core.provenance import chip_class
 from mtpi.core.records import read_record
 from mtpi.training.loggers import CLOCK_METRICS
 
@@ -48,9 +52,8 @@ def _job(folder: Path) -> tuple[dict, dict, dict[int, dict]]:
 
 def _machine(run: dict) -> str:
     train = run.get("train", {})
-    cpu = train.get("cpu", {})
     return (
-        f"{cpu.get('model', '?')} ({'AVX-512' if cpu.get('avx512') else 'no AVX-512'}),"
+        f"{chip_class(train.get('cpu')) or 'chip not recorded'},"
         f" torch kernels {train.get('cpu_capability', '?')}, {train.get('torch_threads', '?')}"
         f" torch thread(s), torch {train.get('torch_version', '?')}"
     )
@@ -114,22 +117,28 @@ def _value(v: float) -> str:
     return "0" if v == 0 else f"{v:.3g}" if math.isfinite(v) else str(v)
 
 
-def rerun_markdown(first: Path, second: Path) -> list[str]:
-    """The comparison as a page's lines (markdown)."""
-    c = compare_jobs(first, second)
+def _verdict(c: dict) -> str:
     n, (k_a, k_b) = c["scenes"], c["success"]
-    verdict = (
-        "**Identical**: every scene's outcome and length and every logged training value are"
-        " equal; the two trainings took the same path."
-        if c["identical"]
-        else f"**Not identical**: {n - c['same_path']} of {n} scenes differ in outcome or length;"
+    if c["identical"]:
+        return (
+            "**Identical**: every scene's outcome and length and every logged training value"
+            " are equal; the two trainings took the same path."
+        )
+    return (
+        f"**Not identical**: {n - c['same_path']} of {n} scenes differ in outcome or length;"
         f" success {k_a}/{n} against {k_b}/{n}, exact McNemar p {c['mcnemar_p']:.2f} over the"
         f" {c['agree']['first only'] + c['agree']['second only']} scenes solved by one only."
     )
+
+
+def job_markdown(first: Path, second: Path) -> list[str]:
+    """One job's comparison (a page's section, markdown lines)."""
+    c = compare_jobs(first, second)
+    n, (k_a, k_b) = c["scenes"], c["success"]
     lines = [
-        f"# {first.name}: the record and its rerun",
+        f"## {second.name}",
         "",
-        verdict,
+        _verdict(c),
         "",
         "| | record | rerun |",
         "|---|---|---|",
@@ -159,6 +168,31 @@ def rerun_markdown(first: Path, second: Path) -> list[str]:
     return lines
 
 
+def rerun_markdown(record: Path, rerun: Path) -> list[str]:
+    """The page: ``rerun`` (a job folder, or a sweep folder of jobs) against ``record`` (the
+    job, or the sweep folder holding each job under the same name)."""
+    if (rerun / "results.json").exists():
+        return [f"# {rerun.name}: the record and its rerun", "", *job_markdown(record, rerun)]
+    jobs = [j.relative_to(rerun) for j in job_folders(rerun)]
+    if not jobs:
+        raise UserError(f"{rerun} holds no job (.hydra/overrides.yaml): name a job or sweep folder")
+    lines = [f"# {rerun.name}: its jobs trained again, against `{record}`", ""]
+    missing = [j for j in jobs if not (record / j / "results.json").exists()]
+    if missing:
+        lines += [f"Not in `{record}` (yet), so not compared:", ""]
+        lines += [f"- `{j}`: {_success_line(rerun / j)}" for j in missing]
+        lines += [""]
+    for job in (j for j in jobs if j not in missing):
+        lines += [*job_markdown(record / job, rerun / job), ""]
+    return lines[:-1] if lines[-1] == "" else lines
+
+
+def _success_line(job: Path) -> str:
+    run, evaluation, _ = _job(job)
+    eps = evaluation["metrics"]["episodes"]
+    return f"{sum(bool(e['success']) for e in eps)}/{len(eps)} scenes, on {_machine(run)}"
+
+
 def write_page(first: Path, second: Path, page: Path) -> Path:
     header = (
         f"<!-- generated by python -m mtpi.analysis.rerun {first} {second} --page {page};"
@@ -171,8 +205,8 @@ def write_page(first: Path, second: Path, page: Path) -> Path:
 
 def main(argv=None) -> None:
     p = command_parser(__doc__)
-    p.add_argument("record", type=Path, help="the recorded job's folder")
-    p.add_argument("rerun", type=Path, help="the same job trained again, its folder")
+    p.add_argument("record", type=Path, help="the recorded job's folder, or its sweep's")
+    p.add_argument("rerun", type=Path, help="the job trained again, or a sweep folder of such")
     p.add_argument("--page", type=Path, help="write the comparison here (markdown)")
     a = p.parse_args(argv)
     with bad_input_exits():

@@ -45,6 +45,7 @@ from mtpi.analysis.stats import (
 from mtpi.core.commands import bad_input_exits, command_parser
 from mtpi.core.errors import UserError
 from mtpi.core.overrides import override_dict
+from mtpi.core.provenance import chip_class
 from mtpi.core.records import find_records, read_record
 from mtpi.policies.registry import declared_spec
 from mtpi.sim.tasks import task_names, task_spec
@@ -198,7 +199,7 @@ def _provenance(res: dict, evaluation: dict) -> dict:
     dirty = [(c or {}).get("dirty") for c in codes]  # None: not recorded
     return {
         "cpu_capability": where["cpu_capability"],
-        "cpu_model": (where["cpu"] or {}).get("model"),
+        "cpu_model": chip_class(where["cpu"]),  # with its class: AVX-512 or not
         "torch_version": where["torch_version"],
         "eval_commit": (evaluation["code"] or {}).get("commit"),
         # uncommitted code in the training or the evaluation

@@ -78,6 +78,15 @@ def cpu_info() -> dict:
     }
 
 
+def chip_class(cpu: dict | None) -> str | None:
+    """``AMD EPYC (AVX-512)`` / ``AMD EPYC (no AVX-512)``: a record's ``cpu_info`` as one
+    label; None where it was not recorded."""
+    if not cpu or not cpu.get("model"):
+        return None
+    flag = {True: " (AVX-512)", False: " (no AVX-512)"}.get(cpu.get("avx512"), "")
+    return cpu["model"] + flag
+
+
 def scheduler() -> dict | None:
     """Where a cluster ran this job: ``{"slurm_job_id", "log"}`` (``log``: submitit's stdout file
     of the job, where its traceback lands) inside a Slurm job, else None."""
