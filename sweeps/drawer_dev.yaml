@@ -13,6 +13,14 @@
 #   python -m mtpi.analysis.report multirun/drawer_dev
 # - The data held apart from the training seed: one collection, five training seeds
 #   ... 'hydra.sweeper.params.seed=0,1,2,3,4' collect.robot.seed=0
+# - The training path alone (the same seed and data, other floating-point rounding: on serve,
+#   robot 5, this alone moved a job from 3/50 to 8/50, docs/results/heatmap_cpu_avx512.md): on
+#   an AVX-512 chip, the sweep with every kernel pinned to AVX2 (the campaigns' pins) and again
+#   at AVX-512, compared job by job (python -m mtpi.analysis.rerun multirun/drawer_dev
+#   multirun/drawer_dev_avx512):
+#   ATEN_CPU_CAPABILITY=avx2 MKL_ENABLE_INSTRUCTIONS=AVX2 ONEDNN_MAX_CPU_ISA=AVX2 python -m mtpi.run ...
+#   ATEN_CPU_CAPABILITY=avx512 MKL_ENABLE_INSTRUCTIONS=AVX512 ONEDNN_MAX_CPU_ISA=AVX512_CORE \
+#     python -m mtpi.run ... hydra.sweep.dir=multirun/drawer_dev_avx512
 defaults:
   - demo_style_mini
   - _self_
