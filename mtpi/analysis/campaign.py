@@ -8,12 +8,13 @@ on a new machine, from the committed record).
   ``campaign.json``; every later launch runs that commit, in a worktree of it
   (``--root``/NAME-COMMIT), so every job's code is the same whatever main has become since.
 - Jobs run with ``hydra/launcher=joblib hydra.launcher.n_jobs=JOBS`` (a core each on 2 cores)
-  and every kernel library torch calls pinned to one instruction set (``--isa``, default avx2:
-  ATen's own kernels, MKL's BLAS and oneDNN's convolutions, ``ISA_PINS``), so chips of
-  different classes train with the same kernels; each launch's chip and pins are logged.
-  (ATen's alone is not enough: on an AVX-512 chip MKL and oneDNN still used AVX-512, and a
-  training's losses differed from its AVX2 record from the first logged step, see
-  docs/results/heatmap_cpu_avx512.md.)
+  and every numeric library pinned to one instruction set (``--isa``, default avx2: torch's
+  ATen kernels, MKL's BLAS, oneDNN's convolutions and numpy's SIMD loops, ``ISA_PINS``), so
+  chips of different classes compute the same numbers; each launch's chip and pins are logged.
+  Measured on an AVX-512 chip against AVX2 records (docs/results/heatmap_cpu_avx512.md,
+  heatmap_cpu_rerun.md): ATen's pin alone left training off from the first logged step; with
+  MKL's and oneDNN's too, training was identical but 16 of 50 evaluation episodes differed
+  (numpy's AVX-512 loops in the closed loop); with numpy's, all 50 were identical.
 - A job whose ``results.json`` changed (ok, failed or skipped) is archived
   (``archive.archive_job``) into ``analysis/results/NAME`` and committed there alone.
 - A relaunch first copies the record's finished jobs into the worktree's sweep folder, so the
@@ -41,12 +42,15 @@ from mtpi.core.provenance import cpu_info
 from mtpi.core.records import read_record
 
 STATE = "campaign.json"  # in the record: the pinned commit and each launch
-# --isa -> the environment that caps each kernel library torch uses on a CPU at that set
+# --isa -> the environment that caps each numeric library at that instruction set; numpy's
+# own SIMD dispatch too (its AVX-512 groups: SVML's sin, cos, exp ... differ in the last bit)
+NUMPY_AVX512 = "AVX512F AVX512CD AVX512_SKX AVX512_CLX AVX512_CNL AVX512_ICL AVX512_SPR"
 ISA_PINS = {
     "avx2": {
         "ATEN_CPU_CAPABILITY": "avx2",
         "MKL_ENABLE_INSTRUCTIONS": "AVX2",
         "ONEDNN_MAX_CPU_ISA": "AVX2",
+        "NPY_DISABLE_CPU_FEATURES": NUMPY_AVX512,
     },
     "avx512": {
         "ATEN_CPU_CAPABILITY": "avx512",
@@ -55,6 +59,15 @@ ISA_PINS = {
     },
 }
 POLL_S = 60
+
+
+def isa_environment(isa: str) -> dict[str, str]:
+    """``ISA_PINS[isa]`` for this chip: a chip without AVX-512 has none of numpy's to disable (and
+    numpy may refuse the attempt), so numpy's pin is left out there."""
+    pins = dict(ISA_PINS[isa])
+    if not cpu_info()["avx512"]:
+        pins.pop("NPY_DISABLE_CPU_FEATURES", None)
+    return pins
 
 log = logging.getLogger("mtpi.analysis.campaign")  # not __name__: "__main__" under python -m
 
@@ -160,7 +173,7 @@ def log_launch(record: Path, commit: str, worktree: Path, jobs: int, isa: str) -
         {
             "started": datetime.datetime.now().isoformat(timespec="seconds"),
             "cpu": cpu_info(),
-            "isa_pins": ISA_PINS[isa],
+            "isa_pins": isa_environment(isa),
             "jobs": jobs,
             "worktree": str(worktree),
         }
@@ -198,7 +211,7 @@ def run_campaign(
         commit_record(repo, record, [], name)
     cmd = [sys.executable, "-m", "mtpi.run", "--config-dir", "sweeps", "--config-name", name]
     cmd += [f"hydra.launcher.n_jobs={jobs}", "hydra/launcher=joblib"] if jobs > 1 else []
-    env = {**os.environ, **ISA_PINS[isa], "PYTHONPATH": str(tree)}
+    env = {**os.environ, **isa_environment(isa), "PYTHONPATH": str(tree)}
     (tree / "multirun").mkdir(exist_ok=True)
     sweep_log = (tree / "multirun" / f"{name}.log").open("a")
     proc = subprocess.Popen([*cmd, *extra], cwd=tree, env=env, stdout=sweep_log, stderr=sweep_log)
