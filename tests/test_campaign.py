@@ -11,6 +11,7 @@ from mtpi.analysis.campaign import (
     archive_changed,
     commit_record,
     frozen_worktree,
+    isa_environment,
     pinned_commit,
     restore_finished,
 )
@@ -106,3 +107,21 @@ def test_commit_record_commits_the_record_alone(repo):
     assert git(repo, "log", "-1", "--format=%B").startswith("grid: 1 job(s) archived")
     assert "seed=0: ok, 1/2" in git(repo, "log", "-1", "--format=%B")
     assert git(repo, "status", "--porcelain") == "M sweeps/grid.yaml"
+
+
+def test_the_avx2_pins_hold_torch_and_numpy_to_avx2_on_any_chip():
+    """A process started with the campaign's pins dispatches no AVX-512 code in torch's ATen
+    or numpy's loops, on an AVX-512 chip as on an AVX2 one (where numpy has nothing to pin)."""
+    import os
+    import sys
+
+    probe = (
+        "import torch, numpy.core._multiarray_umath as m;"
+        "print(torch.backends.cpu.get_cpu_capability(),"
+        " any(m.__cpu_features__[t] for t in m.__cpu_dispatch__ if t.startswith('AVX512')))"
+    )
+    env = {**os.environ, **isa_environment("avx2")}
+    out = subprocess.run(
+        [sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True
+    )
+    assert out.stdout.split() == ["AVX2", "False"]

@@ -3,6 +3,7 @@ into the sweep's record and committed as it finishes, the same command again res
 on a new machine, from the committed record).
 
     python -m mtpi.analysis.campaign sweeps/heatmap_cpu.yaml [--jobs 2] [--no-commit]
+    python -m mtpi.analysis.campaign sweeps/heatmap_cpu.yaml --rerun JOB   # a new chip's check
 
 - The first launch pins the repository's HEAD (which must be clean) in the record's
   ``campaign.json``; every later launch runs that commit, in a worktree of it
@@ -23,6 +24,7 @@ on a new machine, from the committed record).
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import json
 import logging
@@ -68,6 +70,7 @@ def isa_environment(isa: str) -> dict[str, str]:
     if not cpu_info()["avx512"]:
         pins.pop("NPY_DISABLE_CPU_FEATURES", None)
     return pins
+
 
 log = logging.getLogger("mtpi.analysis.campaign")  # not __name__: "__main__" under python -m
 
@@ -185,9 +188,8 @@ def log_launch(record: Path, commit: str, worktree: Path, jobs: int, isa: str) -
         log.warning(
             f"this chip ({cpu_info()}) is not the first launch's ({first}): the jobs of"
             " one comparison run on one machine class; before more jobs count, train one finished"
-            " job again here (a sweep folder of its own: hydra.sweep.dir=multirun/NAME_rerun"
-            " with that job's overrides) and compare it with the record's (python -m"
-            " mtpi.analysis.rerun RECORD_JOB RERUN_JOB; docs/sweeps.md, Campaigns)"
+            " job again here and compare it with the record's: python -m mtpi.analysis.campaign"
+            " SWEEP --rerun JOB (docs/sweeps.md, Campaigns)"
         )
 
 
@@ -229,6 +231,41 @@ def run_campaign(
         time.sleep(POLL_S)
 
 
+def rerun_job(sweep_file: Path, job: str, jobs: int, root: Path, isa: str) -> int:
+    """Train the record's finished job ``job`` (its folder name) again, here, from the pinned
+    worktree with the same pins, into ``multirun/NAME_rerun``; archive it into
+    ``analysis/results/NAME_rerun`` and write ``docs/results/NAME_rerun.md`` (``rerun``)."""
+    from mtpi.analysis.rerun import write_page
+
+    repo, name = paths.REPO, sweep_file.stem
+    record = repo / RECORD / name
+    recorded = record / job
+    if (read_record(recorded / "results.json") or {}).get("status") != "ok":
+        raise UserError(f"{recorded} is not a finished job of the record: name one of its folders")
+    commit = pinned_commit(repo, record)
+    tree = frozen_worktree(repo, commit, root / f"{name}-{commit[:10]}")
+    sweep_dir = tree / "multirun" / f"{name}_rerun"
+    overrides = read_record(recorded / "results.json")["overrides"]
+    cmd = [sys.executable, "-m", "mtpi.run", "--config-dir", "sweeps", "--config-name", name]
+    # n_jobs as in the campaign: the same torch threads per job (cores // n_jobs)
+    cmd += ["--multirun", "hydra/launcher=joblib", f"hydra.launcher.n_jobs={jobs}"]
+    cmd += [f"hydra.sweep.dir={sweep_dir}", *overrides]
+    env = {**os.environ, **isa_environment(isa), "PYTHONPATH": str(tree)}
+    log.info(f"training {job} again at {commit[:10]} on {cpu_info()} ({isa_environment(isa)})")
+    code = subprocess.run(cmd, cwd=tree, env=env).returncode
+    again = sweep_dir / job
+    if code or (read_record(again / "results.json") or {}).get("status") != "ok":
+        log.warning(f"the rerun did not finish (exit code {code}); its folder: {again}")
+        return code or 1
+    archived = archive_job(again, sweep_dir, repo / RECORD / f"{name}_rerun")
+    with contextlib.chdir(repo):  # the page names its records relative to the repository
+        page = write_page(
+            RECORD / name, RECORD / f"{name}_rerun", Path("docs") / "results" / f"{name}_rerun.md"
+        )
+    log.info(f"archived {archived}; compared on {page}")
+    return 0
+
+
 def main(argv=None) -> None:
     p = command_parser(__doc__)
     p.add_argument("sweep", type=Path, help="the sweep file (sweeps/NAME.yaml)")
@@ -238,10 +275,19 @@ def main(argv=None) -> None:
         "--isa", default="avx2", choices=sorted(ISA_PINS), help="the kernels' instruction set"
     )
     p.add_argument("--no-commit", action="store_true", help="archive, but do not commit")
+    p.add_argument(
+        "--rerun",
+        metavar="JOB",
+        help="train this finished job of the record (its folder name) again here and compare it"
+        " with its record (a new machine class's check), instead of running the sweep",
+    )
     p.add_argument("overrides", nargs="*", help="more Hydra overrides for the sweep")
     a = p.parse_args(argv)
     with bad_input_exits():
-        code = run_campaign(a.sweep, a.jobs, a.root, a.isa, not a.no_commit, a.overrides)
+        if a.rerun:
+            code = rerun_job(a.sweep, a.rerun, a.jobs, a.root, a.isa)
+        else:
+            code = run_campaign(a.sweep, a.jobs, a.root, a.isa, not a.no_commit, a.overrides)
     raise SystemExit(code)
 
 

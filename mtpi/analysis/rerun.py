@@ -177,13 +177,15 @@ def rerun_markdown(record: Path, rerun: Path) -> list[str]:
     if not jobs:
         raise UserError(f"{rerun} holds no job (.hydra/overrides.yaml): name a job or sweep folder")
     lines = [f"# {rerun.name}: its jobs trained again, against `{record}`", ""]
-    missing = [j for j in jobs if not (record / j / "results.json").exists()]
+    # a rerun record may group its jobs in folders (how each ran); the record's are by name
+    missing = [j for j in jobs if not (record / j.name / "results.json").exists()]
     if missing:
         lines += [f"Not in `{record}` (yet), so not compared:", ""]
         lines += [f"- `{j}`: {_success_line(rerun / j)}" for j in missing]
         lines += [""]
     for job in (j for j in jobs if j not in missing):
-        lines += [*job_markdown(record / job, rerun / job), ""]
+        section = job_markdown(record / job.name, rerun / job)
+        lines += [f"## {job}", *section[1:], ""]
     return lines[:-1] if lines[-1] == "" else lines
 
 
