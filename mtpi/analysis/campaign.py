@@ -72,6 +72,16 @@ def isa_environment(isa: str) -> dict[str, str]:
     return pins
 
 
+def job_environment(tree: Path, isa: str) -> dict[str, str]:
+    """The environment every job of the campaign runs in: the worktree's code, pinned kernels."""
+    return {**os.environ, **isa_environment(isa), "PYTHONPATH": str(tree)}
+
+
+def sweep_command(name: str) -> list[str]:
+    """``python -m mtpi.run`` of ``sweeps/NAME.yaml`` (run in the worktree)."""
+    return [sys.executable, "-m", "mtpi.run", "--config-dir", "sweeps", "--config-name", name]
+
+
 log = logging.getLogger("mtpi.analysis.campaign")  # not __name__: "__main__" under python -m
 
 
@@ -211,9 +221,9 @@ def run_campaign(
     log_launch(record, commit, tree, jobs, isa)
     if commit_each:
         commit_record(repo, record, [], name)
-    cmd = [sys.executable, "-m", "mtpi.run", "--config-dir", "sweeps", "--config-name", name]
+    cmd = sweep_command(name)
     cmd += [f"hydra.launcher.n_jobs={jobs}", "hydra/launcher=joblib"] if jobs > 1 else []
-    env = {**os.environ, **isa_environment(isa), "PYTHONPATH": str(tree)}
+    env = job_environment(tree, isa)
     (tree / "multirun").mkdir(exist_ok=True)
     sweep_log = (tree / "multirun" / f"{name}.log").open("a")
     proc = subprocess.Popen([*cmd, *extra], cwd=tree, env=env, stdout=sweep_log, stderr=sweep_log)
@@ -240,17 +250,16 @@ def rerun_job(sweep_file: Path, job: str, jobs: int, root: Path, isa: str) -> in
     repo, name = paths.REPO, sweep_file.stem
     record = repo / RECORD / name
     recorded = record / job
-    if (read_record(recorded / "results.json") or {}).get("status") != "ok":
+    done = read_record(recorded / "results.json") or {}
+    if done.get("status") != "ok":
         raise UserError(f"{recorded} is not a finished job of the record: name one of its folders")
     commit = pinned_commit(repo, record)
     tree = frozen_worktree(repo, commit, root / f"{name}-{commit[:10]}")
     sweep_dir = tree / "multirun" / f"{name}_rerun"
-    overrides = read_record(recorded / "results.json")["overrides"]
-    cmd = [sys.executable, "-m", "mtpi.run", "--config-dir", "sweeps", "--config-name", name]
+    cmd = [*sweep_command(name), "--multirun", "hydra/launcher=joblib"]
     # n_jobs as in the campaign: the same torch threads per job (cores // n_jobs)
-    cmd += ["--multirun", "hydra/launcher=joblib", f"hydra.launcher.n_jobs={jobs}"]
-    cmd += [f"hydra.sweep.dir={sweep_dir}", *overrides]
-    env = {**os.environ, **isa_environment(isa), "PYTHONPATH": str(tree)}
+    cmd += [f"hydra.launcher.n_jobs={jobs}", f"hydra.sweep.dir={sweep_dir}", *done["overrides"]]
+    env = job_environment(tree, isa)
     log.info(f"training {job} again at {commit[:10]} on {cpu_info()} ({isa_environment(isa)})")
     code = subprocess.run(cmd, cwd=tree, env=env).returncode
     again = sweep_dir / job
