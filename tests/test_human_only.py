@@ -7,6 +7,7 @@ import pytest
 
 from mtpi.analysis.human_only import (
     direction_rates,
+    human_demos_by_direction,
     human_only_claims,
     human_only_markdown,
     references,
@@ -85,3 +86,21 @@ def test_the_page_sections_need_both_directions_and_a_matched_reference(episodes
     assert human_only_markdown(episodes[episodes["direction"] == "left"], KEYS) == []
     natural_only = episodes[episodes[STYLE] != "matched"]
     assert human_only_markdown(natural_only, KEYS) == []
+
+
+def test_each_seeds_human_demos_pushing_left_are_tabulated_per_setting(episodes):
+    left_demos = [47, 55, 50, 54, 53]  # of 100, per seed (the drawer's collection seeds 0-4)
+    human = episodes["data.human_demos"] > 0
+    seed = episodes["seed"]
+    episodes.loc[human, "human_direction_left"] = seed[human].map(dict(enumerate(left_demos)))
+    episodes.loc[human, "human_direction_right"] = 100 - episodes.loc[human, "human_direction_left"]
+    demos = human_demos_by_direction(with_settings(episodes, KEYS))
+    assert demos.loc[MATCHED].tolist() == ["47/100", "55/100", "50/100", "54/100", "53/100"]
+    natural = "MT-π (H+R, 100 human, style natural)"
+    assert demos.loc[natural].tolist() == ["47/100", "55/100", "50/100", "-", "-"]  # seeds 0-2
+    assert "MT-π (R)" not in demos.index  # no human demos
+    lines = human_only_markdown(episodes, KEYS)
+    assert f"| {MATCHED} | 47/100 | 55/100 | 50/100 | 54/100 | 53/100 |" in lines
+    assert human_demos_by_direction(
+        with_settings(episodes.drop(columns=["human_direction_left"]), KEYS)
+    ).empty

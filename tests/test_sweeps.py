@@ -23,6 +23,7 @@ import pytest
 from mtpi.analysis.archive import archive_sweep, sweep_folder
 from mtpi.analysis.report import write_report
 from mtpi.analysis.sweep import cell_summary, load_sweep
+from mtpi.data.store import EpisodeStore
 from tests.factories import GRID, env, sweep_command
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -237,6 +238,17 @@ def test_generalization_splits_the_test_scenes_by_direction(generalization_sweep
     jobs = load_sweep(generalization_sweep)
     assert sorted(jobs["status"]) == ["ok", "ok", "ok", "skipped"]
     assert set(ok["split"]) == {"test"}  # a reported sweep runs the held-out scenes
+    # each job's record counts the directions its training demos push, as the stores hold them
+    trained = jobs[jobs["status"] == "ok"]
+    assert (trained["robot_direction_right"] == 1).all()  # 1 robot demo, pushing right
+    assert "robot_direction_left" not in trained
+    hr = trained[trained["data.human_demos"] == 2].iloc[0]
+    human = json.loads((Path(hr["job"]) / "results.json").read_text())["train"]["data"]["human"]
+    store = EpisodeStore.open(human["store"])  # the store it trained on
+    stored = [store.read_attrs(i).task_info["direction"] for i in human["train_episodes"]]
+    prefix = "human_direction_"
+    counted = {c.removeprefix(prefix): hr[c] for c in hr.index if c.startswith(prefix)}
+    assert {d: n for d, n in counted.items() if pd.notna(n)} == {d: stored.count(d) for d in stored}
 
 
 NOTEBOOK_SWEEPS = {

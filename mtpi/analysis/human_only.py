@@ -5,6 +5,7 @@ the unit, from a sweep's episode rows (``load_sweep(..., episodes=True)``):
 - ``with_settings``: the finished episode rows, each with its ``setting`` (labelled once; the
   functions below take its frame).
 - ``direction_rates``: each setting's success per training seed and direction (points).
+- ``human_demos_by_direction``: how many of each job's human demos push the human-only way.
 - ``human_only_claims``: on the human-only direction, a reference setting (MT-π (H+R) whose
   human demos were made with the ``matched`` style: the paper's assumption that both
   embodiments move alike) minus every other setting, paired by training seed (a seed draws the
@@ -60,6 +61,26 @@ def references(ok: pd.DataFrame) -> list[str]:
     return sorted(s for s in ok["setting"].unique() if "H+R" in s and REFERENCE_STYLE in s)
 
 
+def human_demos_by_direction(ok: pd.DataFrame, direction: str = HUMAN_ONLY) -> pd.DataFrame:
+    """(setting) rows of ``with_settings``' frame, one column per training seed: how many of the
+    job's human training demos push ``direction`` (``sweep._training_scenes``' column), as
+    ``47/100``; empty where no job recorded it."""
+    column = f"human_direction_{direction}"
+    if column not in ok:
+        return pd.DataFrame()
+    jobs = ok.drop_duplicates("job").dropna(subset=[column])
+    jobs = jobs[jobs["data.human_demos"] > 0]
+    if jobs.empty:
+        return pd.DataFrame()
+    counts = [c for c in jobs if c.startswith("human_direction_")]
+    total = jobs[counts].fillna(0).sum(axis=1).astype(int)
+    cells = jobs[column].astype(int).astype(str) + "/" + total.astype(str)
+    grid = jobs.assign(cell=cells).pivot_table(
+        index="setting", columns="seed", values="cell", aggfunc="first"
+    )
+    return grid.fillna("-")
+
+
 def human_only_claims(
     ok: pd.DataFrame, reference: str, direction: str = HUMAN_ONLY
 ) -> pd.DataFrame:
@@ -87,6 +108,15 @@ def human_only_markdown(episodes: pd.DataFrame, keys: list[str]) -> list[str]:
         "",
         *table_lines(per_seed_grid(direction_rates(ok))),
     ]
+    demos = human_demos_by_direction(ok)
+    if not demos.empty:
+        parts += [
+            "",
+            f"Human training demos pushing {HUMAN_ONLY}, of each job's human demos, per "
+            "training seed:",
+            "",
+            *table_lines(demos.rename(columns=lambda s: f"seed {s}").reset_index()),
+        ]
     for reference in refs:
         claims = human_only_claims(ok, reference)
         if claims.empty:

@@ -220,6 +220,17 @@ def _training_log(job: Path) -> dict:
     }
 
 
+def _training_scenes(row: dict, res: dict) -> None:
+    """How many of an mtpi.run job's training demos had each drawn scene option, per
+    embodiment (``training.pipeline.scene_counts``): ``human_direction_left`` = 47."""
+    if res["kind"] != "run":  # an mtpi.eval job: its checkpoint's demos are not in its record
+        return
+    for embodiment, info in res["train"]["data"].items():
+        for key, counts in (info.get("scenes") or {}).items():
+            for value, n in counts.items():
+                row[f"{embodiment}_{key}_{value}"] = n
+
+
 def _job_row(job: Path) -> tuple[dict, dict | None]:
     """One job folder (``mtpi.run`` or ``mtpi.eval``) as a row, and its evaluation record
     (None: the job did not finish)."""
@@ -236,6 +247,7 @@ def _job_row(job: Path) -> tuple[dict, dict | None]:
     row.update(_costs(res, evaluation))
     row.update(_provenance(res, evaluation))
     row.update(_training_log(job))
+    _training_scenes(row, res)
     return row, evaluation
 
 

@@ -134,6 +134,19 @@ def make_windows(policy, store: EpisodeStore, episodes: list[int], cfg: TrainCon
     return windows(policy, store, episodes, cfg, **kw)
 
 
+def scene_counts(store: EpisodeStore, episodes: list[int]) -> dict[str, dict[str, int]]:
+    """How many of ``episodes`` had each categorical scene option the task drew for them (its
+    ``task_info`` values that are strings): the drawer's ``{"direction": {"left": 47, "right":
+    53}}``; ``{}`` for a task that draws none (positions and angles are not counted)."""
+    counts: dict[str, dict[str, int]] = {}
+    for index in episodes:
+        for key, value in store.read_attrs(index).task_info.items():
+            if isinstance(value, str):
+                per_value = counts.setdefault(key, {})
+                per_value[value] = per_value.get(value, 0) + 1
+    return {key: dict(sorted(c.items())) for key, c in sorted(counts.items())}
+
+
 def load_windows(
     cfg: TrainConfig, embodiment: str, policy
 ) -> tuple[WindowDataset | None, WindowDataset | None, dict]:
@@ -170,7 +183,9 @@ def load_windows(
     )
     if len(train) == 0:
         raise UserError(f"no training windows in {path} (episodes {train_eps})")
-    info = {"train_episodes": train_eps, "val_episodes": val_eps, "train_windows": len(train)}
+    info = {"store": str(path), "train_episodes": train_eps, "val_episodes": val_eps}
+    info["train_windows"] = len(train)
+    info["scenes"] = scene_counts(store, train_eps)
     attrs = store.read_attrs(train_eps[0])
     info["fps"] = attrs.fps  # stored frames per second: one predicted step is one frame
     if embodiment == "robot":  # the calibrated views trained on (human video has none)
