@@ -3,12 +3,14 @@ on a subset of its scenes beside what its record measured of its data and traini
 measure's rank correlation with that success over the jobs.
 
     python -m mtpi.studies.seed_factors multirun/drawer_dev [--where direction=left] \\
-        [--by collect.human.embodiment.hand_anchor] [--out analysis/results/drawer_dev_factors]
+        [--by collect.human.embodiment.hand_anchor] [--open-loop analysis/results/open_loop_drawer] \\
+        [--out analysis/results/drawer_dev_factors]
 
 The measures are the job rows' numbers (``mtpi.analysis.sweep.load_sweep``): its validation
 errors per embodiment (``val/human/track_px``, ...), the probes (``val/domain_probe_acc``), how
 many of its training demos drew each scene option (``human_direction_left``), and the count of
-each failure's outcome on the chosen scenes (``n pushed_short``, ...). Spearman's rho
+each failure's outcome on the chosen scenes (``n pushed_short``, ...), and with ``--open-loop``
+an open-loop record's errors per store (``open-loop drawer_robot_left track_px``). Spearman's rho
 (scipy) over the jobs of each ``--by`` group and over all of them: with 5-10 jobs an exploratory
 lead, not a test (a dev study's question to answer with a measurement of its own).
 ``--out``: ``table.md`` there, to commit.
@@ -26,6 +28,7 @@ from mtpi.analysis.report import markdown_table, write_generated
 from mtpi.analysis.sweep import load_sweep
 from mtpi.core.commands import bad_input_exits, command_parser
 from mtpi.core.errors import UserError
+from mtpi.core.records import read_record
 
 SUCCESS = "success %"  # of the chosen scenes, per job
 OUTCOME = "n "  # a column of how many of the chosen scenes ended so: ``n pushed_short``
@@ -78,6 +81,26 @@ def job_factors(jobs: pd.DataFrame, episodes: pd.DataFrame, by: list[str]) -> pd
     return table.dropna(axis=1, how="all").sort_values([*by, "seed"]).reset_index()
 
 
+def open_loop_measures(record: str | Path, sweep: str) -> pd.DataFrame:
+    """Per job (its folder name) of ``sweep`` (a folder name), from an ``mtpi.studies.open_loop``
+    record: each store's open-loop ``track_px`` and ``heading`` at the job's last training step,
+    as columns ``open-loop STORE track_px``."""
+    res = read_record(Path(record) / "results.json") or {}
+    if res.get("kind") != "open_loop":
+        raise UserError(
+            f"--open-loop {record}: not an open-loop record (mtpi.studies.open_loop --out)"
+        )
+    rows = pd.DataFrame(res["metrics"]["rows"])
+    rows = rows[rows["sweep"] == sweep]  # one record may hold sweeps with the same job names
+    if rows.empty:
+        raise UserError(f"--open-loop {record}: it holds no job of a sweep named {sweep}")
+    if "step" in rows and rows["step"].notna().any():  # the last checkpoint of each job
+        rows = rows[rows["step"] == rows.groupby(["job", "store"])["step"].transform("max")]
+    wide = rows.pivot_table(index="job", columns="store", values=["track_px", "heading"])
+    wide.columns = [f"open-loop {store} {metric}" for metric, store in wide.columns]
+    return wide.round(3)
+
+
 def correlations(table: pd.DataFrame, by: list[str]) -> pd.DataFrame:
     """Spearman's rho of each measure with the success over the jobs, per ``by`` group and over
     all; a measure that does not vary within a group is left out of it."""
@@ -104,6 +127,10 @@ def main(argv=None) -> None:
     p.add_argument("root", help="a sweep folder or its record")
     p.add_argument("--where", action="append", default=[], help="episode COLUMN=VALUE")
     p.add_argument("--by", default="", help="job columns to group by (comma-separated)")
+    p.add_argument(
+        "--open-loop", action="append", default=[], metavar="RECORD",
+        help="an mtpi.studies.open_loop record whose per-job errors join the measures (repeat)",
+    )  # fmt: skip
     p.add_argument("--out", type=Path, help="write table.md here")
     argv = sys.argv[1:] if argv is None else list(argv)
     a = p.parse_args(argv)
@@ -117,6 +144,8 @@ def main(argv=None) -> None:
             raise UserError(f"--by {','.join(missing)}: not a column of these jobs")
         table = job_factors(jobs, select(load_sweep(a.root, episodes=True), a.where), by)
         table["job"] = table["job"].map(lambda job: Path(job).name)  # its folder in the sweep
+        for record in a.open_loop:
+            table = table.join(open_loop_measures(record, Path(a.root).name), on="job")
         scenes = " ".join(a.where) or "all scenes"
         body = (
             f"## Per job, on {scenes}\n\n{markdown_table(table)}\n\n"
