@@ -10,7 +10,8 @@
 #   python -m mtpi.studies.open_loop multirun/drawer_dev --kept --store data/probe/drawer_robot_left
 # - What the seeds that solve the left push share (their left demos, validation errors, probes):
 #   python -m mtpi.studies.seed_factors multirun/drawer_dev --where direction=left \
-#     --by collect.human.embodiment.hand_anchor --open-loop analysis/results/drawer_dev_open_loop
+#     --by collect.human.embodiment.hand_anchor --open-loop analysis/results/drawer_dev_open_loop \
+#     --along-training
 #   (the open-loop record: mtpi.studies.open_loop multirun/drawer_dev --store ... --out ...)
 # - 40 dev scenes per job, exactly 20 pushing each way (task.direction=alternate), traced.
 #   python -m mtpi.run --config-dir sweeps --config-name drawer_dev hydra/launcher=joblib hydra.launcher.n_jobs=2

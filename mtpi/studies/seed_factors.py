@@ -10,7 +10,9 @@ The measures are the job rows' numbers (``mtpi.analysis.sweep.load_sweep``): its
 errors per embodiment (``val/human/track_px``, ...), the probes (``val/domain_probe_acc``), how
 many of its training demos drew each scene option (``human_direction_left``), and the count of
 each failure's outcome on the chosen scenes (``n pushed_short``, ...), and with ``--open-loop``
-an open-loop record's errors per store (``open-loop drawer_robot_left track_px``). Spearman's rho
+an open-loop record's errors per store (``open-loop drawer_robot_left track_px``), with
+``--along-training`` the validation error at each validation step (``val/robot/track_px @
+1000``: does an early plateau foretell the outcome?). Spearman's rho
 (scipy) over the jobs of each ``--by`` group and over all of them: with 5-10 jobs an exploratory
 lead, not a test (a dev study's question to answer with a measurement of its own).
 ``--out``: ``table.md`` there, to commit.
@@ -24,6 +26,7 @@ from pathlib import Path
 import pandas as pd
 from scipy.stats import spearmanr
 
+from mtpi.analysis.convergence import validation_curve
 from mtpi.analysis.report import markdown_table, write_generated
 from mtpi.analysis.sweep import load_sweep
 from mtpi.core.commands import bad_input_exits, command_parser
@@ -81,6 +84,19 @@ def job_factors(jobs: pd.DataFrame, episodes: pd.DataFrame, by: list[str]) -> pd
     return table.dropna(axis=1, how="all").sort_values([*by, "seed"]).reset_index()
 
 
+def validation_along_training(jobs: pd.Series) -> pd.DataFrame:
+    """Per job (its folder), the validation error it is judged by (``convergence.METRICS``) at
+    every validation along its training, as columns ``val/robot/track_px @ 1000``."""
+    rows = {}
+    for job in jobs:
+        log = Path(job) / "train" / "metrics.jsonl"
+        found = validation_curve(log) if log.exists() else None
+        if found is not None:
+            metric, curve = found
+            rows[job] = {f"{metric} @ {step}": round(float(v), 3) for step, v in curve.items()}
+    return pd.DataFrame.from_dict(rows, orient="index")
+
+
 def open_loop_measures(record: str | Path, sweep: str) -> pd.DataFrame:
     """Per job (its folder name) of ``sweep`` (a folder name), from an ``mtpi.studies.open_loop``
     record: each store's open-loop ``track_px`` and ``heading`` at the job's last training step,
@@ -131,6 +147,10 @@ def main(argv=None) -> None:
         "--open-loop", action="append", default=[], metavar="RECORD",
         help="an mtpi.studies.open_loop record whose per-job errors join the measures (repeat)",
     )  # fmt: skip
+    p.add_argument(
+        "--along-training", action="store_true",
+        help="the validation error at every validation step too (a column per step)",
+    )  # fmt: skip
     p.add_argument("--out", type=Path, help="write table.md here")
     argv = sys.argv[1:] if argv is None else list(argv)
     a = p.parse_args(argv)
@@ -143,6 +163,8 @@ def main(argv=None) -> None:
         if missing:
             raise UserError(f"--by {','.join(missing)}: not a column of these jobs")
         table = job_factors(jobs, select(load_sweep(a.root, episodes=True), a.where), by)
+        if a.along_training:
+            table = table.join(validation_along_training(table["job"]), on="job")
         table["job"] = table["job"].map(lambda job: Path(job).name)  # its folder in the sweep
         for record in a.open_loop:
             table = table.join(open_loop_measures(record, Path(a.root).name), on="job")

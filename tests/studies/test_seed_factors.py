@@ -18,6 +18,7 @@ from mtpi.studies.seed_factors import (
     main,
     open_loop_measures,
     select,
+    validation_along_training,
 )
 
 RECORD = Path(__file__).resolve().parents[2] / "analysis" / "results" / "demo_style_mini"
@@ -87,3 +88,13 @@ def test_open_loop_errors_join_the_jobs_of_their_own_sweep(table):
         open_loop_measures(record, "heatmap_cpu")
     with pytest.raises(UserError, match="not an open-loop record"):
         open_loop_measures(RECORD, "demo_style_mini")
+
+
+def test_the_validation_error_along_training_ends_at_the_jobs_final_one(table):
+    curves = validation_along_training(table["job"])
+    mtpi = table.set_index("job")["val/robot/track_px"].dropna()
+    assert (curves.loc[mtpi.index, "val/robot/track_px @ 8000"] == mtpi.round(3)).all()
+    assert [c for c in curves if "track_px" in c] == [
+        f"val/robot/track_px @ {s}" for s in range(1000, 8001, 1000)
+    ]
+    assert "val/robot/action_pos_mm @ 8000" in curves  # DP and ACT are judged by their actions
