@@ -30,7 +30,7 @@ from mtpi.analysis.claims import (
     seeds_cell,
     table_lines,
 )
-from mtpi.analysis.sweep import setting_labels
+from mtpi.analysis.sweep import scene_column, setting_labels
 
 HUMAN_ONLY = "left"  # the direction only the human video shows (the robot demos push right)
 REFERENCE_STYLE = "style matched"  # in a reference setting's label
@@ -65,14 +65,14 @@ def human_demos_by_direction(ok: pd.DataFrame, direction: str = HUMAN_ONLY) -> p
     """(setting) rows of ``with_settings``' frame, one column per training seed: how many of the
     job's human training demos push ``direction`` (``sweep._training_scenes``' column), as
     ``47/100``; empty where no job recorded it."""
-    column = f"human_direction_{direction}"
+    column = scene_column("human", "direction", direction)
     if column not in ok:
         return pd.DataFrame()
     jobs = ok.drop_duplicates("job").dropna(subset=[column])
     jobs = jobs[jobs["data.human_demos"] > 0]
     if jobs.empty:
         return pd.DataFrame()
-    counts = [c for c in jobs if c.startswith("human_direction_")]
+    counts = [c for c in jobs if c.startswith(scene_column("human", "direction"))]
     total = jobs[counts].fillna(0).sum(axis=1).astype(int)
     cells = jobs[column].astype(int).astype(str) + "/" + total.astype(str)
     grid = jobs.assign(cell=cells).pivot_table(

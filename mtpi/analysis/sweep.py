@@ -220,6 +220,12 @@ def _training_log(job: Path) -> dict:
     }
 
 
+def scene_column(embodiment: str, key: str, value: str = "") -> str:
+    """A job row's column of how many training demos drew scene option ``key=value``:
+    ``human_direction_left``; without ``value``, the prefix of every value's column."""
+    return f"{embodiment}_{key}_{value}"
+
+
 def _training_scenes(row: dict, res: dict) -> None:
     """How many of an mtpi.run job's training demos had each drawn scene option, per
     embodiment (``training.pipeline.scene_counts``): ``human_direction_left`` = 47."""
@@ -228,7 +234,7 @@ def _training_scenes(row: dict, res: dict) -> None:
     for embodiment, info in res["train"]["data"].items():
         for key, counts in (info.get("scenes") or {}).items():
             for value, n in counts.items():
-                row[f"{embodiment}_{key}_{value}"] = n
+                row[scene_column(embodiment, key, value)] = n
 
 
 def _job_row(job: Path) -> tuple[dict, dict | None]:

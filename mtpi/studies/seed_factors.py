@@ -122,8 +122,7 @@ def correlations(table: pd.DataFrame, by: list[str]) -> pd.DataFrame:
     all; a measure that does not vary within a group is left out of it."""
     groups = [("all jobs", table)]
     if by:
-        groups += [(", ".join(map(str, k if isinstance(k, tuple) else (k,))), g)
-                   for k, g in table.groupby(by)]  # fmt: skip
+        groups += [(", ".join(map(str, k)), g) for k, g in table.groupby(by)]  # k: a tuple
     skip = {"job", "seed", "scenes", SUCCESS, *by}  # and the outcomes: parts of the success
     rows = []
     for name, group in groups:

@@ -17,6 +17,7 @@ import random
 import shutil
 import time
 import traceback
+from collections import Counter, defaultdict
 from functools import partial
 from pathlib import Path
 
@@ -138,12 +139,11 @@ def scene_counts(store: EpisodeStore, episodes: list[int]) -> dict[str, dict[str
     """How many of ``episodes`` had each categorical scene option the task drew for them (its
     ``task_info`` values that are strings): the drawer's ``{"direction": {"left": 47, "right":
     53}}``; ``{}`` for a task that draws none (positions and angles are not counted)."""
-    counts: dict[str, dict[str, int]] = {}
+    counts: defaultdict[str, Counter] = defaultdict(Counter)
     for index in episodes:
         for key, value in store.read_attrs(index).task_info.items():
             if isinstance(value, str):
-                per_value = counts.setdefault(key, {})
-                per_value[value] = per_value.get(value, 0) + 1
+                counts[key][value] += 1
     return {key: dict(sorted(c.items())) for key, c in sorted(counts.items())}
 
 
