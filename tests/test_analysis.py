@@ -479,6 +479,36 @@ def test_drawer_outcomes_are_counted_by_the_doors_starting_offset():
     assert offset_markdown(episodes.drop(columns="door_offset"), ["direction"]) == []
 
 
+def test_each_cells_outcomes_are_counted_over_its_seeds_successes_first():
+    import pandas as pd
+
+    from mtpi.analysis.report import outcomes_markdown
+
+    def ep(method, robot, outcome, seed):
+        return {"method": method, "data.robot_demos": robot, "outcome": outcome, "seed": seed}
+
+    episodes = pd.DataFrame(
+        [
+            ep("DP", 5, "never_grasped", 0),
+            ep("DP", 5, "never_grasped", 1),  # another seed of the same cell: counted with it
+            ep("DP", 5, "dropped", 1),
+            ep("MT-π", 5, "success", 0),
+            ep("MT-π", 5, "never_grasped", 0),
+            ep("MT-π", 10, "dropped", 2),
+        ]
+    )
+    lines = outcomes_markdown(episodes, ["data.robot_demos"])
+    header = "| method | data.robot_demos | scenes | success | never_grasped | dropped |"
+    assert lines[-1].splitlines() == [
+        header,  # success first, then the failures by how often they occur (3, then 2)
+        "|---|---|---|---|---|---|",
+        "| DP | 5 | 3 | 0 | 2 | 1 |",
+        "| MT-π | 5 | 2 | 1 | 1 | 0 |",
+        "| MT-π | 10 | 1 | 0 | 0 | 1 |",
+    ]
+    assert outcomes_markdown(episodes.assign(outcome=None), ["data.robot_demos"]) == []
+
+
 def test_a_record_says_how_the_human_video_of_a_task_without_a_grasp_was_labelled():
     """The drawer's H+R jobs trained before grasp labels were kept to the tasks that grasp are
     marked "every task" (their configs lack ``prehensile_only``); a serve record, where the rule

@@ -32,6 +32,7 @@ from mtpi.analysis.sweep import (
     format_rate,
     human_video_gain,
     load_sweep,
+    outcome_table,
     paired_change,
 )
 from mtpi.core.commands import bad_input_exits, command_parser
@@ -367,6 +368,33 @@ def offset_markdown(episodes: pd.DataFrame, keys: list[str]) -> list[str]:
     ]
 
 
+def outcomes_markdown(episodes: pd.DataFrame, keys: list[str]) -> list[str]:
+    """Where each cell's episodes end: per cell (``method`` and ``keys``), its scenes counted
+    over its seeds by outcome (the task's failure stages, ``sim/tasks/NAME/env.py``), successes
+    first, then the outcomes by how often they occur ([]: no episode records an outcome)."""
+    if "outcome" not in episodes or episodes["outcome"].isna().all():
+        return []
+    ep = episodes[episodes["outcome"].notna()]
+    rows = ["method", *keys]
+    table = outcome_table(ep.fillna({k: "-" for k in rows}), rows)
+    order = (
+        table.sum()
+        .sort_values(ascending=False, kind="stable")
+        .index.drop("success", errors="ignore")
+    )
+    table = table[[c for c in ("success", *order) if c in table]]
+    table.insert(0, "scenes", table.sum(axis=1))
+    return [
+        "",
+        "## Outcomes",
+        "",
+        "How each cell's scenes end, counted over its seeds (the stage a failed episode reached,"
+        " as the task's evaluator names it).",
+        "",
+        markdown_table(table.reset_index()),
+    ]
+
+
 def convergence_markdown(root: Path) -> list[str]:
     """Each training run's validation error over the last ``TAIL`` of training
     (``mtpi.analysis.convergence``); nothing for a folder without training logs (an evaluation sweep of given checkpoints)."""
@@ -423,6 +451,7 @@ def summary_markdown(root: Path, df: pd.DataFrame, cells: pd.DataFrame, keys: li
         markdown_table(table),
         *gain_markdown(gain if gain is not None else pd.DataFrame(), keys, protocol),
         *factor_markdown(changes or {}, protocol),
+        *(outcomes_markdown(episodes, keys) if episodes is not None else []),
         *(offset_markdown(episodes, keys) if episodes is not None else []),
         *(scaling_markdown(episodes) if heatmap_keys(keys) and episodes is not None else []),
         # the drawer's claims, Holm over a family: a protocol's record only
