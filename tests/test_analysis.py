@@ -596,3 +596,16 @@ def test_the_cost_table_adds_up_each_jobs_hours_and_the_sweeps_total():
     assert jobs == ["| MT-π | 5 | 1 | 2 | 1.00 | 1.50 | 0.50 | EPYC (no AVX-512) |"]
     # records from before the costs were kept: no table rather than a table of dashes
     assert cost_markdown(ok.assign(core_total_s=float("nan")), ["data.robot_demos"]) == []
+
+
+def test_job_files_parse_with_libyaml_as_with_pyyaml():
+    """The sweep loader's fast parser reads a committed record's Hydra files as yaml.safe_load."""
+    import yaml
+
+    from mtpi.analysis.sweep import _read_yaml
+
+    record = Path(__file__).resolve().parents[1] / "analysis" / "results" / "heatmap_mini"
+    files = sorted(record.glob("*/.hydra/*.yaml"))
+    assert len(files) >= 3 * 8  # overrides, hydra and config of each of its jobs
+    for f in files:
+        assert _read_yaml(f) == yaml.safe_load(f.read_text()), f

@@ -104,11 +104,17 @@ def training_segments(metrics_jsonl: Path) -> list[float]:
     return segments
 
 
+def _read_yaml(path: Path):
+    """A Hydra job file (``.hydra/*.yaml``) parsed by libyaml where PyYAML has it: the pure
+    Python parser made most of a sweep's loading time (the files are a few hundred lines)."""
+    return yaml.load(path.read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+
+
 def _identity(job: Path) -> tuple[dict, dict, dict | None]:
     """A job's row as far as any job has one (its overrides, config-group choices, method and
     status), its composed config and its record (None: not written yet)."""
-    overrides = yaml.safe_load((job / ".hydra" / "overrides.yaml").read_text()) or []
-    hydra_cfg = yaml.safe_load((job / ".hydra" / "hydra.yaml").read_text())
+    overrides = _read_yaml(job / ".hydra" / "overrides.yaml") or []
+    hydra_cfg = _read_yaml(job / ".hydra" / "hydra.yaml")
     choices = hydra_cfg["hydra"]["runtime"]["choices"]
     job_cfg = hydra_cfg["hydra"]["job"]
     row: dict = {"job": str(job), "entry": job_cfg.get("name"), "sweep": job_cfg.get("config_name")}
@@ -117,7 +123,7 @@ def _identity(job: Path) -> tuple[dict, dict, dict | None]:
     row["overridden"] = ",".join(row)[len("job,entry,sweep,") :]
     row.update({k: v for k, v in choices.items() if v is not None and not k.startswith("hydra")})
     res = read_record(job / "results.json")
-    composed = yaml.safe_load((job / ".hydra" / "config.yaml").read_text()) or {}
+    composed = _read_yaml(job / ".hydra" / "config.yaml") or {}
     target = ((composed.get("policy") or {}).get("_target_")) or (res or {}).get("policy")
     row["method"] = method_label(target)  # a checkpoint's policy: in results.json (mtpi.eval)
     row["status"] = res.get("status", "incomplete") if res else "incomplete"
