@@ -32,7 +32,6 @@ from mtpi.analysis.sweep import (
     format_rate,
     human_video_gain,
     load_sweep,
-    outcome_table,
     paired_change,
 )
 from mtpi.core.commands import bad_input_exits, command_parser
@@ -376,7 +375,7 @@ def outcomes_markdown(episodes: pd.DataFrame, keys: list[str]) -> list[str]:
         return []
     ep = episodes[episodes["outcome"].notna()]
     rows = ["method", *keys]
-    table = outcome_table(ep.fillna({k: "-" for k in rows}), rows)
+    table = pd.crosstab([ep[k].fillna("-") for k in rows], ep["outcome"])
     order = (
         table.sum()
         .sort_values(ascending=False, kind="stable")
