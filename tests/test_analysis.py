@@ -499,18 +499,18 @@ def test_each_cells_outcomes_are_counted_over_its_seeds_successes_first():
     )
     lines = outcomes_markdown(episodes, ["data.robot_demos"])
     header = "| method | data.robot_demos | scenes | success | never_grasped | dropped |"
-    # a key that only some cells have (a number, missing elsewhere) is "-" where it is missing
-    tau = episodes.assign(tau=[None, None, None, 0.5, 0.5, 0.5])
-    assert outcomes_markdown(tau, ["tau"])[-1].splitlines()[2:] == [
-        "| DP | - | 3 | 0 | 2 | 1 |",
-        "| MT-π | 0.5 | 3 | 1 | 1 | 1 |",
-    ]
     assert lines[-1].splitlines() == [
         header,  # success first, then the failures by how often they occur (3, then 2)
         "|---|---|---|---|---|---|",
         "| DP | 5 | 3 | 0 | 2 | 1 |",
         "| MT-π | 5 | 2 | 1 | 1 | 0 |",
         "| MT-π | 10 | 1 | 0 | 0 | 1 |",
+    ]
+    # a key that only some cells have (a number, missing elsewhere) is "-" where it is missing
+    tau = episodes.assign(tau=[None, None, None, 0.5, 0.5, 0.5])
+    assert outcomes_markdown(tau, ["tau"])[-1].splitlines()[2:] == [
+        "| DP | - | 3 | 0 | 2 | 1 |",
+        "| MT-π | 0.5 | 3 | 1 | 1 | 1 |",
     ]
     assert outcomes_markdown(episodes.assign(outcome=None), ["data.robot_demos"]) == []
 

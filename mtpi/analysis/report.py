@@ -32,6 +32,7 @@ from mtpi.analysis.sweep import (
     format_rate,
     human_video_gain,
     load_sweep,
+    outcome_table,
     paired_change,
 )
 from mtpi.core.commands import bad_input_exits, command_parser
@@ -354,8 +355,7 @@ def offset_markdown(episodes: pd.DataFrame, keys: list[str]) -> list[str]:
     ep["door open, cm"] = pd.cut(
         100 * ep["door_offset"], OFFSET_BANDS_CM, right=False, include_lowest=True
     ).astype(str)
-    rows = ["method", *keys, "door open, cm"]
-    table = pd.crosstab([ep[k].fillna("-") for k in rows], ep["outcome"])
+    table = outcome_table(ep, ["method", *keys, "door open, cm"])
     table.insert(0, "scenes", table.sum(axis=1))
     return [
         "",
@@ -374,8 +374,7 @@ def outcomes_markdown(episodes: pd.DataFrame, keys: list[str]) -> list[str]:
     if "outcome" not in episodes or episodes["outcome"].isna().all():
         return []
     ep = episodes[episodes["outcome"].notna()]
-    rows = ["method", *keys]
-    table = pd.crosstab([ep[k].fillna("-") for k in rows], ep["outcome"])
+    table = outcome_table(ep, ["method", *keys])
     order = (
         table.sum()
         .sort_values(ascending=False, kind="stable")

@@ -563,10 +563,11 @@ def load_runs(root: str | Path) -> pd.DataFrame:
 
 
 def outcome_table(df: pd.DataFrame, rows: list[str]) -> pd.DataFrame:
-    """Episodes per outcome (columns, the failure stages and ``success``) for each row group."""
+    """Episodes per outcome (columns, the failure stages and ``success``) for each row group;
+    a row key missing in some rows (a factor some cells lack, a number elsewhere) reads ``-``."""
     if "outcome" not in df.columns:
         raise KeyError("these results have no per-episode outcome (evaluated before outcomes)")
-    return df.groupby(rows)["outcome"].value_counts().unstack(fill_value=0)
+    return pd.crosstab([df[r].fillna("-") for r in rows], df["outcome"])
 
 
 def metrics_table(df: pd.DataFrame, rows: list[str], cols: list[str], metrics: list[str]):
