@@ -29,6 +29,7 @@ def heatmap(
         figsize=(1.6 * sum(widths) + 1.5, 0.9 * cells[rows].nunique() + 1.6),
         gridspec_kw={"width_ratios": widths},
         squeeze=False,
+        layout="constrained",  # room for the colour bar beside the panels
     )
     row_values = sorted(cells[rows].unique())
     image = None
@@ -37,8 +38,8 @@ def heatmap(
         col_values = sorted(sub[cols].unique())
         grid = np.full((len(row_values), len(col_values)), np.nan)
         for _, c in sub.iterrows():
-            grid[row_values.index(c[rows]), col_values.index(c[cols])] = c["success_rate"]
-        image = ax.imshow(grid, cmap="viridis", vmin=0, vmax=1, origin="lower", aspect="auto")
+            grid[row_values.index(c[rows]), col_values.index(c[cols])] = 100 * c["success_rate"]
+        image = ax.imshow(grid, cmap="viridis", vmin=0, vmax=100, origin="lower", aspect="auto")
         for _, c in sub.iterrows():
             i, j = row_values.index(c[rows]), col_values.index(c[cols])
             if not c["episodes"]:
@@ -66,9 +67,8 @@ def heatmap(
     axes[0][0].set_ylabel("robot demos")
     if title:
         fig.suptitle(title + ("; cells: mean [95% CI], per-seed %" if per_seed is not None else ""))
-    fig.tight_layout()
     if image is not None:
-        fig.colorbar(image, ax=axes[0].tolist(), fraction=0.03, pad=0.02, label="success rate")
+        fig.colorbar(image, ax=axes[0].tolist(), fraction=0.03, pad=0.02, label="success (%)")
     return fig
 
 
@@ -80,7 +80,7 @@ def scaling_figure(rates: pd.DataFrame, title: str = ""):
     mt = rates.loc["MT-π"]
     robots = sorted(mt.index.get_level_values(0).unique())
     humans = sorted(mt.index.get_level_values(1).unique())
-    fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 4.2))
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(17, 4.2), layout="constrained")
     gain = np.full((len(robots), len(humans) - 1), np.nan)
     for i, r in enumerate(robots):
         for j, h in enumerate(humans[1:]):
@@ -94,7 +94,7 @@ def scaling_figure(rates: pd.DataFrame, title: str = ""):
     a.set_xticks(range(len(humans) - 1), [str(h) for h in humans[1:]])
     a.set_yticks(range(len(robots)), [str(r) for r in robots])
     a.set(xlabel="human demos", ylabel="robot demos", title="MT-π (H+R) - MT-π (R), points")
-    fig.colorbar(image, ax=a, fraction=0.05, label="points (mean over seeds; per seed below)")
+    fig.colorbar(image, ax=a, fraction=0.05, label="points (seed mean; per seed below)")
     colours = plt.cm.viridis(np.linspace(0, 0.85, max(len(robots), len(humans))))
     x = {h: k for k, h in enumerate(humans)}  # human counts on an even axis (0 included)
     for colour, r in zip(colours, robots, strict=False):
@@ -107,7 +107,7 @@ def scaling_figure(rates: pd.DataFrame, title: str = ""):
             b.scatter(xs, cell[s], color=colour, s=10, alpha=0.5)
     b.set_xticks(range(len(humans)), [str(h) for h in humans])
     b.set(xlabel="human demos", ylabel="success (%)", ylim=(-3, 103), title="MT-π, per robot count")
-    b.legend(fontsize=8)
+    b.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5))
     for colour, h in zip(colours, humans, strict=False):
         cell = mt.xs(h, level=1)
         c.plot(cell.index, cell.mean(axis=1), "-o", color=colour, label=f"MT-π, {h} human")
@@ -121,10 +121,9 @@ def scaling_figure(rates: pd.DataFrame, title: str = ""):
     c.set_xscale("log", base=2)
     c.set_xticks(robots, [str(r) for r in robots])
     c.set(xlabel="robot demos", ylabel="success (%)", ylim=(-3, 103), title="against robot demos")
-    c.legend(fontsize=8)
+    c.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5))  # beside: no data hidden
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
     return fig
 
 
