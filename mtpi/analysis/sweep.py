@@ -268,9 +268,23 @@ def load_job(job: Path) -> dict:
     return _job_row(job)[0]
 
 
+FACT_UNITS = ("_cm", "_deg")  # the outcome trackers' facts name their unit (mtpi.sim.outcomes)
+
+
+def outcome_facts(episode: dict) -> dict:
+    """An evaluated episode's numeric facts with a unit in their name (``max_tilt_deg``,
+    ``first_close_z_cm``, serve's ``item_to_plate_cm``)."""
+    return {
+        k: v
+        for k, v in episode.items()
+        if k.endswith(FACT_UNITS) and isinstance(v, int | float) and not isinstance(v, bool)
+    }
+
+
 def load_job_episodes(job: Path) -> list[dict]:
     """A row per test episode of a finished job (``successes`` 0/1, ``episodes`` 1, its
-    ``task_info`` such as the drawer's ``direction`` and its ``outcome``); one row otherwise."""
+    ``task_info`` such as the drawer's ``direction``, its ``outcome`` and the facts it was
+    decided from, ``outcome_facts``); one row otherwise."""
     row, evaluation = _job_row(job)
     if evaluation is None:
         return [row]
@@ -282,6 +296,7 @@ def load_job_episodes(job: Path) -> list[dict]:
             "episode": e["index"],
             "outcome": e.get("outcome"),
             "cycles": e.get("cycles"),  # plans made
+            **outcome_facts(e),  # max_tilt_deg, item_to_plate_cm, ...
             **{
                 f"{stage}_s": s for stage, s in e.get("seconds", {}).items()
             },  # sim_s, render_s, ...
