@@ -273,6 +273,36 @@ def test_topdown_control_keeps_only_the_yaw_of_each_predicted_step():
         assert plans[mode].target_pos[:, 0] == pytest.approx(0.01 * np.arange(1, 7))
 
 
+def test_upright_control_undoes_a_tilt_the_arm_took_and_keeps_its_yaw():
+    """The episode's first plan starts pointing down (turned 0.3 rad about z); before the second
+    the arm has been tilted 0.4 rad about x (contact, say) and turned 0.2 more. ``yaw`` chains
+    the predicted turns from that measured pose and keeps the tilt in every target; ``upright``
+    aims each target's approach axis down again with the same turn about the vertical."""
+    from mtpi.control import ControlConfig
+    from mtpi.geometry import axis_angle_to_matrix
+
+    down = np.diag([1.0, -1.0, -1.0])  # the gripper's approach axis (column 2) along -z
+    actions = np.zeros((4, 7))
+    actions[:, 5] = 0.05  # each step turns 0.05 rad about the vertical
+    tilted = axis_angle_to_matrix(np.array([0.4, 0.0, 0.0])) @ _rz(0.5) @ down
+    for mode in ("yaw", "upright"):
+        ctrl = ActionController(ControlConfig(rotation=mode))
+        first = ctrl.plan(actions, np.zeros(3), _rz(0.3) @ down)
+        assert first.target_R[-1] == pytest.approx(_rz(0.5) @ down, abs=1e-9)  # no tilt yet
+        second = ctrl.plan(actions, np.zeros(3), tilted).target_R
+        approach = second[:, :, 2] @ np.array([0.0, 0.0, -1.0])
+        if mode == "yaw":
+            assert np.degrees(np.arccos(approach)) == pytest.approx(np.degrees(0.4), abs=1e-6)
+        else:
+            assert approach == pytest.approx(1.0, abs=1e-12)
+            # the turn about the vertical: the tilted pose's (0.5 rad), plus the predicted steps
+            turned = np.arctan2(second[:, 1, 0], second[:, 0, 0])
+            assert turned == pytest.approx(0.5 + 0.05 * np.arange(1, 5), abs=1e-9)
+        ctrl.reset()  # a new episode's first orientation is its reference: tilted, kept
+        again = ctrl.plan(actions, np.zeros(3), tilted).target_R[:, :, 2] @ [0.0, 0.0, -1.0]
+        assert again == pytest.approx(np.cos(0.4), abs=1e-9)
+
+
 @pytest.mark.parametrize("replan", [False, True])
 def test_action_chunks_end_before_a_gripper_change_when_asked(replan):
     """The gripper closes at frame 3 of an 8-frame chunk: with ``replan_at_grip_change`` the

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-ROTATION_MODES = ("full", "yaw", "none")
+ROTATION_MODES = ("full", "yaw", "upright", "none")
 
 
 @dataclass
@@ -40,8 +40,12 @@ class ControlConfig:
         rotation: which part of each fitted rotation (of an action chunk: each predicted step's
             rotation) the targets keep. ``full``: all of it (the
             paper's 6-DoF recovery). ``yaw``: only the turn about the world vertical, nearest
-            to the fit, for top-down tasks whose demonstrations never tilt the gripper; ``none``:
-            orientation held, translation only. Either way the translation is refitted so the
+            to the fit, for top-down tasks whose demonstrations never tilt the gripper, chained
+            from the measured orientation (a tilt the arm took, from contact say, is kept);
+            ``upright``: as ``yaw``, and each target's tilt from the orientation of the
+            episode's first plan removed (the gripper returns to where it pointed at the
+            start, keeping its turn about the vertical); ``none``: orientation held,
+            translation only. Either way the translation is refitted so the
             kept rotation still carries the keypoints' centroid to its predicted place.
         replan_at_grip_change: end a chunk (tracks or actions) just before the step where the plan would close or
             open the gripper (if that is not its first step), so the grasp / release is decided

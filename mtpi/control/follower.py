@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mtpi.control.config import ControlConfig
-from mtpi.control.geometry import _pose_action, interpolate_targets
+from mtpi.control.geometry import _pose_action, interpolate_targets, upright
 from mtpi.control.gripper import grip_command
 
 
@@ -46,12 +46,14 @@ class Follower:
         self.timings: dict[str, float] = {}
         self._i = 0
         self._closed_at_plan = self.gripper_closed
+        self._reference_R: np.ndarray | None = None  # the first plan's orientation (upright)
 
     def reset(self, gripper_closed: bool = False) -> None:
         self.gripper_closed = bool(gripper_closed)
         self.last_plan = None
         self.timings = {}
         self._i = 0
+        self._reference_R = None
 
     @property
     def n_steps(self) -> int:
@@ -83,7 +85,12 @@ class Follower:
 
     def _start(self, ee_pos, ee_R, tp, tR, closed, held, t0, times, **geometry) -> Plan:
         """Interpolate the per-control-step targets of step targets ``tp`` (H, 3), ``tR``
-        (H, 3, 3), keep them as ``last_plan`` and start executing it from its first step."""
+        (H, 3, 3), keep them as ``last_plan`` and start executing it from its first step;
+        ``rotation=upright``: the targets' tilt from the episode's first orientation removed."""
+        if self.config.rotation == "upright":
+            if self._reference_R is None:
+                self._reference_R = np.asarray(ee_R, dtype=np.float64).copy()
+            tR = upright(tR, self._reference_R)
         cpos, cR = interpolate_targets(ee_pos, ee_R, tp, tR, self.config.steps_per_track_step)
         self.timings = {**times, "total": time.perf_counter() - t0}
         self.last_plan = Plan(

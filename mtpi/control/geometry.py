@@ -232,8 +232,8 @@ def fit_step_transforms(
 
 def rotation_part(R, mode: str) -> np.ndarray:
     """The ``mode`` part (``ControlConfig.rotation``) of world-frame rotations R (N, 3, 3):
-    ``full`` R itself, ``yaw`` the rotation about world z nearest to R (Frobenius), ``none``
-    identity."""
+    ``full`` R itself, ``yaw`` (and ``upright``, whose targets ``upright`` corrects afterwards)
+    the rotation about world z nearest to R (Frobenius), ``none`` identity."""
     R = np.asarray(R, dtype=np.float64)
     if mode == "full":
         return R
@@ -244,6 +244,14 @@ def rotation_part(R, mode: str) -> np.ndarray:
     Rn = np.zeros_like(R)
     Rn[:, 0, 0], Rn[:, 0, 1], Rn[:, 1, 0], Rn[:, 1, 1], Rn[:, 2, 2] = c, -s, s, c, 1.0
     return Rn
+
+
+def upright(R, reference) -> np.ndarray:
+    """Orientations R (N, 3, 3) with their tilt from ``reference`` (3, 3) removed: each keeps
+    its turn about world z relative to the reference, ``yaw(R_k reference^T) reference``, so its
+    approach axis is the reference's."""
+    R, ref = np.asarray(R, dtype=np.float64), np.asarray(reference, dtype=np.float64)
+    return rotation_part(R @ ref.T, "yaw") @ ref
 
 
 def constrain_rotation(R, t, current_3d, future_3d, used, mode: str):
