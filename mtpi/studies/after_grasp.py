@@ -93,7 +93,6 @@ def main(argv=None) -> None:
         body = f"## After the grasp, on {scenes} of {Path(a.root).name}\n\n{markdown_table(table)}"
         print(body)
         if a.out is not None:
-            a.out.mkdir(parents=True, exist_ok=True)
             write_generated(a.out / "table.md", "mtpi.studies.after_grasp", argv, body)
 
 

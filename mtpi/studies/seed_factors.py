@@ -175,7 +175,6 @@ def main(argv=None) -> None:
         )
         print(body)
         if a.out is not None:
-            a.out.mkdir(parents=True, exist_ok=True)
             write_generated(a.out / "table.md", "mtpi.studies.seed_factors", argv, body)
 
 
