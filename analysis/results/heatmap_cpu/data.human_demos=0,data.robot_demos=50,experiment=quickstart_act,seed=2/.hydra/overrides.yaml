@@ -1,0 +1,4 @@
+- data.robot_demos=50
+- experiment=quickstart_act
+- data.human_demos=0
+- seed=2
