@@ -55,7 +55,7 @@ def after_grasp_table(episodes: pd.DataFrame, by: list[str]) -> pd.DataFrame:
         grasped = group["outcome"] != NEVER
         tilt = group["max_tilt_deg"]
         upright = grasped & (tilt <= UPRIGHT_DEG)
-        row = dict(zip(by, key if isinstance(key, tuple) else (key,), strict=True))
+        row = dict(zip(by, key, strict=True))  # grouped by a list: key is a tuple
         row |= {
             "scenes": len(group),
             "success": int(won.sum()),
