@@ -67,6 +67,16 @@ def test_tables_group_by_choices_and_count_each_run_once(tmp_path, capsys):
     assert "1.5" in out and "2.5" in out
 
 
+def test_the_tables_order_numbers_as_numbers(tmp_path, capsys):
+    """Robot demos 5, 10 and 25 read 5, 10, 25 left to right, not "10", "25", "5"."""
+    for name, count in (("a", 25), ("b", 5), ("c", 10)):
+        write_run(tmp_path, name, "kl", [f"data.robot_demos={count}"], [True, False], 1.0)
+    assert load_episodes(tmp_path)["data.robot_demos"].tolist().count(5) == 2
+    main([str(tmp_path), "--rows", "loss", "--cols", "data.robot_demos"])
+    header = capsys.readouterr().out.splitlines()[1].split()
+    assert header == ["data.robot_demos", "5", "10", "25"]
+
+
 def test_paired_change_counts_the_scenes_a_setting_lost_and_gained():
     """The same 50 scenes: 15 successes, 11 of them lost and 1 scene gained under appearance
     by model a (exact McNemar p = P(X <= 1 or X >= 11 | 12, 1/2) = 26 / 4096), nothing changed

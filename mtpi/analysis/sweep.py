@@ -70,6 +70,11 @@ def _value(text: str):
         return text
 
 
+def override_values(items: list[str]) -> dict:
+    """A record's overrides as ``{key: value}``, numbers as numbers (so tables sort 5 before 10)."""
+    return {key: _value(value) for key, value in override_dict(items).items()}
+
+
 def _median_samples_per_s(metrics_jsonl: Path) -> float | None:
     if not metrics_jsonl.exists():
         return None
@@ -118,8 +123,7 @@ def _identity(job: Path) -> tuple[dict, dict, dict | None]:
     choices = hydra_cfg["hydra"]["runtime"]["choices"]
     job_cfg = hydra_cfg["hydra"]["job"]
     row: dict = {"job": str(job), "entry": job_cfg.get("name"), "sweep": job_cfg.get("config_name")}
-    for key, value in override_dict(overrides).items():
-        row[key] = _value(value)
+    row.update(override_values(overrides))
     row["overridden"] = ",".join(row)[len("job,entry,sweep,") :]
     row.update({k: v for k, v in choices.items() if v is not None and not k.startswith("hydra")})
     res = read_record(job / "results.json")
@@ -525,7 +529,7 @@ def load_episodes(root: str | Path) -> pd.DataFrame:
             "run": str(path.parent),
             "status": res.get("status"),
             **res.get("choices", {}),  # every config group's option, overridden or default
-            **override_dict(res.get("overrides", [])),
+            **override_values(res.get("overrides", [])),
         }
         base.setdefault("task", metrics.get("task"))
         for ep in metrics.get("episodes", []):
@@ -568,7 +572,7 @@ def load_runs(root: str | Path) -> pd.DataFrame:
             {
                 "run": str(path.parent),
                 **res.get("choices", {}),
-                **override_dict(res.get("overrides", [])),
+                **override_values(res.get("overrides", [])),
                 **{k: v for k, v in metrics.items() if isinstance(v, int | float)},
                 "domain_probe_init": diag.get("domain_probe_init"),
                 "alarms": len(diag.get("alarms", [])),
