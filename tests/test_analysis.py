@@ -70,8 +70,10 @@ def test_tables_group_by_choices_and_count_each_run_once(tmp_path, capsys):
 def test_the_tables_order_numbers_as_numbers(tmp_path, capsys):
     """Robot demos 5, 10 and 25 read 5, 10, 25 left to right, not "10", "25", "5"."""
     for name, count in (("a", 25), ("b", 5), ("c", 10)):
-        write_run(tmp_path, name, "kl", [f"data.robot_demos={count}"], [True, False], 1.0)
-    assert load_episodes(tmp_path)["data.robot_demos"].tolist().count(5) == 2
+        write_run(tmp_path, name, "kl", [f"data.robot_demos={count}", "seed=3"], [1, 0], 1.0)
+    episodes = load_episodes(tmp_path)
+    assert episodes["data.robot_demos"].tolist().count(5) == 2
+    assert set(episodes["seed"]) == {3} and set(episodes["scene_seed"]) == {0, 1}
     main([str(tmp_path), "--rows", "loss", "--cols", "data.robot_demos"])
     header = capsys.readouterr().out.splitlines()[1].split()
     assert header == ["data.robot_demos", "5", "10", "25"]

@@ -521,7 +521,8 @@ def format_rate(row) -> str:
 
 # ---- tables of any folder of runs (not only a sweep's job folders) ---------------------------
 def load_episodes(root: str | Path) -> pd.DataFrame:
-    """One row per episode of every evaluation ``results.json`` below ``root``."""
+    """One row per episode of every evaluation ``results.json`` below ``root`` (its scene's seed
+    ``scene_seed``; ``seed`` is the run's training seed where it was overridden)."""
     rows = []
     for path, res in find_records(root, "eval"):
         metrics = res.get("metrics") or {}
@@ -537,7 +538,8 @@ def load_episodes(root: str | Path) -> pd.DataFrame:
                 {
                     **base,
                     **ep.get("task_info", {}),
-                    **{k: ep[k] for k in ("index", "seed", "success", "length_steps")},
+                    **{k: ep[k] for k in ("index", "success", "length_steps")},
+                    "scene_seed": ep["seed"],  # the training ``seed`` stays the run's
                     **{k: ep[k] for k in ("outcome", "stuck") if k in ep},
                 }
             )
