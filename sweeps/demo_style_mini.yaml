@@ -13,6 +13,11 @@ defaults:
   - generalization_mini
   - _self_
 
+collect:
+  human:
+    embodiment:
+      hand_anchor: wrist  # as its record ran (before style=matched carried the palm anchor)
+
 hydra:
   sweeper:
     params:

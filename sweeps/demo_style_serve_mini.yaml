@@ -8,6 +8,11 @@ defaults:
   - heatmap_mini
   - _self_
 
+collect:
+  human:
+    embodiment:
+      hand_anchor: wrist  # as its record ran (before style=matched carried the palm anchor)
+
 hydra:
   sweeper:
     params:

@@ -122,9 +122,13 @@ def test_stores_and_checkpoints_of_another_scene_revision_are_not_used(monkeypat
 
 def test_matched_is_the_robots_execution_and_a_bad_style_fails_loudly():
     robot, matched = vars(style_preset("robot")), vars(style_preset("matched"))
-    assert {k: v for k, v in matched.items() if k != "name"} == {
-        k: v for k, v in robot.items() if k != "name"
+    not_execution = ("name", "hand_anchor")
+    assert {k: v for k, v in matched.items() if k not in not_execution} == {
+        k: v for k, v in robot.items() if k not in not_execution
     }
+    assert (matched["hand_anchor"], style_preset("natural").hand_anchor) == ("palm", "wrist")
+    with pytest.raises(ValueError, match="style.hand_anchor must be wrist or palm"):
+        DemoStyleConfig(hand_anchor="thumb")
     with pytest.raises(ValueError, match="unknown demonstrator style 'fast'"):
         style_preset("fast")
     with pytest.raises(ValueError, match="speed_jitter"):
@@ -145,3 +149,21 @@ def test_a_run_chooses_the_human_style_by_one_override_and_its_store_changes():
     assert typed(matched).collect.robot.embodiment.style == style_preset("robot")
     assert matched.data.human_path != default.data.human_path
     assert matched.data.robot_path == default.data.robot_path
+
+
+def test_the_style_carries_the_anchor_and_an_explicit_anchor_wins():
+    """``matched`` brings the palm anchor, ``natural`` the wrist; ``hand_anchor=...`` overrides
+    either. The store names are those the same demos had before styles named an anchor
+    (matched + ``hand_anchor=palm`` was ``f703cb30``): the anchor is keyed once."""
+    from mtpi.config import typed
+    from tests.test_configs import composed
+
+    def human(*overrides):
+        cfg = composed("run", ["task=drawer", "out=/tmp/x", *overrides])
+        return typed(cfg).collect.human.embodiment.hand_anchor, cfg.data.human_path[-8:]
+
+    matched = "style@collect.human.embodiment.style=matched"
+    assert human() == ("wrist", "a64d1f58")
+    assert human(matched) == ("palm", "f703cb30")
+    assert human(matched, "collect.human.embodiment.hand_anchor=wrist") == ("wrist", "9a2402b7")
+    assert human("collect.human.embodiment.hand_anchor=palm") == ("palm", "2d20f96a")

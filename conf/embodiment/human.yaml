@@ -4,7 +4,8 @@ defaults:
   - _self_
 
 name: human
-hand_anchor: wrist  # the paper's; palm: where the robot's anchor sits (docs/demonstrators.md)
+hand_anchor: ${.style.hand_anchor}  # the style's (natural: the paper's wrist; matched: the palm,
+# where the robot's anchor sits, docs/demonstrators.md); set it to override the style's
 tracker:
   noise_px: 0.8
   jitter_px: 1.0

@@ -11,3 +11,4 @@ push_speed_scale: 1.5
 push_height: 0.035  # low on the door: curled fingertips below the table top, palm on the door
 start_at_robot_rest: false  # enters where a person's hand would, not where the gripper rests
 follow_tau: 0.0  # the hand reaches each (min-jerk) target in its step
+hand_anchor: wrist  # the paper's (HaMeR's wrist keypoint)

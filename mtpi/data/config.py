@@ -40,10 +40,13 @@ class EmbodimentConfig:
     tracker: TrackerConfig | None = None  # human only
     grasp_label: GraspLabelConfig = field(default_factory=GraspLabelConfig)
     # human only: the anchor keypoint, the wrist (the paper's) or a palm point placed where the
-    # robot's anchor sits relative to its tool point (sim/hand.py PALM_ANCHOR)
-    hand_anchor: str = "wrist"
+    # robot's anchor sits relative to its tool point (sim/hand.py PALM_ANCHOR); None: the
+    # style's (conf/embodiment/human.yaml interpolates it, so the composed config shows it)
+    hand_anchor: str | None = None
 
     def __post_init__(self):
+        if self.hand_anchor is None:
+            self.hand_anchor = self.style.hand_anchor
         if self.name not in (*schema.EMBODIMENTS, MISSING):
             raise ValueError(f"unknown embodiment {self.name!r}; choose robot or human")
         if self.hand_anchor not in HAND_ANCHORS:

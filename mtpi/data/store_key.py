@@ -32,6 +32,7 @@ def store_name(collect: dict) -> str:
 
     task = collect["task"]["name"]
     keyed = {k: collect[k] for k in ("task", "embodiment", "record")}
+    keyed["embodiment"] = _without_style_anchor(keyed["embodiment"])
     spec = task_spec(task)
     keyed["cameras"] = [dataclasses.asdict(c) for c in spec.cameras]
     if spec.revision > 1:  # a first revision is not in the key: its stores keep theirs
@@ -39,6 +40,15 @@ def store_name(collect: dict) -> str:
     digest = hashlib.sha256(json.dumps(keyed, sort_keys=True).encode()).hexdigest()[:8]
     emb = collect["embodiment"]["name"]
     return f"{task}/{emb}_{collect['num_episodes']}x_seed{collect['seed']}_{digest}"
+
+
+def _without_style_anchor(embodiment: dict) -> dict:
+    """The embodiment without its style's ``hand_anchor``: the anchor in effect is keyed once,
+    as ``embodiment.hand_anchor`` (a store made before styles named one keeps its name)."""
+    style = embodiment.get("style")
+    if not isinstance(style, dict) or "hand_anchor" not in style:
+        return embodiment
+    return {**embodiment, "style": {k: v for k, v in style.items() if k != "hand_anchor"}}
 
 
 def _resolve(key: str, *, _root_: DictConfig) -> str:

@@ -52,10 +52,11 @@ class PerturbConfig:
 @dataclass
 class DemoStyleConfig:
     """How a scripted demonstrator executes a task plan (``mtpi/sim/experts.py``): the execution
-    part of the human-robot gap, as a knob. Presets in ``conf/style/``: ``robot``, ``matched``
-    (the robot's values, for the hand) and ``natural`` (the hand's default); any field can be set
-    (``collect.human.embodiment.style.speed=0.25``). What the hand's geometry forces on the plan
-    itself is not a style: ``docs/demonstrators.md``."""
+    part of the human-robot gap, as a knob, and which point of the hand stands for the robot's
+    anchor keypoint (``hand_anchor``). Presets in ``conf/style/``: ``robot``, ``matched`` (the
+    robot's values and the palm anchor, for the hand) and ``natural`` (the hand's default, with
+    the paper's wrist anchor); any field can be set (``collect.human.embodiment.style.speed=0.25``).
+    What the hand's geometry forces on the plan itself is not a style: ``docs/demonstrators.md``."""
 
     name: str = "custom"  # the preset it came from (a label in tables; the values decide)
     speed: float = 0.16  # m/s along the path
@@ -73,8 +74,16 @@ class DemoStyleConfig:
     # of this time constant, as the arm's controller moves the gripper (0.16 s reproduces the
     # arm's path within 3 mm, docs/demonstrators.md); 0: it reaches each target in its step
     follow_tau: float = 0.16
+    # a human embodiment's anchor keypoint unless it sets one (conf/embodiment/human.yaml:
+    # ``hand_anchor: ${.style.hand_anchor}``): the wrist (the paper's) or the palm point where
+    # the robot's anchor sits (matched); the store key has it as ``embodiment.hand_anchor``
+    hand_anchor: str = "wrist"
 
     def __post_init__(self):
+        if self.hand_anchor not in HAND_ANCHORS:
+            raise ValueError(
+                f"style.hand_anchor must be {' or '.join(HAND_ANCHORS)}, got {self.hand_anchor!r}"
+            )
         if self.speed <= 0 or self.push_speed_scale <= 0:
             raise ValueError("style.speed and style.push_speed_scale must be > 0")
         if not 0 <= self.speed_jitter < 1:

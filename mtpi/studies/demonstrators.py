@@ -45,6 +45,8 @@ STYLE_MEANING = {  # one row per DemoStyleConfig field (a test checks none is mi
     "second-order system of this time constant, s (0: at once; the robot: its arm's controller)",
     "start_at_robot_rest": "the tool point starts where the gripper's grip site rests, {rest}; "
     "else where the hand enters, {entry} ({away:.3f} m away)",
+    "hand_anchor": "the hand's anchor keypoint, unless `embodiment.hand_anchor` sets one (the "
+    "robot's: its finger base; below, where each sits)",
 }
 
 
@@ -294,7 +296,10 @@ def style_table() -> list[str]:
     for f in fields(DemoStyleConfig):
         if f.name == "name":
             continue
-        values = " | ".join(_cell(getattr(presets[s], f.name)) for s in STYLES)
+        values = " | ".join(
+            "-" if (s, f.name) == ("robot", "hand_anchor") else _cell(getattr(presets[s], f.name))
+            for s in STYLES
+        )  # the gripper has no hand anchor
         meaning = STYLE_MEANING[f.name].format(push_height=DRAWER_PUSH_HEIGHT, **starts())
         rows.append(f"| {meaning} (`{f.name}`) | {values} |")
     return rows
@@ -338,10 +343,11 @@ def keypoint_table(anchors: dict[str, np.ndarray]) -> list[str]:
     return [
         "| | robot | hand |",
         "|---|---|---|",
-        "| anchor keypoint | the finger base (`_PANDA_KEYPOINTS`) | the wrist (hand joint 0) |",
-        f"| anchor minus the tool point (world, at rest) | {where(anchors['robot'])} | "
+        "| anchor keypoint | the finger base (`_PANDA_KEYPOINTS`) | the wrist (hand joint 0) "
+        "under `natural`, the palm point under `matched` (the style's `hand_anchor`) |",
+        f"| anchor minus the tool point (world, at rest; the hand: its wrist) | {where(anchors['robot'])} | "
         f"{where(anchors['human'])} |",
-        f"| the same with `collect.human.embodiment.hand_anchor=palm` | - | "
+        f"| the same with the palm anchor (`matched`, or `hand_anchor=palm`) | - | "
         f"{where(anchors['palm'])} (`hand.PALM_ANCHOR`) |",
         "| finger keypoints | two points per finger (a1, a2 / b1, b2) | thumb joints 2, 4 and "
         "index joints 5, 8 (`DEFAULT_HAND_SUBSET`) |",
