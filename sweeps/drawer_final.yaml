@@ -1,7 +1,8 @@
 # The drawer's pre-registered run on 2 CPU cores: a motion seen only in human video (robot demos
 # push the door right, human demos both ways). Its protocol: docs/results/protocols/drawer.md
-# (a draft until the dev study, sweeps/drawer_dev.yaml, has decided the matched preset; no job
-# runs under a draft).
+# (a draft until the dev study, sweeps/drawer_dev.yaml, has answered its last questions:
+# docs/results/README.md, "The drawer's dev study"; no job runs under a draft). The matched style
+# is as committed: the robot's execution and the palm anchor.
 #   python -m mtpi.analysis.campaign sweeps/drawer_final.yaml    # frozen worktree, archive per job
 #   python -m mtpi.analysis.report analysis/results/drawer_final
 # - 60 job folders, 25 trainings: MT-π (H+R) per style, MT-π (R), DP and ACT, 5 seeds each; DP and
