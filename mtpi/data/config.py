@@ -12,11 +12,11 @@ from omegaconf import MISSING
 from mtpi.core import schema
 from mtpi.core.seeds import check_seed
 from mtpi.sim.config import (
-    HAND_ANCHORS,
     CameraConfig,
     DemoStyleConfig,
     TaskConfig,
     TrackerConfig,
+    check_hand_anchor,
 )
 
 OTHER_TIPS = (8, 12, 16, 20)
@@ -49,10 +49,7 @@ class EmbodimentConfig:
             self.hand_anchor = self.style.hand_anchor
         if self.name not in (*schema.EMBODIMENTS, MISSING):
             raise ValueError(f"unknown embodiment {self.name!r}; choose robot or human")
-        if self.hand_anchor not in HAND_ANCHORS:
-            raise ValueError(
-                f"embodiment.hand_anchor must be {' or '.join(HAND_ANCHORS)}, got {self.hand_anchor!r}"
-            )
+        check_hand_anchor(self.hand_anchor, "embodiment.hand_anchor")
 
 
 @dataclass

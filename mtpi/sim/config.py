@@ -12,6 +12,12 @@ from mtpi.sim.tasks import task_spec
 HAND_ANCHORS = ("wrist", "palm")  # the human anchor keypoint (sim/hand.py places the palm's)
 
 
+def check_hand_anchor(value: str, key: str) -> None:
+    """``value`` of config field ``key`` names a hand anchor, else a one-line ValueError."""
+    if value not in HAND_ANCHORS:
+        raise ValueError(f"{key} must be {' or '.join(HAND_ANCHORS)}, got {value!r}")
+
+
 @dataclass
 class CameraConfig:
     width: int = 128
@@ -80,10 +86,7 @@ class DemoStyleConfig:
     hand_anchor: str = "wrist"
 
     def __post_init__(self):
-        if self.hand_anchor not in HAND_ANCHORS:
-            raise ValueError(
-                f"style.hand_anchor must be {' or '.join(HAND_ANCHORS)}, got {self.hand_anchor!r}"
-            )
+        check_hand_anchor(self.hand_anchor, "style.hand_anchor")
         if self.speed <= 0 or self.push_speed_scale <= 0:
             raise ValueError("style.speed and style.push_speed_scale must be > 0")
         if not 0 <= self.speed_jitter < 1:
