@@ -222,6 +222,29 @@ def test_jump_gate_and_hold(scene):
     assert np.allclose(plan3.target_pos, plan.target_pos, atol=1e-9)
 
 
+def test_reach_gate_holds_a_plan_aimed_out_of_reach(scene):
+    """A plan one of whose targets lies beyond ``max_reach_m`` from the gripper holds the start
+    pose and gripper (every control step aims there); a plan within reach is the ungated one."""
+    kp, R_gt, t_gt, fut = scene
+    far = fut.copy()
+    far[-1] += np.array([-0.30, 0.0, -0.20])  # the last step 36 cm away: the rest a few cm
+    views = project_views(kp)
+    free = TrackController(RAW).plan(project_views(far), None, CAMS, views, EE_POS, EE_R)
+    reach = float(np.linalg.norm(free.target_pos - EE_POS, axis=-1).max()) - 0.01
+    gated = ControlConfig(smooth_degree=None, max_reach_m=reach)
+    ctl = TrackController(gated, gripper_closed=True)
+    plan = ctl.plan(project_views(far), np.ones((2, 16)) * 0.0, CAMS, views, EE_POS, EE_R)
+    assert plan.out_of_reach and not free.out_of_reach
+    assert np.allclose(plan.ctrl_pos, EE_POS) and np.allclose(plan.ctrl_R, EE_R)
+    assert plan.closed.all()  # the "open" vote is not followed either
+    assert np.allclose(ctl.act(EE_POS, EE_R)[:6], 0.0)
+    near = TrackController(gated).plan(project_views(fut), None, CAMS, views, EE_POS, EE_R)
+    ungated = TrackController(RAW).plan(project_views(fut), None, CAMS, views, EE_POS, EE_R)
+    assert not near.out_of_reach and np.allclose(near.ctrl_pos, ungated.ctrl_pos)
+    with pytest.raises(ValueError, match="max_reach_m"):
+        ControlConfig(max_reach_m=0.0)
+
+
 def deltas_to_actions(target_pos, target_R, ee_pos, ee_R, grip=None, config=None) -> np.ndarray:
     """Open-loop chunk of OSC_POSE delta actions (N, 7), N = action_horizon * steps_per_track_step.
 

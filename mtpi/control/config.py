@@ -47,6 +47,11 @@ class ControlConfig:
             start, keeping its turn about the vertical); ``none``: orientation held,
             translation only. Either way the translation is refitted so the
             kept rotation still carries the keypoints' centroid to its predicted place.
+        max_reach_m: a plan one of whose step targets lies farther than this from the end
+            effector's position when it was made is not followed: the arm holds its pose and
+            gripper for that plan and plans again (``Plan.out_of_reach``); None: off. For a
+            plan that no demonstration could have shown (on drawer_dev, a plan aimed 70 cm off,
+            behind the robot's base and under the table; the demos' plans move at most 26 cm).
         replan_at_grip_change: end a chunk (tracks or actions) just before the step where the plan would close or
             open the gripper (if that is not its first step), so the grasp / release is decided
             again from an image taken at the approach, not ``action_horizon`` steps earlier.
@@ -66,6 +71,7 @@ class ControlConfig:
     smooth_degree: int | None = 4
     rotation: str = "full"
     replan_at_grip_change: bool = False
+    max_reach_m: float | None = None
 
     def __post_init__(self):
         if self.rotation not in ROTATION_MODES:
@@ -76,6 +82,8 @@ class ControlConfig:
             raise ValueError("pos_scale and rot_scale must be > 0")
         if self.action_horizon < 1 or self.steps_per_track_step < 1:
             raise ValueError("action_horizon and steps_per_track_step must be >= 1")
+        if self.max_reach_m is not None and self.max_reach_m <= 0:
+            raise ValueError(f"max_reach_m must be > 0 or null (off), got {self.max_reach_m}")
         if self.lead_steps < 0:
             raise ValueError("lead_steps must be >= 0")
         if self.gain_pos <= 0 or self.gain_rot <= 0:

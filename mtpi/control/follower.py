@@ -32,6 +32,7 @@ class Plan:
     used: np.ndarray | None = None  # (H, K) points the rigid fits used
     R: np.ndarray | None = None  # (H, 3, 3) current -> step transforms
     t: np.ndarray | None = None  # (H, 3)
+    out_of_reach: bool = False  # a target beyond ``max_reach_m``: held at the start pose
 
 
 class Follower:
@@ -86,8 +87,18 @@ class Follower:
     def _start(self, ee_pos, ee_R, tp, tR, closed, held, t0, times, **geometry) -> Plan:
         """Interpolate the per-control-step targets of step targets ``tp`` (H, 3), ``tR``
         (H, 3, 3), keep them as ``last_plan`` and start executing it from its first step;
-        ``rotation=upright``: the targets' tilt from the episode's first orientation removed."""
-        if self.config.rotation == "upright":
+        ``rotation=upright``: the targets' tilt from the episode's first orientation removed;
+        a target beyond ``max_reach_m``: every step holds the start pose and the gripper."""
+        reach = self.config.max_reach_m
+        out_of_reach = reach is not None and bool(
+            (np.linalg.norm(np.asarray(tp) - np.asarray(ee_pos), axis=-1) > reach).any()
+        )
+        if out_of_reach:
+            n = len(tp)
+            tp = np.repeat(np.asarray(ee_pos, dtype=np.float64)[None], n, axis=0)
+            tR = np.repeat(np.asarray(ee_R, dtype=np.float64)[None], n, axis=0)
+            closed = np.full(n, self.gripper_closed)
+        elif self.config.rotation == "upright":
             if self._reference_R is None:
                 self._reference_R = np.asarray(ee_R, dtype=np.float64).copy()
             tR = upright(tR, self._reference_R)
@@ -101,6 +112,7 @@ class Follower:
             ctrl_R=cR,
             held=held,
             timings=dict(self.timings),
+            out_of_reach=out_of_reach,
             **geometry,
         )
         self._closed_at_plan = self.gripper_closed

@@ -264,6 +264,7 @@ class Evaluator:
             "closed": bool(plan.closed[0]),
             # predicted steps whose points the gates all rejected (views disagree, jumps): held
             "held_steps": int(np.sum(plan.held)),
+            "out_of_reach": plan.out_of_reach,  # control.max_reach_m: held, not followed
         }
         if self.env.task_object:
             point["object_pos"] = r(self.env.body_pos(self.env.task_object))
