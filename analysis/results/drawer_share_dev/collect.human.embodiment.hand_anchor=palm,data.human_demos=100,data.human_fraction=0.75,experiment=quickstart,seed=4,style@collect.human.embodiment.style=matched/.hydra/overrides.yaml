@@ -1,0 +1,6 @@
+- experiment=quickstart
+- data.human_demos=100
+- seed=4
+- style@collect.human.embodiment.style=matched
+- collect.human.embodiment.hand_anchor=palm
+- data.human_fraction=0.75
