@@ -1,8 +1,7 @@
 # The drawer's pre-registered run on 2 CPU cores: a motion seen only in human video (robot demos
 # push the door right, human demos both ways). Its protocol: docs/results/protocols/drawer.md
-# (a draft until the dev study, sweeps/drawer_dev.yaml, has answered its last questions:
-# docs/results/README.md, "The drawer's dev study"; no job runs under a draft). The matched style
-# is as committed: the robot's execution and the palm anchor.
+# (final; what the dev study, sweeps/drawer_dev.yaml and drawer_share_dev.yaml, decided for it
+# is listed there). The matched style is as committed: the robot's execution and the palm anchor.
 #   python -m mtpi.analysis.campaign sweeps/drawer_final.yaml    # frozen worktree, archive per job
 #   python -m mtpi.analysis.report analysis/results/drawer_final
 # - 60 job folders, 25 trainings: MT-π (H+R) per style, MT-π (R), DP and ACT, 5 seeds each; DP and
