@@ -6,6 +6,11 @@ apart from the framework every user needs (nothing below this layer imports it).
   (``analysis/results/open_loop_drawer``).
 - ``keypoint_probe``: a linear probe of robot vs human conditioning keypoints, per training job
   (``analysis/results/keypoint_probe_drawer``).
+- ``along_training``: every kept checkpoint of a run evaluated on the same scenes.
+- ``seed_factors``: what separates the seeds that solve a behaviour from those that do not.
+- ``after_grasp``: what happens once the item is grasped (``analysis/results/heatmap_after_grasp``).
+- ``eval_pairs``: the same models evaluated again under another setting, scene by scene
+  (``analysis/results/drawer_dev_reach``).
 - ``still_stop``: what an early stop for a still arm would cost, from evaluations without it.
 - ``demonstrators``: every difference between the robot's and the hand's demonstrations, measured
   on the bodies (generates ``docs/demonstrators.md``).
