@@ -56,8 +56,10 @@ def paired_episodes(base: str | Path, other: str | Path) -> pd.DataFrame:
     for job in jobs:
         a, b = first[job], again[job]
         if [e["seed"] for e in a] != [e["seed"] for e in b]:
-            raise UserError(f"{job}: the two evaluations ran other scenes (their scene seeds differ)")
-        for x, y in zip(a, b):
+            raise UserError(
+                f"{job}: the two evaluations ran other scenes (their scene seeds differ)"
+            )
+        for x, y in zip(a, b, strict=True):
             rows.append(
                 {
                     "job": job,
@@ -81,13 +83,17 @@ def pair_table(pairs: pd.DataFrame, by: list[str]) -> pd.DataFrame:
     rows = []
     for key, g in pairs.groupby(["job", *by], sort=True):
         key = key if isinstance(key, tuple) else (key,)
-        base_only, other_only, p = mcnemar(g["base_success"].to_numpy(), g["other_success"].to_numpy())
+        base_only, other_only, p = mcnemar(
+            g["base_success"].to_numpy(), g["other_success"].to_numpy()
+        )
         moved = Counter(
-            f"{a} -> {b}" for a, b in zip(g["base_outcome"], g["other_outcome"]) if a != b
+            f"{a} -> {b}"
+            for a, b in zip(g["base_outcome"], g["other_outcome"], strict=True)
+            if a != b
         )
         rows.append(
             {
-                **dict(zip(["job", *by], key)),
+                **dict(zip(["job", *by], key, strict=True)),
                 "scenes": len(g),
                 "base": int(g["base_success"].sum()),
                 "other": int(g["other_success"].sum()),
