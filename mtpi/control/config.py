@@ -49,9 +49,10 @@ class ControlConfig:
             kept rotation still carries the keypoints' centroid to its predicted place.
         max_reach_m: a plan one of whose step targets lies farther than this from the end
             effector's position when it was made is not followed: the arm holds its pose and
-            gripper for that plan and plans again (``Plan.out_of_reach``); None: off. For a
-            plan that no demonstration could have shown (on drawer_dev, a plan aimed 70 cm off,
-            behind the robot's base and under the table; the demos' plans move at most 26 cm).
+            gripper for that plan and plans again (``Plan.out_of_reach``); None: off. Built
+            for plans no demonstration shows (on drawer_dev one aimed 70 cm off, under the
+            table, where the demos' plans move at most 26 cm); measured there it did not remove
+            that failure (docs/results/README.md, "The drawer's dev study"): no preset sets it.
         replan_at_grip_change: end a chunk (tracks or actions) just before the step where the plan would close or
             open the gripper (if that is not its first step), so the grasp / release is decided
             again from an image taken at the approach, not ``action_horizon`` steps earlier.
