@@ -1,8 +1,0 @@
-- checkpoint=/work/reach/reach_0.3/ckpt/palm_s4.safetensors
-- task=drawer
-- task.direction=alternate
-- num_episodes=40
-- split=dev
-- workers=1
-- trace=true
-- control.max_reach_m=0.3
