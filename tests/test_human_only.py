@@ -7,13 +7,14 @@ import pytest
 
 from mtpi.analysis.human_only import (
     direction_rates,
+    goal_table,
     human_demos_by_direction,
     human_only_claims,
     human_only_markdown,
     references,
     with_settings,
 )
-from mtpi.analysis.stats import holm
+from mtpi.analysis.stats import cell_estimate, format_estimate, holm
 
 N = 20  # scenes per direction per job
 STYLE = "style@collect.human.embodiment.style"
@@ -104,3 +105,24 @@ def test_each_seeds_human_demos_pushing_left_are_tabulated_per_setting(episodes)
     assert human_demos_by_direction(
         with_settings(episodes.drop(columns=["human_direction_left"]), KEYS)
     ).empty
+
+
+def test_each_setting_on_the_human_only_direction_against_the_papers_figure(episodes):
+    goals = goal_table(with_settings(episodes, KEYS)).set_index("setting")
+    assert goals.loc[MATCHED, "goal"] == ">= 80%" and goals.loc["DP", "goal"] == "<= 10%"
+    # the matched rates 90, 100, 80, 95, 85: mean 90, every seed at 80 or more
+    outcomes = {s: np.arange(N) < k for s, k in enumerate(LEFT[("MT-π", 100, "matched")])}
+    assert goals.loc[MATCHED, "success [95% CI]"] == format_estimate(cell_estimate(outcomes))
+    assert goals.loc[MATCHED, ["mean meets it", "seeds meeting it"]].tolist() == ["yes", "5 of 5"]
+    # the natural hand's 10, 0, 20: mean 10 meets the ceiling, its third seed does not
+    natural = "MT-π (H+R, 100 human, style natural)"
+    assert goals.loc[natural, ["mean meets it", "seeds meeting it"]].tolist() == ["yes", "2 of 3"]
+    weaker = episodes.copy()  # the matched seed 2 solving 8 of 20: 40%, the mean 82
+    rows = (weaker["job"] == "MT-π100matched2") & (weaker["direction"] == "left")
+    weaker.loc[rows, "successes"] = (weaker.loc[rows, "episode"] < 8).astype(float)
+    dp_rows = (weaker["job"].str.startswith("DP")) & (weaker["direction"] == "left")
+    weaker.loc[dp_rows, "successes"] = 1.0  # DP solves every left scene: 100%
+    goals = goal_table(with_settings(weaker, KEYS)).set_index("setting")
+    assert goals.loc[MATCHED, ["mean meets it", "seeds meeting it"]].tolist() == ["yes", "4 of 5"]
+    assert goals.loc["DP", ["mean meets it", "seeds meeting it"]].tolist() == ["no", "0 of 3"]
+    assert "### Pushing left against the paper's figure" in human_only_markdown(weaker, KEYS)

@@ -6,6 +6,9 @@ the unit, from a sweep's episode rows (``load_sweep(..., episodes=True)``):
   functions below take its frame).
 - ``direction_rates``: each setting's success per training seed and direction (points).
 - ``human_demos_by_direction``: how many of each job's human demos push the human-only way.
+- ``goal_table``: each setting's success on the human-only direction against the paper's
+  figure (18/20 for MT-π against 0/10 for the others): a reference setting against 80%, every
+  other one against 10% (descriptive, the drawer protocol's G2).
 - ``human_only_claims``: on the human-only direction, a reference setting (MT-π (H+R) whose
   human demos were made with the ``matched`` style: the paper's assumption that both
   embodiments move alike) minus every other setting, paired by training seed (a seed draws the
@@ -30,10 +33,13 @@ from mtpi.analysis.claims import (
     seeds_cell,
     table_lines,
 )
+from mtpi.analysis.stats import cell_estimate, format_estimate
 from mtpi.analysis.sweep import scene_column, setting_labels
 
 HUMAN_ONLY = "left"  # the direction only the human video shows (the robot demos push right)
 REFERENCE_STYLE = "style matched"  # in a reference setting's label
+GOAL_REFERENCE = 80  # points: a reference setting's goal on HUMAN_ONLY (the paper's 18/20)
+GOAL_OTHERS = 10  # points: every other setting's ceiling there (the paper's 0/10)
 
 
 def with_settings(episodes: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
@@ -81,6 +87,31 @@ def human_demos_by_direction(ok: pd.DataFrame, direction: str = HUMAN_ONLY) -> p
     return grid.fillna("-")
 
 
+def goal_table(ok: pd.DataFrame, direction: str = HUMAN_ONLY) -> pd.DataFrame:
+    """(setting) rows of ``with_settings``' frame: its success on ``direction`` (mean of the
+    per-seed rates with the two-level bootstrap interval), its goal (at least ``GOAL_REFERENCE``
+    for a reference setting, at most ``GOAL_OTHERS`` for every other one), whether the mean
+    meets it and how many seeds do."""
+    refs = set(references(ok))
+    rows = []
+    for setting in sorted(ok["setting"].unique()):
+        cell = _outcomes(ok, setting, direction)
+        if cell.empty:
+            continue
+        estimate = cell_estimate({s: cell[s].dropna().to_numpy() for s in cell})
+        rates = (100 * cell.mean()).round(6)  # points; rounded so that 10.000000002 is 10
+        if setting in refs:
+            goal, meets = f">= {GOAL_REFERENCE}%", lambda v: v >= GOAL_REFERENCE
+        else:
+            goal, meets = f"<= {GOAL_OTHERS}%", lambda v: v <= GOAL_OTHERS
+        rows.append({
+            "setting": setting, "success [95% CI]": format_estimate(estimate), "goal": goal,
+            "mean meets it": "yes" if meets(round(100 * estimate.value, 6)) else "no",
+            "seeds meeting it": f"{int(meets(rates).sum())} of {len(rates)}",
+        })  # fmt: skip
+    return pd.DataFrame(rows)
+
+
 def human_only_claims(
     ok: pd.DataFrame, reference: str, direction: str = HUMAN_ONLY
 ) -> pd.DataFrame:
@@ -116,6 +147,19 @@ def human_only_markdown(episodes: pd.DataFrame, keys: list[str]) -> list[str]:
             "training seed:",
             "",
             *table_lines(demos.rename(columns=lambda s: f"seed {s}").reset_index()),
+        ]
+    goals = goal_table(ok)
+    if not goals.empty:
+        parts += [
+            "",
+            f"### Pushing {HUMAN_ONLY} against the paper's figure",
+            "",
+            f"The paper: 18 of 20 for MT-π against 0 of 10 for the methods without the motion "
+            f"in their data; the goal: MT-π (H+R, matched) at {GOAL_REFERENCE}% or more, every "
+            f"other setting at {GOAL_OTHERS}% or less. Descriptive (no test): the cell's mean "
+            "over its seeds and how many seeds' rates meet it.",
+            "",
+            *table_lines(goals),
         ]
     for reference in refs:
         claims = human_only_claims(ok, reference)
