@@ -11,6 +11,8 @@ apart from the framework every user needs (nothing below this layer imports it).
 - ``after_grasp``: what happens once the item is grasped (``analysis/results/heatmap_after_grasp``).
 - ``eval_pairs``: the same models evaluated again under another setting, scene by scene
   (``analysis/results/drawer_dev_reach``).
+- ``shared_trainings``: which jobs of a record trained exactly as another record's did
+  (``analysis/results/drawer_final_shared``).
 - ``still_stop``: what an early stop for a still arm would cost, from evaluations without it.
 - ``demonstrators``: every difference between the robot's and the hand's demonstrations, measured
   on the bodies (generates ``docs/demonstrators.md``).
