@@ -1,0 +1,4 @@
+- experiment=quickstart_act
+- data.human_demos=100
+- seed=3
+- style@collect.human.embodiment.style=matched
