@@ -11,12 +11,12 @@ that stretch is ``still falling``: more steps would likely change the result.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import pandas as pd
 
 from mtpi.core.commands import bad_input_exits, command_parser
+from mtpi.training.loggers import read_metrics
 
 METRICS = ("val/robot/track_px", "val/robot/action_pos_mm")  # tracks (px), actions (mm)
 TAIL, TOL = 0.25, 0.10  # the stretch at the end of training, the relative fall that counts
@@ -24,12 +24,7 @@ TAIL, TOL = 0.25, 0.10  # the stretch at the end of training, the relative fall 
 
 def validation_curve(metrics_jsonl: Path) -> tuple[str, pd.Series] | None:
     """(metric, its values by step) of one run's log, or None if it never validated."""
-    rows = []
-    for line in metrics_jsonl.read_text().splitlines():
-        try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError:  # a line cut by a kill
-            continue
+    rows = read_metrics(metrics_jsonl)
     for metric in METRICS:
         points = {r["step"]: r[metric] for r in rows if metric in r}
         if points:

@@ -15,7 +15,6 @@ the page counts what differs and tests the success difference (exact McNemar ove
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -26,7 +25,7 @@ from mtpi.core.commands import bad_input_exits, command_parser
 from mtpi.core.errors import UserError
 from mtpi.core.provenance import chip_class
 from mtpi.core.records import read_record
-from mtpi.training.loggers import CLOCK_METRICS
+from mtpi.training.loggers import CLOCK_METRICS, metrics_by_step
 
 # an episode's fields that follow its whole path: equal in both only where the policy acted alike
 PATH_FIELDS = ("success", "outcome", "length_steps")
@@ -40,15 +39,7 @@ def _job(folder: Path) -> tuple[dict, dict, dict[int, dict]]:
     evaluation = read_record(folder / run.get("eval_results", "eval/results.json"))
     if evaluation is None or "episodes" not in evaluation.get("metrics", {}):
         raise UserError(f"{folder} has no closed-loop evaluation (eval/results.json)")
-    log: dict[int, dict] = {}
-    metrics = folder / "train" / "metrics.jsonl"
-    for line in metrics.read_text().splitlines() if metrics.exists() else []:
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:  # a line cut by a kill
-            continue
-        log.setdefault(row.pop("step"), {}).update(row)
-    return run, evaluation, log
+    return run, evaluation, metrics_by_step(folder / "train" / "metrics.jsonl")
 
 
 def _machine(run: dict) -> str:

@@ -28,7 +28,6 @@ drawer's ``direction``), its plan ``cycles`` and seconds per stage (``sim_s``, `
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +48,7 @@ from mtpi.core.provenance import chip_class
 from mtpi.core.records import find_records, read_record
 from mtpi.policies.registry import declared_spec
 from mtpi.sim.tasks import task_names, task_spec
+from mtpi.training.loggers import read_metrics
 
 
 def method_label(target: str | None) -> str | None:
@@ -78,14 +78,9 @@ def override_values(items: list[str]) -> dict:
 def _median_samples_per_s(metrics_jsonl: Path) -> float | None:
     if not metrics_jsonl.exists():
         return None
-    values = []
-    for line in metrics_jsonl.read_text().splitlines():
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:  # a line cut by a kill
-            continue
-        if "train/samples_per_s" in row:
-            values.append(row["train/samples_per_s"])
+    values = [
+        r["train/samples_per_s"] for r in read_metrics(metrics_jsonl) if "train/samples_per_s" in r
+    ]
     return float(np.median(values)) if values else None
 
 
@@ -96,11 +91,8 @@ def training_segments(metrics_jsonl: Path) -> list[float]:
     if not metrics_jsonl.exists():
         return []
     segments, last = [], None
-    for line in metrics_jsonl.read_text().splitlines():
-        try:
-            t = json.loads(line).get("time_s")
-        except json.JSONDecodeError:  # a line cut by a kill
-            continue
+    for row in read_metrics(metrics_jsonl):
+        t = row.get("time_s")
         if t is None:
             continue
         if last is None or t < last:

@@ -24,22 +24,15 @@ from mtpi.analysis.sweep import job_folders
 from mtpi.core.commands import bad_input_exits, command_parser
 from mtpi.core.errors import UserError
 from mtpi.core.records import read_record
-from mtpi.training.loggers import CLOCK_METRICS
+from mtpi.training.loggers import CLOCK_METRICS, metrics_by_step
 
 
 def training_log(job: Path) -> dict[int, dict]:
     """A job's ``train/metrics.jsonl`` as step -> logged values, clocks left out; {} without a
     log. A line cut by a kill is skipped; a step logged by two processes (a resumed run) merges."""
-    path = job / "train" / "metrics.jsonl"
-    log: dict[int, dict] = {}
-    for line in path.read_text().splitlines() if path.exists() else []:
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:
-            continue
-        values = {k: v for k, v in row.items() if k != "step" and k not in CLOCK_METRICS}
-        log.setdefault(row["step"], {}).update(values)
-    return {step: values for step, values in log.items() if values}
+    log = metrics_by_step(job / "train" / "metrics.jsonl")
+    values = {s: {k: v for k, v in row.items() if k not in CLOCK_METRICS} for s, row in log.items()}
+    return {step: row for step, row in values.items() if row}
 
 
 def fingerprint(log: dict[int, dict]) -> str:
@@ -70,12 +63,11 @@ def shared_trainings(record: Path, others: list[Path], by: str = "") -> pd.DataF
         for job in job_folders(other):
             if log := training_log(job):
                 trained.setdefault(fingerprint(log), job)
-    jobs = [j for j in job_folders(record) if training_log(j)]
-    if not jobs:
+    logs = {job: log for job in job_folders(record) if (log := training_log(job))}
+    if not logs:
         raise UserError(f"no job below {record} has a training log (train/metrics.jsonl)")
     rows = []
-    for job in jobs:
-        log = training_log(job)
+    for job, log in logs.items():
         twin = trained.get(fingerprint(log))
         if twin is None:
             continue

@@ -58,5 +58,21 @@ class RunLogger:
 
 
 def read_metrics(path: str | Path) -> list[dict]:
-    """All rows of a ``metrics.jsonl`` file."""
-    return [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
+    """All rows of a ``metrics.jsonl`` file, in the order logged; a line cut by a kill (the last
+    one written before it) is skipped."""
+    rows = []
+    for line in Path(path).read_text().splitlines():
+        try:
+            rows.append(json.loads(line))
+        except json.JSONDecodeError:
+            continue
+    return rows
+
+
+def metrics_by_step(path: str | Path) -> dict[int, dict]:
+    """A ``metrics.jsonl`` file as step -> every value logged at it (clocks included); a step
+    logged on several lines or by two processes (a resumed run) merges; {} without the file."""
+    log: dict[int, dict] = {}
+    for row in read_metrics(path) if Path(path).exists() else []:
+        log.setdefault(row.pop("step"), {}).update(row)
+    return log
