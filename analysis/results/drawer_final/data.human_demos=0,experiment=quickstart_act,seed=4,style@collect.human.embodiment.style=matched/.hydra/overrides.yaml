@@ -1,0 +1,4 @@
+- experiment=quickstart_act
+- data.human_demos=0
+- seed=4
+- style@collect.human.embodiment.style=matched
