@@ -1,0 +1,4 @@
+- experiment=quickstart
+- data.human_demos=100
+- seed=9
+- style@collect.human.embodiment.style=matched
