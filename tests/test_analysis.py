@@ -263,7 +263,7 @@ def test_the_readme_claims_quote_their_results_pages():
 # each analysis notebook and the sweep record it reads when no sweep folder is present
 NOTEBOOK_RECORDS = {
     "heatmap": "heatmap_cpu",  # its record (heatmap_mini where that is absent)
-    "generalization": "generalization_mini",
+    "generalization": "drawer_final",
     "ablations": "ablations_mini",
     "robustness": "robustness_mini",
 }
